@@ -1,0 +1,218 @@
+//! The extended Kalman filter (paper Sect. 2.3, rebuilt as an EKF per ERRATA Eqs. 7-10).
+//!
+//! State: x = [x (m), y (m), θ (rad), b (rad/s, gyro bias)], world frame. Covariance P (4×4).
+//!
+//! Prediction, driven by the inputs (ERRATA 2.3: the encoders drive the prediction):
+//! - wheel travels Δl, Δr (m) from the encoder counts over the interval between two stamps:
+//!   Δs = (Δl + Δr)/2;
+//! - heading change Δθ = (Δr − Δl)/L from the encoders, or Δθ = (ω̄ − b)·Δt from the gyro's mean
+//!   rate ω̄ over the same Δt (gyrodometry: the gyro is far better at heading than two wheels of
+//!   slightly unequal diameter, and a bias state lets the Hall heading fixes calibrate it);
+//! - the pose moves along the exact arc ([`integrate_arc`]); F = ∂f/∂x (for θ: the ERRATA's
+//!   [[1,0,−Δs c sin φ],[0,1,Δs c cos φ],[0,0,1]] with φ = θ + Δθ/2 and c = sinc(Δθ/2), the
+//!   factor that makes it exact; for b: −Δt ∂f/∂Δθ), G = ∂f/∂u, and
+//!   P ← F P Fᵀ + G M Gᵀ + Q_b, with M the input noise: each wheel σ = k·|Δ| + σ_q
+//!   (k the travel noise ratio, σ_q the count quantisation), the gyro (σ_ω Δt)², and
+//!   Q_b = σ_bw² Δt on b (random walk). Prediction always starts from the posterior.
+//! Update (Eq. 10 made robust): innovation ν = z − h(x), S = H P Hᵀ + R, Mahalanobis gate
+//! ν ᵀ S⁻¹ ν ≤ χ², K = P Hᵀ S⁻¹, x ← x + K ν, and the Joseph form
+//! P ← (I − K H) P (I − K H)ᵀ + K R Kᵀ, symmetrised. A non-finite input leaves the state as it was.
+
+use crate::angle::{sinc, sinc_derivative, wrap_angle};
+use crate::geometry::Pose;
+use crate::kinematics::integrate_arc;
+use nalgebra::{SMatrix, SVector};
+
+pub type State = SVector<f64, 4>;
+pub type Covariance = SMatrix<f64, 4, 4>;
+
+/// Where a prediction takes its heading change from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum HeadingSource {
+    /// Δθ = (Δr − Δl)/L.
+    Encoders,
+    /// Δθ = (ω̄ − b)·Δt, with ω̄ the gyro's mean rate over the interval.
+    Gyro { mean_rate_radps: f64 },
+}
+
+/// The filter's own noise model (never the simulator's truth).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProcessNoise {
+    /// k: standard deviation of a wheel's travel as a ratio of that travel.
+    pub wheel_travel_std_ratio: f64,
+    /// σ_q: a floor on each wheel's travel std per interval (count quantisation), m.
+    pub wheel_travel_std_floor_m: f64,
+    /// σ_ω: standard deviation of the gyro's mean rate over one interval, rad/s.
+    pub gyro_rate_std_radps: f64,
+    /// σ_bw: random walk of the gyro bias, rad/s per √s.
+    pub gyro_bias_walk_radps_per_sqrt_s: f64,
+}
+
+/// Why an update was not applied.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum UpdateRejection {
+    /// ν ᵀ S⁻¹ ν exceeded the gate.
+    OutsideGate { mahalanobis2: f64 },
+    NonFinite,
+    /// S could not be inverted.
+    Singular,
+}
+
+/// What an applied update did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UpdateOutcome {
+    pub mahalanobis2: f64,
+}
+
+/// The filter's state and covariance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ekf {
+    state: State,
+    covariance: Covariance,
+}
+
+impl Ekf {
+    /// A filter at `pose` with diagonal initial standard deviations.
+    pub fn new(pose: Pose, position_std_m: f64, heading_std_rad: f64, bias_std_radps: f64) -> Self {
+        let state = State::new(pose.x_m, pose.y_m, pose.heading_rad, 0.0);
+        let diag = SVector::<f64, 4>::new(
+            position_std_m * position_std_m,
+            position_std_m * position_std_m,
+            heading_std_rad * heading_std_rad,
+            bias_std_radps * bias_std_radps,
+        );
+        Self { state, covariance: Covariance::from_diagonal(&diag) }
+    }
+
+    pub fn pose(&self) -> Pose {
+        Pose::new(self.state[0], self.state[1], self.state[2])
+    }
+
+    pub fn gyro_bias_radps(&self) -> f64 {
+        self.state[3]
+    }
+
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    pub fn covariance(&self) -> &Covariance {
+        &self.covariance
+    }
+
+    /// Standard deviations of x, y (m) and θ (rad).
+    pub fn pose_std(&self) -> (f64, f64, f64) {
+        let p = &self.covariance;
+        (libm::sqrt(p[(0, 0)]), libm::sqrt(p[(1, 1)]), libm::sqrt(p[(2, 2)]))
+    }
+
+    /// One prediction over `dt_s` from the wheel travels and a heading source (module docs).
+    /// Returns `false`, changing nothing, if any input is non-finite or `dt_s` < 0.
+    pub fn predict(
+        &mut self,
+        noise: &ProcessNoise,
+        wheel_base_m: f64,
+        left_m: f64,
+        right_m: f64,
+        heading: HeadingSource,
+        dt_s: f64,
+    ) -> bool {
+        let rate = match heading {
+            HeadingSource::Encoders => 0.0,
+            HeadingSource::Gyro { mean_rate_radps } => mean_rate_radps,
+        };
+        if !(left_m.is_finite() && right_m.is_finite() && rate.is_finite() && dt_s >= 0.0) {
+            return false;
+        }
+        let ds = 0.5 * (left_m + right_m);
+        let dtheta = match heading {
+            HeadingSource::Encoders => (right_m - left_m) / wheel_base_m,
+            HeadingSource::Gyro { .. } => (rate - self.state[3]) * dt_s,
+        };
+        let theta = self.state[2];
+        let half = 0.5 * dtheta;
+        let (sin_phi, cos_phi) = libm::sincos(theta + half);
+        let c = sinc(half);
+        let dc = 0.5 * sinc_derivative(half);
+        // ∂(x, y, θ)/∂Δs and ∂(x, y, θ)/∂Δθ of the exact arc.
+        let d_ds = [c * cos_phi, c * sin_phi, 0.0];
+        let d_dtheta = [ds * (dc * cos_phi - 0.5 * c * sin_phi), ds * (dc * sin_phi + 0.5 * c * cos_phi), 1.0];
+
+        let mut f = Covariance::identity();
+        f[(0, 2)] = -ds * c * sin_phi;
+        f[(1, 2)] = ds * c * cos_phi;
+        // Inputs: left, right travel, and the gyro rate.
+        let mut g = SMatrix::<f64, 4, 3>::zeros();
+        let mut input_var = SVector::<f64, 3>::zeros();
+        let wheel_std = |d: f64| noise.wheel_travel_std_ratio * libm::fabs(d) + noise.wheel_travel_std_floor_m;
+        input_var[0] = wheel_std(left_m) * wheel_std(left_m);
+        input_var[1] = wheel_std(right_m) * wheel_std(right_m);
+        let mut bias_var = 0.0;
+        match heading {
+            HeadingSource::Encoders => {
+                for r in 0..3 {
+                    g[(r, 0)] = 0.5 * d_ds[r] - d_dtheta[r] / wheel_base_m;
+                    g[(r, 1)] = 0.5 * d_ds[r] + d_dtheta[r] / wheel_base_m;
+                }
+            }
+            HeadingSource::Gyro { .. } => {
+                for r in 0..3 {
+                    g[(r, 0)] = 0.5 * d_ds[r];
+                    g[(r, 1)] = 0.5 * d_ds[r];
+                    g[(r, 2)] = d_dtheta[r] * dt_s;
+                    f[(r, 3)] = -d_dtheta[r] * dt_s;
+                }
+                input_var[2] = noise.gyro_rate_std_radps * noise.gyro_rate_std_radps;
+                bias_var = noise.gyro_bias_walk_radps_per_sqrt_s * noise.gyro_bias_walk_radps_per_sqrt_s * dt_s;
+            }
+        }
+        let pose = integrate_arc(self.pose(), ds, dtheta);
+        self.state[0] = pose.x_m;
+        self.state[1] = pose.y_m;
+        self.state[2] = pose.heading_rad;
+        let mut p = f * self.covariance * f.transpose()
+            + g * SMatrix::<f64, 3, 3>::from_diagonal(&input_var) * g.transpose();
+        p[(3, 3)] += bias_var;
+        self.covariance = symmetrised(&p);
+        true
+    }
+
+    /// A measurement update with innovation `innovation` (z − h(x), angles already wrapped),
+    /// Jacobian `h` and noise `r`, applied only if its Mahalanobis distance² is within `gate_chi2`.
+    pub fn update<const M: usize>(
+        &mut self,
+        innovation: &SVector<f64, M>,
+        h: &SMatrix<f64, M, 4>,
+        r: &SMatrix<f64, M, M>,
+        gate_chi2: f64,
+    ) -> Result<UpdateOutcome, UpdateRejection> {
+        if innovation.iter().chain(h.iter()).chain(r.iter()).any(|v| !v.is_finite()) {
+            return Err(UpdateRejection::NonFinite);
+        }
+        let p = &self.covariance;
+        let s = h * p * h.transpose() + r;
+        let s_inv = s.try_inverse().ok_or(UpdateRejection::Singular)?;
+        let mahalanobis2 = (innovation.transpose() * s_inv * innovation)[(0, 0)];
+        if !mahalanobis2.is_finite() {
+            return Err(UpdateRejection::Singular);
+        }
+        if mahalanobis2 > gate_chi2 {
+            return Err(UpdateRejection::OutsideGate { mahalanobis2 });
+        }
+        let k = p * h.transpose() * s_inv;
+        let correction = k * innovation;
+        self.state += correction;
+        self.state[2] = wrap_angle(self.state[2]);
+        let i_kh = Covariance::identity() - k * h;
+        let joseph = i_kh * p * i_kh.transpose() + k * r * k.transpose();
+        self.covariance = symmetrised(&joseph);
+        Ok(UpdateOutcome { mahalanobis2 })
+    }
+}
+
+fn symmetrised(p: &Covariance) -> Covariance {
+    (p + p.transpose()) * 0.5
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,78 @@
+//! Points and poses in the REP-103 world frame (x forward, y left, heading counter-clockwise
+//! from +x), in metres and radians.
+
+use crate::angle::wrap_angle;
+
+/// A point in the world frame, metres.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Point {
+    pub x_m: f64,
+    pub y_m: f64,
+}
+
+impl Point {
+    pub const fn new(x_m: f64, y_m: f64) -> Self {
+        Self { x_m, y_m }
+    }
+
+    /// Euclidean distance to `other`, metres.
+    pub fn distance_to(self, other: Point) -> f64 {
+        libm::hypot(other.x_m - self.x_m, other.y_m - self.y_m)
+    }
+
+    pub fn is_finite(self) -> bool {
+        self.x_m.is_finite() && self.y_m.is_finite()
+    }
+}
+
+/// A pose: position in metres and heading in radians, wrapped to (−π, π].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Pose {
+    pub x_m: f64,
+    pub y_m: f64,
+    pub heading_rad: f64,
+}
+
+impl Pose {
+    pub fn new(x_m: f64, y_m: f64, heading_rad: f64) -> Self {
+        Self { x_m, y_m, heading_rad: wrap_angle(heading_rad) }
+    }
+
+    pub fn position(self) -> Point {
+        Point::new(self.x_m, self.y_m)
+    }
+
+    /// The point `forward_m` ahead of and `left_m` to the left of this pose.
+    pub fn transform_point(self, forward_m: f64, left_m: f64) -> Point {
+        let (s, c) = libm::sincos(self.heading_rad);
+        Point::new(self.x_m + forward_m * c - left_m * s, self.y_m + forward_m * s + left_m * c)
+    }
+
+    /// `p` expressed in this pose's body frame: (forward, left), metres.
+    pub fn to_body(self, p: Point) -> (f64, f64) {
+        let (s, c) = libm::sincos(self.heading_rad);
+        let dx = p.x_m - self.x_m;
+        let dy = p.y_m - self.y_m;
+        (c * dx + s * dy, -s * dx + c * dy)
+    }
+
+    pub fn is_finite(self) -> bool {
+        self.x_m.is_finite() && self.y_m.is_finite() && self.heading_rad.is_finite()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use core::f64::consts::FRAC_PI_2;
+
+    #[test]
+    fn body_frame_round_trip() {
+        let pose = Pose::new(1.0, 2.0, FRAC_PI_2);
+        let p = pose.transform_point(0.5, 0.25);
+        // Facing +y: forward is +y, left is −x.
+        assert!((p.x_m - 0.75).abs() < 1e-12 && (p.y_m - 2.5).abs() < 1e-12);
+        let (f, l) = pose.to_body(p);
+        assert!((f - 0.5).abs() < 1e-12 && (l - 0.25).abs() < 1e-12);
+    }
+}

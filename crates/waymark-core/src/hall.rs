@@ -1,0 +1,197 @@
+//! The Hall bar: pattern → lateral offset → crossing → measurement (paper Sect. 2.2, Eqs. 3-6
+//! corrected by ERRATA).
+//!
+//! Inputs: the bar's nominal geometry (sensor count ≤ 32, pitch in m, mounting distance ahead of
+//! the axle in m) and its stamped patterns (bit i set while sensor i sees a magnet). Outputs: the
+//! lateral offset d of a magnet (m, positive when the magnet lies left of the bar's centre), the
+//! crossings of magnets, and the measurement model the filter uses.
+//!
+//! Equations:
+//! - Bit i lies at p_i = (i − (n−1)/2)·pitch to the left of the bar centre (bit 0 rightmost).
+//!   The offset of one pattern is the centroid of its set bits, which interpolates below the
+//!   pitch when two or three neighbours fire; a crossing's offset is the mean over its patterns.
+//! - A crossing starts with the first non-empty pattern and ends with the first empty one; the
+//!   bar's centre line passed over the magnet halfway between the first and the last non-empty
+//!   pattern (the field is symmetric along the track).
+//! - Measurement (ERRATA Eq. 5/6, used as a measurement with its own covariance, not an
+//!   overwrite): with the bar centre B = (x + f cos θ, y + f sin θ) and the magnet M, the magnet
+//!   in the bar's frame is along = cos θ (M−B)_x + sin θ (M−B)_y, lateral = −sin θ (M−B)_x +
+//!   cos θ (M−B)_y. At the crossing the bar measures along = 0 and lateral = d; solving for the
+//!   pose gives ERRATA's x = x_M + d sin θ − f cos θ, y = y_M − d cos θ − f sin θ.
+//! - Heading from two consecutive crossings A, B on one straight (ERRATA Eqs. 3/4):
+//!   δ = asin((d_A − d_B)/|AB|), θ = atan2(y_B − y_A, x_B − x_A) + δ.
+
+use crate::geometry::{Point, Pose};
+use crate::Stamp;
+
+/// Most sensors a bar may have (a pattern is a `u32`).
+pub const MAX_BAR_SENSORS: u8 = 32;
+
+/// The bar's nominal geometry.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BarGeometry {
+    pub count: u8,
+    pub pitch_m: f64,
+    /// Bar centre ahead of the wheel axle's centre.
+    pub mount_forward_m: f64,
+}
+
+/// Why a pattern gives no offset.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PatternError {
+    Empty,
+    /// Set bits with a gap between them: two magnets, or a faulty sensor.
+    Split,
+    /// Bits set beyond the bar's sensor count.
+    UnknownBits,
+}
+
+impl BarGeometry {
+    /// Left offset of sensor `i` from the bar centre, metres.
+    pub fn sensor_offset_m(&self, i: u8) -> f64 {
+        (i as f64 - 0.5 * (self.count as f64 - 1.0)) * self.pitch_m
+    }
+
+    /// Half the distance between the outermost sensors, metres.
+    pub fn half_span_m(&self) -> f64 {
+        0.5 * (self.count as f64 - 1.0) * self.pitch_m
+    }
+
+    /// The centroid of the set bits of `pattern`, metres to the left of the bar centre.
+    pub fn pattern_offset(&self, pattern: u32) -> Result<f64, PatternError> {
+        if pattern == 0 {
+            return Err(PatternError::Empty);
+        }
+        if self.count < MAX_BAR_SENSORS && pattern >> self.count != 0 {
+            return Err(PatternError::UnknownBits);
+        }
+        let low = pattern.trailing_zeros();
+        let run = pattern >> low;
+        if run & run.wrapping_add(1) != 0 {
+            return Err(PatternError::Split);
+        }
+        let high = 31 - pattern.leading_zeros();
+        let centre = 0.5 * (low + high) as f64;
+        Ok((centre - 0.5 * (self.count as f64 - 1.0)) * self.pitch_m)
+    }
+}
+
+/// One finished crossing of a magnet.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Crossing {
+    pub first_stamp: Stamp,
+    pub last_stamp: Stamp,
+    /// Mean lateral offset over the crossing's patterns (m, left positive).
+    pub offset_m: f64,
+    pub patterns: u32,
+    /// Patterns during the crossing that gave no offset (split or unknown bits).
+    pub garbled: u32,
+}
+
+impl Crossing {
+    /// When the bar's centre line passed over the magnet.
+    pub fn mid_stamp(&self) -> Stamp {
+        self.first_stamp + (self.last_stamp - self.first_stamp) / 2
+    }
+}
+
+/// What one pattern did to the crossing detector.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CrossingStep {
+    Idle,
+    Entered,
+    Over,
+    Exited(Crossing),
+}
+
+/// Detects the entry and exit of a magnet under the bar.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CrossingDetector {
+    active: Option<Crossing>,
+    offset_sum_m: f64,
+}
+
+impl CrossingDetector {
+    pub fn is_over_magnet(&self) -> bool {
+        self.active.is_some()
+    }
+
+    /// Feeds one stamped pattern.
+    pub fn step(&mut self, bar: &BarGeometry, stamp: Stamp, pattern: u32) -> CrossingStep {
+        let offset = bar.pattern_offset(pattern);
+        match (self.active.as_mut(), offset) {
+            (None, Err(PatternError::Empty)) => CrossingStep::Idle,
+            (Some(_), Err(PatternError::Empty)) => {
+                let offset_sum_m = core::mem::take(&mut self.offset_sum_m);
+                match self.active.take() {
+                    Some(mut crossing) => {
+                        let good = crossing.patterns - crossing.garbled;
+                        crossing.offset_m =
+                            if good > 0 { offset_sum_m / good as f64 } else { f64::NAN };
+                        CrossingStep::Exited(crossing)
+                    }
+                    None => CrossingStep::Idle,
+                }
+            }
+            (active, offset) => {
+                let entered = active.is_none();
+                let crossing = self.active.get_or_insert(Crossing {
+                    first_stamp: stamp,
+                    last_stamp: stamp,
+                    offset_m: 0.0,
+                    patterns: 0,
+                    garbled: 0,
+                });
+                crossing.last_stamp = stamp;
+                crossing.patterns += 1;
+                match offset {
+                    Ok(d) => self.offset_sum_m += d,
+                    Err(_) => crossing.garbled += 1,
+                }
+                if entered {
+                    CrossingStep::Entered
+                } else {
+                    CrossingStep::Over
+                }
+            }
+        }
+    }
+}
+
+/// The magnet's (along, lateral) position in the bar frame seen from `pose`, and the Jacobian
+/// of both with respect to (x, y, θ) (see the module docs).
+pub fn bar_measurement(pose: Pose, mount_forward_m: f64, magnet: Point) -> ([f64; 2], [[f64; 3]; 2]) {
+    let (s, c) = libm::sincos(pose.heading_rad);
+    let dx = magnet.x_m - (pose.x_m + mount_forward_m * c);
+    let dy = magnet.y_m - (pose.y_m + mount_forward_m * s);
+    let along = c * dx + s * dy;
+    let lateral = -s * dx + c * dy;
+    let jacobian = [[-c, -s, lateral], [s, -c, -along - mount_forward_m]];
+    ([along, lateral], jacobian)
+}
+
+/// The robot's pose when the bar's centre is over `magnet` with offset `offset_m`, for a known
+/// heading (ERRATA Eq. 5/6).
+pub fn pose_on_magnet(magnet: Point, offset_m: f64, heading_rad: f64, mount_forward_m: f64) -> Pose {
+    let (s, c) = libm::sincos(heading_rad);
+    Pose::new(
+        magnet.x_m + offset_m * s - mount_forward_m * c,
+        magnet.y_m - offset_m * c - mount_forward_m * s,
+        heading_rad,
+    )
+}
+
+/// Heading of a straight drive from magnet `a` (offset `d_a`) to magnet `b` (offset `d_b`);
+/// `None` when |d_a − d_b| exceeds |AB| or the magnets coincide.
+pub fn heading_from_pair(a: Point, d_a_m: f64, b: Point, d_b_m: f64) -> Option<f64> {
+    let length = a.distance_to(b);
+    let ratio = (d_a_m - d_b_m) / length;
+    if !(length > 0.0) || !ratio.is_finite() || libm::fabs(ratio) > 1.0 {
+        return None;
+    }
+    let theta_ab = libm::atan2(b.y_m - a.y_m, b.x_m - a.x_m);
+    Some(crate::angle::wrap_angle(theta_ab + libm::asin(ratio)))
+}
+
+#[cfg(test)]
+mod tests;
