@@ -102,7 +102,12 @@ pub struct Navigator<'a> {
     fixer: MagnetFixer<'a>,
     phase: Phase,
     counters: Counters,
+    /// Consecutive zero-velocity bias updates.
+    still_samples: u32,
 }
+
+/// Zero-velocity updates after which the calibrated bias is reported.
+const STILL_SAMPLES_REPORTED: u32 = 100;
 
 impl<'a> Navigator<'a> {
     /// A navigator at the route's start, with the magnets it knows of.
@@ -128,6 +133,7 @@ impl<'a> Navigator<'a> {
             fixer: MagnetFixer::new(magnets),
             phase: Phase::Tracking,
             counters: Counters::default(),
+            still_samples: 0,
         }
     }
 
@@ -205,10 +211,12 @@ impl<'a> Navigator<'a> {
         let before = self.ekf.pose();
         self.ekf.predict(&e.process, self.config.drive.wheel_base_m, left_m, right_m, heading, dt_s);
         self.fixer.on_motion(before, self.ekf.pose());
-        if let HeadingSource::Gyro { mean_rate_radps } = heading {
-            if e.zero_velocity_bias && left == last_left && right == last_right {
-                self.calibrate_bias(stamp, mean_rate_radps, window.samples, events);
+        let standing = left == last_left && right == last_right;
+        match heading {
+            HeadingSource::Gyro { mean_rate_radps } if e.zero_velocity_bias && standing => {
+                self.calibrate_bias(stamp, mean_rate_radps, window.samples, events)
             }
+            _ => self.still_samples = 0,
         }
     }
 
@@ -218,9 +226,10 @@ impl<'a> Navigator<'a> {
         let r = Matrix1::new(std * std / samples as f64);
         let h = RowVector4::new(0.0, 0.0, 0.0, 1.0);
         let innovation = Vector1::new(mean_rate - self.ekf.gyro_bias_radps());
-        if self.ekf.update(&innovation, &h, &r, self.config.estimator.heading_gate_chi2).is_ok()
-            && self.phase == Phase::Arrived
-        {
+        let applied = self.ekf.update(&innovation, &h, &r, self.config.estimator.heading_gate_chi2).is_ok();
+        // Reported once per standstill, after a second of it, not at every sample.
+        self.still_samples = if applied { self.still_samples + 1 } else { 0 };
+        if self.still_samples == STILL_SAMPLES_REPORTED {
             events.emit(stamp, Event::GyroBiasCalibrated { bias_radps: self.ekf.gyro_bias_radps() });
         }
     }

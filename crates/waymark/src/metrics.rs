@@ -1,0 +1,152 @@
+//! Metrics of one run, and `summary.json` exactly as CONTRACT.md specifies it.
+//!
+//! Cross-track error: the true position's distance to the route's centre line, at the nearest
+//! route point within ±0.5 m of arc length around the previous tick's projection (so a route
+//! that passes close to itself does not snap to the wrong part). Estimation error: estimate
+//! against truth, every tick. RMSEs are over every tick of the run.
+
+use crate::scenario::Prepared;
+use serde::Serialize;
+use waymark_core::angle::{angle_diff, rad_to_deg};
+use waymark_core::geometry::Pose;
+use waymark_core::navigator::Counters;
+use waymark_sim::TrueRobot;
+
+/// How far around the last projection the cross-track search looks, m of arc length.
+const PROGRESS_WINDOW_M: f64 = 0.5;
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ErrorStats {
+    pub rmse_m: f64,
+    pub max_m: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct EstimationStats {
+    pub rmse_m: f64,
+    pub max_m: f64,
+    pub heading_rmse_deg: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct MagnetStats {
+    pub crossed: u32,
+    pub detected: u32,
+    pub accepted: u32,
+}
+
+/// `summary.json`, field for field in the contract's order.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    pub scenario: String,
+    pub seed: u64,
+    pub estimator: String,
+    pub arrived: bool,
+    pub reached_goal: bool,
+    pub collided: bool,
+    pub sim_time_s: f64,
+    pub final_position_error_m: f64,
+    pub cross_track: ErrorStats,
+    pub estimation: EstimationStats,
+    pub magnets: MagnetStats,
+    pub min_clearance_m: Option<f64>,
+    pub route_length_m: f64,
+    pub driven_length_m: f64,
+}
+
+/// Accumulates the per-tick errors.
+#[derive(Clone, Debug)]
+pub struct Metrics {
+    route_s_m: f64,
+    ticks: u64,
+    cross_sq: f64,
+    cross_max: f64,
+    est_sq: f64,
+    est_max: f64,
+    heading_sq: f64,
+    last_cross_track_m: f64,
+    last_estimation_m: f64,
+    route: waymark_core::route::Route,
+}
+
+impl Metrics {
+    pub fn new(prepared: &Prepared) -> Self {
+        Self {
+            route_s_m: 0.0,
+            ticks: 0,
+            cross_sq: 0.0,
+            cross_max: 0.0,
+            est_sq: 0.0,
+            est_max: 0.0,
+            heading_sq: 0.0,
+            last_cross_track_m: 0.0,
+            last_estimation_m: 0.0,
+            route: prepared.route.clone(),
+        }
+    }
+
+    /// Signed cross-track error of the last tick (left of the route positive), m.
+    pub fn cross_track_m(&self) -> f64 {
+        self.last_cross_track_m
+    }
+
+    pub fn estimation_error_m(&self) -> f64 {
+        self.last_estimation_m
+    }
+
+    pub fn observe(&mut self, truth: Pose, estimate: Pose) {
+        let p = truth.position();
+        let projection = self.route.project(p, self.route_s_m - PROGRESS_WINDOW_M, self.route_s_m + PROGRESS_WINDOW_M);
+        self.route_s_m = projection.s_m;
+        let cross = projection.distance_m;
+        self.last_cross_track_m = cross.copysign(projection.lateral_m);
+        let est = p.distance_to(estimate.position());
+        self.last_estimation_m = est;
+        let heading = angle_diff(estimate.heading_rad, truth.heading_rad);
+        self.ticks += 1;
+        self.cross_sq += cross * cross;
+        self.cross_max = self.cross_max.max(cross);
+        self.est_sq += est * est;
+        self.est_max = self.est_max.max(est);
+        self.heading_sq += heading * heading;
+    }
+
+    pub fn summary(
+        &self,
+        prepared: &Prepared,
+        arrived: bool,
+        end_us: u64,
+        robot: &TrueRobot,
+        crossed: u32,
+        counters: Counters,
+    ) -> Summary {
+        let n = self.ticks.max(1) as f64;
+        let goal = prepared.route.end_pose().position();
+        let final_error = robot.pose().position().distance_to(goal);
+        Summary {
+            scenario: prepared.scenario.name.clone(),
+            seed: prepared.scenario.seed,
+            estimator: prepared.mode.name().to_string(),
+            arrived,
+            reached_goal: arrived && final_error <= 0.05,
+            collided: false,
+            sim_time_s: round(end_us as f64 * 1e-6),
+            final_position_error_m: round(final_error),
+            cross_track: ErrorStats { rmse_m: round((self.cross_sq / n).sqrt()), max_m: round(self.cross_max) },
+            estimation: EstimationStats {
+                rmse_m: round((self.est_sq / n).sqrt()),
+                max_m: round(self.est_max),
+                heading_rmse_deg: round(rad_to_deg((self.heading_sq / n).sqrt())),
+            },
+            magnets: MagnetStats { crossed, detected: counters.crossings_detected, accepted: counters.magnets_accepted },
+            min_clearance_m: None,
+            route_length_m: round(prepared.route.length_m()),
+            driven_length_m: round(robot.driven_m()),
+        }
+    }
+}
+
+/// Rounds to 1e-6 (a micrometre, a microsecond): enough for any metric, and short to read.
+pub fn round(x: f64) -> f64 {
+    (x * 1e6).round() / 1e6
+}

@@ -1,0 +1,113 @@
+//! The closed-loop runner: the simulated robot and its sensors on one side, the navigator on
+//! the other, joined tick by tick. Time is the integer tick count k; the stamp of tick k is
+//! k·dt µs.
+//!
+//! One tick: the sensors due at this stamp sample the truth and their readings go to the
+//! navigator; the navigator's control step gives wheel commands; metrics and rows are recorded;
+//! the arrival rule is checked; the true robot moves for one period under the commands.
+
+use crate::metrics::{Metrics, Summary};
+use crate::record::{EventRecord, Recorder, TrajectoryRow};
+use crate::scenario::Prepared;
+use waymark_core::events::{Event, EventSink};
+use waymark_core::navigator::{Navigator, Reading};
+use waymark_core::Stamp;
+use waymark_sim::encoders::Encoders;
+use waymark_sim::hall_bar::HallBar;
+use waymark_sim::imu::Gyro;
+use waymark_sim::TrueRobot;
+
+/// What to keep besides the summary.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RunOptions {
+    /// Keep one [`TrajectoryRow`] a tick.
+    pub trajectory: bool,
+    /// Keep the navigator's events.
+    pub events: bool,
+}
+
+/// A finished run.
+#[derive(Clone, Debug)]
+pub struct RunOutput {
+    pub summary: Summary,
+    pub trajectory: Vec<TrajectoryRow>,
+    pub events: Vec<EventRecord>,
+}
+
+struct Sink<'r> {
+    keep: bool,
+    events: &'r mut Vec<(Stamp, Event)>,
+}
+
+impl EventSink for Sink<'_> {
+    fn emit(&mut self, stamp: Stamp, event: Event) {
+        if self.keep {
+            self.events.push((stamp, event));
+        }
+    }
+}
+
+/// The rule of CONTRACT.md: standing still is |v| < 0.01 m/s and |ω| < 0.01 rad/s.
+const STILL_V_MPS: f64 = 0.01;
+const STILL_OMEGA_RADPS: f64 = 0.01;
+const STILL_FOR_US: u64 = 500_000;
+const ARRIVED_WITHIN_M: f64 = 0.02;
+
+/// Runs `prepared` with its scenario's seed.
+pub fn run(prepared: &Prepared, options: RunOptions) -> RunOutput {
+    let s = &prepared.scenario;
+    let seed = s.seed;
+    let start = prepared.route.start_pose();
+    let mut robot = TrueRobot::new(prepared.motors, start, seed);
+    let mut encoders = Encoders::new(s.sensors.encoders.ticks_per_rev, s.sensors.encoders.rate_hz);
+    let mut gyro = Gyro::new(prepared.gyro, seed);
+    let mut hall = HallBar::new(prepared.hall, prepared.magnets.clone(), start);
+    let mut navigator = Navigator::new(prepared.navigator, &prepared.route, prepared.profile, &prepared.magnets);
+    let mut metrics = Metrics::new(prepared);
+    let mut recorder = Recorder::new(prepared, options);
+    let mut raw_events = Vec::new();
+    let dt_us = prepared.dt_us;
+    let dt_s = dt_us as f64 * 1e-6;
+    let last_tick = (s.max_time_s * 1e6 / dt_us as f64).floor() as u64;
+    let goal = prepared.route.end_pose().position();
+    let mut still_since: Option<Stamp> = None;
+    let mut arrived = false;
+    let mut end_stamp = 0;
+    for tick in 0..=last_tick {
+        let now = tick * dt_us;
+        end_stamp = now;
+        let mut sink = Sink { keep: options.events, events: &mut raw_events };
+        let truth = robot.pose();
+        if let Some(g) = gyro.sample(now, robot.twist().1) {
+            navigator.handle(Reading::Gyro { stamp: g.stamp_us, yaw_rate_radps: g.yaw_rate_radps }, &mut sink);
+        }
+        if let Some(e) = encoders.sample(now, robot.wheel_angles_rad()) {
+            let reading = Reading::Encoders { stamp: e.stamp_us, left_ticks: e.left_ticks, right_ticks: e.right_ticks };
+            navigator.handle(reading, &mut sink);
+        }
+        if let Some(h) = hall.sample(now, truth) {
+            navigator.handle(Reading::HallBar { stamp: h.stamp_us, pattern: h.pattern }, &mut sink);
+        }
+        let step = navigator.control(now, &mut sink);
+        let estimate = navigator.estimate();
+        metrics.observe(truth, estimate.pose());
+        recorder.row(now, &robot, estimate, &step, &metrics);
+
+        let (v, omega) = robot.twist();
+        let still = v.abs() < STILL_V_MPS && omega.abs() < STILL_OMEGA_RADPS;
+        still_since = if still { still_since.or(Some(now)) } else { None };
+        let stood = still_since.is_some_and(|since| now - since >= STILL_FOR_US);
+        if step.reference.finished && stood && estimate.pose().position().distance_to(goal) <= ARRIVED_WITHIN_M {
+            arrived = true;
+            break;
+        }
+        if tick < last_tick {
+            robot.step(step.wheels, dt_s);
+            hall.track_crossings(robot.pose());
+        }
+    }
+    let counters = navigator.counters();
+    let summary = metrics.summary(prepared, arrived, end_stamp, &robot, hall.crossings(), counters);
+    let events = recorder.events(&raw_events);
+    RunOutput { summary, trajectory: recorder.into_rows(), events }
+}

@@ -1,0 +1,114 @@
+//! Reading a scenario: TOML text → `--set` overrides → checks → [`Scenario`].
+//!
+//! Every error names the file, the key's dotted path and its line:column, and what was
+//! expected. Nothing is run or written before a scenario has passed every check.
+
+use super::locate::{line_column, non_finite, span_of};
+use super::validate::validate;
+use super::Scenario;
+use std::fmt;
+use std::path::Path;
+use toml_edit::{DocumentMut, ImDocument, Item, Value};
+
+/// The paper's laboratory run (Sect. 4.1), built in: `waymark run` with no scenario runs it.
+pub const PAPER_LAB_TOML: &str = include_str!("../../../../scenarios/paper-lab.toml");
+/// The label the built-in scenario's errors carry.
+pub const PAPER_LAB: &str = "<built-in paper-lab>";
+
+/// A bad scenario: where, which key, and what was expected.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub struct ScenarioError {
+    pub file: String,
+    pub line: usize,
+    pub column: usize,
+    pub key: String,
+    pub expected: String,
+}
+
+impl fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let key = if self.key.is_empty() { String::new() } else { format!(" `{}`:", self.key) };
+        write!(f, "{}:{}:{}:{} {}", self.file, self.line, self.column, key, self.expected)
+    }
+}
+
+/// A `--set KEY=VALUE` given on the command line.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Override {
+    pub key: String,
+    pub value: String,
+}
+
+impl Override {
+    /// Parses `KEY=VALUE`.
+    pub fn parse(text: &str) -> Option<Self> {
+        let (key, value) = text.split_once('=')?;
+        let key = key.trim();
+        (!key.is_empty()).then(|| Self { key: key.to_string(), value: value.trim().to_string() })
+    }
+}
+
+/// Reads and checks the scenario at `path`, with `overrides` applied.
+pub fn load_file(path: &Path, overrides: &[Override]) -> Result<Scenario, ScenarioError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+        file: file.clone(),
+        line: 0,
+        column: 0,
+        key: String::new(),
+        expected: format!("a readable scenario file ({e})"),
+    })?;
+    load_str(&text, &file, overrides)
+}
+
+/// Checks the scenario `text` (labelled `file` in errors), with `overrides` applied.
+pub fn load_str(text: &str, file: &str, overrides: &[Override]) -> Result<Scenario, ScenarioError> {
+    let at = |text: &str, key: &str, span: Option<std::ops::Range<usize>>, expected: String| {
+        let (line, column) = span.map_or((1, 1), |s| line_column(text, s.start));
+        ScenarioError { file: file.to_string(), line, column, key: key.to_string(), expected }
+    };
+    let text = apply_overrides(text, overrides).map_err(|(key, span, expected)| at(text, &key, span, expected))?;
+    let doc = ImDocument::parse(text.clone()).map_err(|e| at(&text, "", e.span(), format!("valid TOML: {}", e.message())))?;
+    if let Some((key, span)) = non_finite(&doc) {
+        return Err(at(&text, &key, Some(span), "a finite number (NaN and ±inf are refused)".into()));
+    }
+    let scenario: Scenario = serde_path_to_error::deserialize(toml::Deserializer::new(&text)).map_err(|e| {
+        let key = e.path().to_string().trim_start_matches('.').to_string();
+        let key = if key == "?" { String::new() } else { key };
+        let inner = e.into_inner();
+        let span = inner.span().or_else(|| span_of(&doc, &key));
+        at(&text, &key, span, inner.message().trim().to_string())
+    })?;
+    validate(&scenario).map_err(|(key, expected)| at(&text, &key, span_of(&doc, &key), expected))?;
+    Ok(scenario)
+}
+
+type OverrideError = (String, Option<std::ops::Range<usize>>, String);
+
+fn apply_overrides(text: &str, overrides: &[Override]) -> Result<String, OverrideError> {
+    if overrides.is_empty() {
+        return Ok(text.to_string());
+    }
+    let mut doc: DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| (String::new(), e.span(), format!("valid TOML: {}", e.message())))?;
+    for o in overrides {
+        let value = parse_value(&o.value);
+        let parts: Vec<&str> = o.key.split('.').collect();
+        let (leaf, parents) = parts.split_last().ok_or_else(|| (o.key.clone(), None, "--set KEY=VALUE".to_string()))?;
+        let mut item: &mut Item = doc.as_item_mut();
+        for part in parents {
+            let table = item.as_table_like_mut().ok_or_else(|| (o.key.clone(), None, format!("--set {}: `{part}` inside a table", o.key)))?;
+            if table.get(part).is_none() {
+                table.insert(part, Item::Table(toml_edit::Table::new()));
+            }
+            item = table.get_mut(part).ok_or_else(|| (o.key.clone(), None, format!("--set {}: a table at `{part}`", o.key)))?;
+        }
+        let table = item.as_table_like_mut().ok_or_else(|| (o.key.clone(), None, format!("--set {}: a table holding `{leaf}`", o.key)))?;
+        table.insert(leaf, Item::Value(value));
+    }
+    Ok(doc.to_string())
+}
+
+/// A `--set` value as TOML (number, boolean, array, inline table), else as a string.
+fn parse_value(text: &str) -> Value {
+    text.parse::<Value>().unwrap_or_else(|_| Value::from(text))
+}

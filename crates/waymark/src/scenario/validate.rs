@@ -1,0 +1,236 @@
+//! The checks a scenario must pass before anything runs (CONTRACT.md, "Refused before anything
+//! runs"). Each failure names the key's dotted path and what was expected.
+
+use super::build::{build_profile, build_route};
+use super::Scenario;
+use waymark_core::navigator::EstimatorMode;
+
+type Check = Result<(), (String, String)>;
+
+fn positive(key: &str, v: f64) -> Check {
+    if v > 0.0 {
+        Ok(())
+    } else {
+        Err((key.into(), format!("a number > 0, found {v}")))
+    }
+}
+
+fn non_negative(key: &str, v: f64) -> Check {
+    if v >= 0.0 {
+        Ok(())
+    } else {
+        Err((key.into(), format!("a number ≥ 0, found {v}")))
+    }
+}
+
+fn probability(key: &str, v: f64) -> Check {
+    if (0.0..=1.0).contains(&v) {
+        Ok(())
+    } else {
+        Err((key.into(), format!("a probability in [0, 1], found {v}")))
+    }
+}
+
+fn fail(key: impl Into<String>, expected: impl Into<String>) -> Check {
+    Err((key.into(), expected.into()))
+}
+
+pub fn validate(s: &Scenario) -> Check {
+    positive("dt_s", s.dt_s)?;
+    positive("max_time_s", s.max_time_s)?;
+    if s.dt_s < 1e-6 || (s.dt_s * 1e6 - (s.dt_s * 1e6).round()).abs() > 1e-6 {
+        return fail("dt_s", format!("a whole number of microseconds, found {}", s.dt_s));
+    }
+    robot(s)?;
+    route(s)?;
+    for (i, m) in s.map.magnets.iter().enumerate() {
+        if s.map.magnets[..i].iter().any(|o| o.name == m.name) {
+            return fail(format!("map.magnets[{i}].name"), format!("a unique magnet name, `{}` is used twice", m.name));
+        }
+    }
+    sensors(s)?;
+    estimator(s)?;
+    let c = &s.controller;
+    positive("controller.k1", c.k1)?;
+    positive("controller.k2", c.k2)?;
+    positive("controller.k3", c.k3)?;
+    avoidance(s)?;
+    obstacles(s)
+}
+
+fn robot(s: &Scenario) -> Check {
+    let r = &s.robot;
+    positive("robot.wheel_base_m", r.wheel_base_m)?;
+    positive("robot.wheel_diameter_m", r.wheel_diameter_m)?;
+    positive("robot.max_speed_mps", r.max_speed_mps)?;
+    positive("robot.max_turn_rate_dps", r.max_turn_rate_dps)?;
+    positive("robot.max_wheel_accel_mps2", r.max_wheel_accel_mps2)?;
+    positive("robot.motor_time_constant_s", r.motor_time_constant_s)?;
+    positive("robot.radius_m", r.radius_m)
+}
+
+fn route(s: &Scenario) -> Check {
+    let r = &s.route;
+    if r.segments.is_empty() {
+        return fail("route.segments", "at least one segment");
+    }
+    for (i, seg) in r.segments.iter().enumerate() {
+        let key = |k: &str| format!("route.segments[{i}].{k}");
+        match (seg.line_m, seg.arc_radius_m, seg.turn_deg) {
+            (Some(l), None, None) => positive(&key("line_m"), l)?,
+            (None, Some(radius), Some(turn)) => {
+                positive(&key("arc_radius_m"), radius)?;
+                if turn == 0.0 {
+                    return fail(key("turn_deg"), "a turn ≠ 0 (positive = left)");
+                }
+            }
+            (None, Some(_), None) => return fail(key("turn_deg"), "`turn_deg` with `arc_radius_m`"),
+            (None, None, Some(_)) => return fail(key("arc_radius_m"), "`arc_radius_m` with `turn_deg`"),
+            _ => return fail(format!("route.segments[{i}]"), "either { line_m } or { arc_radius_m, turn_deg }"),
+        }
+    }
+    positive("route.cruise_speed_mps", r.cruise_speed_mps)?;
+    positive("route.accel_mps2", r.accel_mps2)?;
+    positive("route.decel_distance_m", r.decel_distance_m)?;
+    if r.cruise_speed_mps > s.robot.max_speed_mps {
+        return fail("route.cruise_speed_mps", format!("at most robot.max_speed_mps = {}", s.robot.max_speed_mps));
+    }
+    let built = build_route(r).map_err(|e| ("route.segments".to_string(), e))?;
+    let end = built.end_pose();
+    let off = ((end.x_m - r.goal.x_m).powi(2) + (end.y_m - r.goal.y_m).powi(2)).sqrt();
+    if off > 1e-3 {
+        return fail(
+            "route.goal",
+            format!("the end of the segments within 1 mm: they end at ({:.4}, {:.4}), {:.4} m away", end.x_m, end.y_m, off),
+        );
+    }
+    build_profile(r, built.length_m()).map(|_| ()).map_err(|(key, e)| (key.to_string(), e))
+}
+
+fn sensors(s: &Scenario) -> Check {
+    let e = &s.sensors.encoders;
+    if e.ticks_per_rev == 0 {
+        return fail("sensors.encoders.ticks_per_rev", "a count > 0");
+    }
+    positive("sensors.encoders.rate_hz", e.rate_hz)?;
+    non_negative("sensors.encoders.slip_std", e.slip_std)?;
+    for (i, d) in e.diameter_error.iter().enumerate() {
+        if *d <= -1.0 {
+            return fail(format!("sensors.encoders.diameter_error[{i}]"), "a ratio > −1");
+        }
+    }
+    let imu = &s.sensors.imu;
+    positive("sensors.imu.rate_hz", imu.rate_hz)?;
+    non_negative("sensors.imu.gyro_noise_std_dps", imu.gyro_noise_std_dps)?;
+    non_negative("sensors.imu.gyro_bias_walk_dps_per_sqrt_s", imu.gyro_bias_walk_dps_per_sqrt_s)?;
+    let h = &s.sensors.hall_bar;
+    positive("sensors.hall_bar.rate_hz", h.rate_hz)?;
+    if h.count == 0 || h.count > 32 {
+        return fail("sensors.hall_bar.count", format!("a count in 1..=32, found {}", h.count));
+    }
+    positive("sensors.hall_bar.pitch_m", h.pitch_m)?;
+    positive("sensors.hall_bar.field_radius_m", h.field_radius_m)?;
+    let u = &s.sensors.ultrasonic;
+    if u.count == 0 {
+        return fail("sensors.ultrasonic.count", "a count > 0");
+    }
+    if u.count as usize != u.angles_deg.len() {
+        return fail("sensors.ultrasonic.count", format!("the number of angles_deg ({}), found {}", u.angles_deg.len(), u.count));
+    }
+    positive("sensors.ultrasonic.mount_radius_m", u.mount_radius_m)?;
+    positive("sensors.ultrasonic.min_range_m", u.min_range_m)?;
+    if u.max_range_m <= u.min_range_m {
+        return fail("sensors.ultrasonic.max_range_m", format!("a range > min_range_m = {}", u.min_range_m));
+    }
+    positive("sensors.ultrasonic.beam_width_deg", u.beam_width_deg)?;
+    positive("sensors.ultrasonic.rate_hz", u.rate_hz)?;
+    non_negative("sensors.ultrasonic.noise_std_m", u.noise_std_m)?;
+    probability("sensors.ultrasonic.nan_probability", u.nan_probability)?;
+    probability("sensors.ultrasonic.dropout_probability", u.dropout_probability)?;
+    probability("sensors.ultrasonic.phantom_probability", u.phantom_probability)
+}
+
+fn estimator(s: &Scenario) -> Check {
+    let e = &s.estimator;
+    if EstimatorMode::from_name(&e.mode).is_none() {
+        return fail("estimator.mode", format!("one of \"encoder\", \"encoder+imu\", \"encoder+imu+hall\", found \"{}\"", e.mode));
+    }
+    for (key, v) in [
+        ("wheel_travel_std_ratio", e.wheel_travel_std_ratio),
+        ("gyro_rate_std_dps", e.gyro_rate_std_dps),
+        ("gyro_bias_walk_dps_per_sqrt_s", e.gyro_bias_walk_dps_per_sqrt_s),
+        ("initial_position_std_m", e.initial_position_std_m),
+        ("initial_heading_std_deg", e.initial_heading_std_deg),
+        ("initial_gyro_bias_std_dps", e.initial_gyro_bias_std_dps),
+        ("heading_fix_std_floor_deg", e.heading_fix_std_floor_deg),
+    ] {
+        non_negative(&format!("estimator.{key}"), v)?;
+    }
+    for (key, v) in [
+        ("hall_along_std_m", e.hall_along_std_m),
+        ("hall_lateral_std_m", e.hall_lateral_std_m),
+        ("magnet_gate_chi2", e.magnet_gate_chi2),
+        ("heading_gate_chi2", e.heading_gate_chi2),
+        ("heading_fix_max_turn_deg", e.heading_fix_max_turn_deg),
+        ("goal_tolerance_m", e.goal_tolerance_m),
+        ("encoder_stale_after_s", e.encoder_stale_after_s),
+        ("gyro_stale_after_s", e.gyro_stale_after_s),
+        ("degraded_speed_ratio", e.degraded_speed_ratio),
+    ] {
+        positive(&format!("estimator.{key}"), v)?;
+    }
+    if e.degraded_speed_ratio > 1.0 {
+        return fail("estimator.degraded_speed_ratio", "a ratio in (0, 1]");
+    }
+    Ok(())
+}
+
+fn avoidance(s: &Scenario) -> Check {
+    let a = &s.avoidance;
+    if a.grid_cells == 0 || a.grid_cells % 2 == 0 || a.grid_cells > 255 {
+        return fail("avoidance.grid_cells", format!("an odd count in 1..=255, found {}", a.grid_cells));
+    }
+    if a.window_cells == 0 || a.window_cells % 2 == 0 || a.window_cells > a.grid_cells {
+        return fail("avoidance.window_cells", format!("an odd count ≤ grid_cells, found {}", a.window_cells));
+    }
+    positive("avoidance.cell_m", a.cell_m)?;
+    positive("avoidance.sector_deg", a.sector_deg)?;
+    let sectors = 360.0 / a.sector_deg;
+    if (sectors - sectors.round()).abs() > 1e-9 || sectors.round() > 720.0 {
+        return fail("avoidance.sector_deg", format!("a sector that divides 360 into at most 720, found {}", a.sector_deg));
+    }
+    if a.wide_opening_sectors == 0 {
+        return fail("avoidance.wide_opening_sectors", "a count > 0");
+    }
+    positive("avoidance.weights.target", a.weights.target)?;
+    positive("avoidance.weights.current", a.weights.current)?;
+    positive("avoidance.weights.previous", a.weights.previous)?;
+    non_negative("avoidance.safety_distance_m", a.safety_distance_m)?;
+    positive("avoidance.threshold_low", a.threshold_low)?;
+    if a.threshold_high < a.threshold_low {
+        return fail("avoidance.threshold_high", format!("a threshold ≥ threshold_low = {}", a.threshold_low));
+    }
+    if a.blocking_certainty == 0 || a.blocking_certainty > 15 {
+        return fail("avoidance.blocking_certainty", "a certainty in 1..=15");
+    }
+    positive("avoidance.lookahead_m", a.lookahead_m)?;
+    positive("avoidance.trigger_distance_m", a.trigger_distance_m)?;
+    positive("avoidance.slow_clearance_m", a.slow_clearance_m)?;
+    positive("avoidance.min_speed_mps", a.min_speed_mps)?;
+    positive("avoidance.sonar_stale_after_s", a.sonar_stale_after_s)
+}
+
+fn obstacles(s: &Scenario) -> Check {
+    for (i, o) in s.obstacles.iter().enumerate() {
+        let key = |k: &str| format!("obstacles[{i}].{k}");
+        match (o.circle, o.box_) {
+            (Some(c), None) => positive(&key("circle.radius_m"), c.radius_m)?,
+            (None, Some(b)) => {
+                positive(&key("box.width_m"), b.width_m)?;
+                positive(&key("box.depth_m"), b.depth_m)?;
+            }
+            _ => return fail(format!("obstacles[{i}]"), "exactly one of `circle` or `box`"),
+        }
+    }
+    Ok(())
+}
