@@ -1,13 +1,20 @@
-fn main() {
-    let text = waymark::scenario::PAPER_LAB_TOML;
-    let s = waymark::load_str(text, "lab", &[]).unwrap();
-    for mode in waymark_core::navigator::EstimatorMode::ALL {
-        let p = waymark::Prepared::new(s.clone()).unwrap().with_mode(mode);
-        let out = waymark::run(&p, waymark::RunOptions { trajectory: true, events: true });
-        print!("{}", waymark::output::summary_json(&out.summary));
-        if mode.uses_hall() {
-            std::fs::write("/tmp/traj.csv", waymark::output::trajectory_csv(&out.trajectory)).unwrap();
-            std::fs::write("/tmp/events.jsonl", waymark::output::events_jsonl(&out.events)).unwrap();
+//! The `waymark` command line: `run`, `compare` and `sweep` (see `../shared/CONTRACT.md`).
+//! Exit status: 0 when the command completed, 2 for bad input, 1 for any other failure.
+
+mod cli;
+
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    match cli::main() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(cli::Failure::BadInput(e)) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+        Err(cli::Failure::Other(e)) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
         }
     }
 }
