@@ -186,6 +186,21 @@ impl Ekf {
         r: &SMatrix<f64, M, M>,
         gate_chi2: f64,
     ) -> Result<UpdateOutcome, UpdateRejection> {
+        self.update_masked(innovation, h, r, gate_chi2, [true; 4])
+    }
+
+    /// [`Self::update`] that corrects only the state components where `correct` is true (the
+    /// gain's other rows are zeroed: a Schmidt "consider" update; the Joseph form keeps P
+    /// consistent for any gain). Used to calibrate the gyro bias at a standstill without moving
+    /// the pose of a robot that stands still.
+    pub fn update_masked<const M: usize>(
+        &mut self,
+        innovation: &SVector<f64, M>,
+        h: &SMatrix<f64, M, 4>,
+        r: &SMatrix<f64, M, M>,
+        gate_chi2: f64,
+        correct: [bool; 4],
+    ) -> Result<UpdateOutcome, UpdateRejection> {
         if innovation.iter().chain(h.iter()).chain(r.iter()).any(|v| !v.is_finite()) {
             return Err(UpdateRejection::NonFinite);
         }
@@ -199,7 +214,12 @@ impl Ekf {
         if mahalanobis2 > gate_chi2 {
             return Err(UpdateRejection::OutsideGate { mahalanobis2 });
         }
-        let k = p * h.transpose() * s_inv;
+        let mut k = p * h.transpose() * s_inv;
+        for (row, keep) in correct.iter().enumerate() {
+            if !keep {
+                k.row_mut(row).fill(0.0);
+            }
+        }
         let correction = k * innovation;
         self.state += correction;
         self.state[2] = wrap_angle(self.state[2]);

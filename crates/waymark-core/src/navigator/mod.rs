@@ -211,7 +211,9 @@ impl<'a> Navigator<'a> {
         let before = self.ekf.pose();
         self.ekf.predict(&e.process, self.config.drive.wheel_base_m, left_m, right_m, heading, dt_s);
         self.fixer.on_motion(before, self.ekf.pose());
-        let standing = left == last_left && right == last_right;
+        // Standing: no count moved, and the robot was commanded to stand (a slow creep can
+        // leave the counts unchanged over one interval while it turns).
+        let standing = left == last_left && right == last_right && matches!(self.phase, Phase::Arrived | Phase::Stopped(_));
         match heading {
             HeadingSource::Gyro { mean_rate_radps } if e.zero_velocity_bias && standing => {
                 self.calibrate_bias(stamp, mean_rate_radps, window.samples, events)
@@ -220,13 +222,15 @@ impl<'a> Navigator<'a> {
         }
     }
 
-    /// Zero-velocity update: standing still, the gyro reads its own bias.
+    /// Zero-velocity update: standing still, the gyro reads its own bias. Only the bias is
+    /// corrected, so the estimate of a standing robot does not move.
     fn calibrate_bias(&mut self, stamp: Stamp, mean_rate: f64, samples: u32, events: &mut impl EventSink) {
         let std = self.config.estimator.process.gyro_rate_std_radps;
         let r = Matrix1::new(std * std / samples as f64);
         let h = RowVector4::new(0.0, 0.0, 0.0, 1.0);
         let innovation = Vector1::new(mean_rate - self.ekf.gyro_bias_radps());
-        let applied = self.ekf.update(&innovation, &h, &r, self.config.estimator.heading_gate_chi2).is_ok();
+        let gate = self.config.estimator.heading_gate_chi2;
+        let applied = self.ekf.update_masked(&innovation, &h, &r, gate, [false, false, false, true]).is_ok();
         // Reported once per standstill, after a second of it, not at every sample.
         self.still_samples = if applied { self.still_samples + 1 } else { 0 };
         if self.still_samples == STILL_SAMPLES_REPORTED {

@@ -73,9 +73,11 @@ pub fn span_of(doc: &ImDocument<String>, path: &str) -> Option<Range<usize>> {
     best
 }
 
-/// 1-based line and column of byte `offset` in `text`.
+/// 1-based line and column of byte `offset` in `text` (past any blanks a span starts with).
 pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
+    let offset = offset.min(text.len());
+    let offset = offset + text[offset..].len() - text[offset..].trim_start_matches([' ', '\t']).len();
+    let before = &text[..offset];
     let line = before.matches('\n').count() + 1;
     let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
     (line, column)
@@ -125,7 +127,7 @@ mod tests {
         assert_eq!(&text[span], "-1.0");
         let (path, span) = non_finite(&doc).unwrap();
         assert_eq!(path, "obstacles[0].circle.y_m");
-        assert_eq!(line_column(text, span.start), (8, 28));
+        assert_eq!(line_column(text, span.start), (8, 27));
         // A missing key lands on its nearest ancestor.
         let span = span_of(&doc, "route.segments[0].turn_deg").unwrap();
         assert_eq!(line_column(text, span.start).0, 4);
