@@ -1,1 +1,48 @@
-fn main(){}
+//! Budgets (issue #2): one EKF predict + update ≤ 150 ns; one tracker step.
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use nalgebra::{Matrix2, SMatrix, Vector2};
+use waymark_core::ekf::{Ekf, HeadingSource, ProcessNoise};
+use waymark_core::geometry::Pose;
+use waymark_core::kinematics::Twist;
+use waymark_core::tracker::{track, TrackerGains};
+
+const NOISE: ProcessNoise = ProcessNoise {
+    wheel_travel_std_ratio: 0.02,
+    wheel_travel_std_floor_m: 3.3e-5,
+    gyro_rate_std_radps: 0.0017,
+    gyro_bias_walk_radps_per_sqrt_s: 8.7e-5,
+};
+
+fn ekf(c: &mut Criterion) {
+    let h = SMatrix::<f64, 2, 4>::new(-1.0, 0.0, 0.0, 0.0, 0.0, -1.0, -0.0, 0.0);
+    let r = Matrix2::from_diagonal(&Vector2::new(9e-6, 9e-6));
+    c.bench_function("ekf predict (gyro) + 2-D update", |b| {
+        let mut filter = Ekf::new(Pose::new(0.0, 0.0, 0.1), 0.005, 0.01, 0.001);
+        b.iter(|| {
+            filter.predict(&NOISE, 0.47, black_box(0.002), black_box(0.0021), HeadingSource::Gyro { mean_rate_radps: black_box(0.01) }, 0.01);
+            let _ = black_box(filter.update(&black_box(Vector2::new(1e-4, -2e-4)), &h, &r, 1e9));
+        })
+    });
+    c.bench_function("ekf predict (gyro)", |b| {
+        let mut filter = Ekf::new(Pose::new(0.0, 0.0, 0.1), 0.005, 0.01, 0.001);
+        b.iter(|| filter.predict(&NOISE, 0.47, black_box(0.002), black_box(0.0021), HeadingSource::Gyro { mean_rate_radps: black_box(0.01) }, 0.01))
+    });
+}
+
+fn tracker(c: &mut Criterion) {
+    let gains = TrackerGains { k1_per_s: 1.0, k2_per_m2: 25.0, k3_per_s: 3.0 };
+    c.bench_function("tracker step (Eq. 20)", |b| {
+        b.iter(|| {
+            track(
+                &gains,
+                black_box(Pose::new(1.0, 0.01, 0.02)),
+                black_box(Pose::new(1.01, 0.0, 0.0)),
+                black_box(Twist { v_mps: 0.2, omega_radps: 0.0 }),
+            )
+        })
+    });
+}
+
+criterion_group!(benches, ekf, tracker);
+criterion_main!(benches);

@@ -170,8 +170,12 @@ impl Ekf {
         self.state[0] = pose.x_m;
         self.state[1] = pose.y_m;
         self.state[2] = pose.heading_rad;
-        let mut p = f * self.covariance * f.transpose()
-            + g * SMatrix::<f64, 3, 3>::from_diagonal(&input_var) * g.transpose();
+        let mut p = transformed(&self.covariance, &f);
+        // G M Gᵀ with M diagonal: one rank-1 update per input.
+        for (input, var) in input_var.iter().enumerate() {
+            let column = g.column(input);
+            p += (column * column.transpose()) * *var;
+        }
         p[(3, 3)] += bias_var;
         self.covariance = symmetrised(&p);
         true
@@ -230,9 +234,49 @@ impl Ekf {
     }
 }
 
+/// F P Fᵀ for an F that is the identity but for its last two columns (the θ and b
+/// sensitivities of x, y, θ): row and column operations instead of two full products.
+fn transformed(p: &Covariance, f: &Covariance) -> Covariance {
+    let off = f - Covariance::identity();
+    let mut fp = *p;
+    for i in 0..3 {
+        let (a, b) = (off[(i, 2)], off[(i, 3)]);
+        for j in 0..4 {
+            fp[(i, j)] += a * p[(2, j)] + b * p[(3, j)];
+        }
+    }
+    let mut out = fp;
+    for j in 0..3 {
+        let (a, b) = (off[(j, 2)], off[(j, 3)]);
+        for i in 0..4 {
+            out[(i, j)] += a * fp[(i, 2)] + b * fp[(i, 3)];
+        }
+    }
+    out
+}
+
 fn symmetrised(p: &Covariance) -> Covariance {
     (p + p.transpose()) * 0.5
 }
 
 #[cfg(test)]
 mod tests;
+
+#[cfg(test)]
+mod transform_tests {
+    use super::*;
+
+    #[test]
+    fn structured_product_equals_the_full_one() {
+        let mut f = Covariance::identity();
+        f[(0, 2)] = -0.3;
+        f[(1, 2)] = 0.7;
+        f[(0, 3)] = 0.01;
+        f[(1, 3)] = -0.02;
+        f[(2, 3)] = -0.01;
+        let a = SMatrix::<f64, 4, 4>::from_fn(|i, j| (i * 4 + j) as f64 * 0.1 + 1.0);
+        let p = a * a.transpose();
+        let full = f * p * f.transpose();
+        assert!((transformed(&p, &f) - full).abs().max() < 1e-12);
+    }
+}
