@@ -18,7 +18,7 @@ pub fn run(prepared: Prepared, out: Option<PathBuf>) -> Result<(), Failure> {
         .map_err(anyhow::Error::from)?;
     plots::time_plots(&dir, &title, &result.trajectory).map_err(anyhow::Error::from)?;
     print_line(&result);
-    println!("wrote {}", dir.display());
+    say(&format!("wrote {}", dir.display()));
     Ok(())
 }
 
@@ -39,7 +39,7 @@ pub fn compare(prepared: Prepared, out: Option<PathBuf>) -> Result<(), Failure> 
     let title = format!("{} (seed {}): three estimators", prepared.scenario.name, prepared.scenario.seed);
     plots::trajectory(&dir, "compare_trajectory", &title, &scene(&prepared), &series).map_err(anyhow::Error::from)?;
     plots::compare_errors(&dir, &title, &series).map_err(anyhow::Error::from)?;
-    println!("wrote {}", dir.display());
+    say(&format!("wrote {}", dir.display()));
     Ok(())
 }
 
@@ -63,9 +63,15 @@ fn write_run(dir: &Path, result: &RunOutput) -> anyhow::Result<()> {
 
 fn print_line(result: &RunOutput) {
     let s = &result.summary;
-    println!(
+    say(&format!(
         "{:<17} arrived={} reached_goal={} final_error={:.4} m cross_track_rmse={:.4} m estimation_rmse={:.4} m magnets {}/{}/{} t={:.2} s",
         s.estimator, s.arrived, s.reached_goal, s.final_position_error_m, s.cross_track.rmse_m, s.estimation.rmse_m,
         s.magnets.crossed, s.magnets.detected, s.magnets.accepted, s.sim_time_s
-    );
+    ));
+}
+
+/// One line to stdout; a closed pipe (`waymark compare | head -1`) is not an error.
+fn say(line: &str) {
+    use std::io::Write as _;
+    let _ = writeln!(std::io::stdout(), "{line}");
 }
