@@ -14,6 +14,7 @@
 //!   P ← F P Fᵀ + G M Gᵀ + Q_b, with M the input noise: each wheel σ = k·|Δ| + σ_q
 //!   (k the travel noise ratio, σ_q the count quantisation), the gyro (σ_ω Δt)², and
 //!   Q_b = σ_bw² Δt on b (random walk). Prediction always starts from the posterior.
+//!
 //! Update (Eq. 10 made robust): innovation ν = z − h(x), S = H P Hᵀ + R, Mahalanobis gate
 //! ν ᵀ S⁻¹ ν ≤ χ², K = P Hᵀ S⁻¹, x ← x + K ν, and the Joseph form
 //! P ← (I − K H) P (I − K H)ᵀ + K R Kᵀ, symmetrised. A non-finite input leaves the state as it was.
@@ -52,7 +53,9 @@ pub struct ProcessNoise {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum UpdateRejection {
     /// ν ᵀ S⁻¹ ν exceeded the gate.
-    OutsideGate { mahalanobis2: f64 },
+    OutsideGate {
+        mahalanobis2: f64,
+    },
     NonFinite,
     /// S could not be inverted.
     Singular,
@@ -81,7 +84,10 @@ impl Ekf {
             heading_std_rad * heading_std_rad,
             bias_std_radps * bias_std_radps,
         );
-        Self { state, covariance: Covariance::from_diagonal(&diag) }
+        Self {
+            state,
+            covariance: Covariance::from_diagonal(&diag),
+        }
     }
 
     pub fn pose(&self) -> Pose {
@@ -103,7 +109,11 @@ impl Ekf {
     /// Standard deviations of x, y (m) and θ (rad).
     pub fn pose_std(&self) -> (f64, f64, f64) {
         let p = &self.covariance;
-        (libm::sqrt(p[(0, 0)]), libm::sqrt(p[(1, 1)]), libm::sqrt(p[(2, 2)]))
+        (
+            libm::sqrt(p[(0, 0)]),
+            libm::sqrt(p[(1, 1)]),
+            libm::sqrt(p[(2, 2)]),
+        )
     }
 
     /// One prediction over `dt_s` from the wheel travels and a heading source (module docs).
@@ -136,7 +146,11 @@ impl Ekf {
         let dc = 0.5 * sinc_derivative(half);
         // ∂(x, y, θ)/∂Δs and ∂(x, y, θ)/∂Δθ of the exact arc.
         let d_ds = [c * cos_phi, c * sin_phi, 0.0];
-        let d_dtheta = [ds * (dc * cos_phi - 0.5 * c * sin_phi), ds * (dc * sin_phi + 0.5 * c * cos_phi), 1.0];
+        let d_dtheta = [
+            ds * (dc * cos_phi - 0.5 * c * sin_phi),
+            ds * (dc * sin_phi + 0.5 * c * cos_phi),
+            1.0,
+        ];
 
         let mut f = Covariance::identity();
         f[(0, 2)] = -ds * c * sin_phi;
@@ -144,7 +158,8 @@ impl Ekf {
         // Inputs: left, right travel, and the gyro rate.
         let mut g = SMatrix::<f64, 4, 3>::zeros();
         let mut input_var = SVector::<f64, 3>::zeros();
-        let wheel_std = |d: f64| noise.wheel_travel_std_ratio * libm::fabs(d) + noise.wheel_travel_std_floor_m;
+        let wheel_std =
+            |d: f64| noise.wheel_travel_std_ratio * libm::fabs(d) + noise.wheel_travel_std_floor_m;
         input_var[0] = wheel_std(left_m) * wheel_std(left_m);
         input_var[1] = wheel_std(right_m) * wheel_std(right_m);
         let mut bias_var = 0.0;
@@ -163,7 +178,9 @@ impl Ekf {
                     f[(r, 3)] = -d_dtheta[r] * dt_s;
                 }
                 input_var[2] = noise.gyro_rate_std_radps * noise.gyro_rate_std_radps;
-                bias_var = noise.gyro_bias_walk_radps_per_sqrt_s * noise.gyro_bias_walk_radps_per_sqrt_s * dt_s;
+                bias_var = noise.gyro_bias_walk_radps_per_sqrt_s
+                    * noise.gyro_bias_walk_radps_per_sqrt_s
+                    * dt_s;
             }
         }
         let pose = integrate_arc(self.pose(), ds, dtheta);
@@ -205,7 +222,12 @@ impl Ekf {
         gate_chi2: f64,
         correct: [bool; 4],
     ) -> Result<UpdateOutcome, UpdateRejection> {
-        if innovation.iter().chain(h.iter()).chain(r.iter()).any(|v| !v.is_finite()) {
+        if innovation
+            .iter()
+            .chain(h.iter())
+            .chain(r.iter())
+            .any(|v| !v.is_finite())
+        {
             return Err(UpdateRejection::NonFinite);
         }
         let p = &self.covariance;

@@ -126,8 +126,11 @@ impl CrossingDetector {
                 match self.active.take() {
                     Some(mut crossing) => {
                         let good = crossing.patterns - crossing.garbled;
-                        crossing.offset_m =
-                            if good > 0 { offset_sum_m / good as f64 } else { f64::NAN };
+                        crossing.offset_m = if good > 0 {
+                            offset_sum_m / good as f64
+                        } else {
+                            f64::NAN
+                        };
                         CrossingStep::Exited(crossing)
                     }
                     None => CrossingStep::Idle,
@@ -160,7 +163,11 @@ impl CrossingDetector {
 
 /// The magnet's (along, lateral) position in the bar frame seen from `pose`, and the Jacobian
 /// of both with respect to (x, y, θ) (see the module docs).
-pub fn bar_measurement(pose: Pose, mount_forward_m: f64, magnet: Point) -> ([f64; 2], [[f64; 3]; 2]) {
+pub fn bar_measurement(
+    pose: Pose,
+    mount_forward_m: f64,
+    magnet: Point,
+) -> ([f64; 2], [[f64; 3]; 2]) {
     let (s, c) = libm::sincos(pose.heading_rad);
     let dx = magnet.x_m - (pose.x_m + mount_forward_m * c);
     let dy = magnet.y_m - (pose.y_m + mount_forward_m * s);
@@ -172,7 +179,12 @@ pub fn bar_measurement(pose: Pose, mount_forward_m: f64, magnet: Point) -> ([f64
 
 /// The robot's pose when the bar's centre is over `magnet` with offset `offset_m`, for a known
 /// heading (ERRATA Eq. 5/6).
-pub fn pose_on_magnet(magnet: Point, offset_m: f64, heading_rad: f64, mount_forward_m: f64) -> Pose {
+pub fn pose_on_magnet(
+    magnet: Point,
+    offset_m: f64,
+    heading_rad: f64,
+    mount_forward_m: f64,
+) -> Pose {
     let (s, c) = libm::sincos(heading_rad);
     Pose::new(
         magnet.x_m + offset_m * s - mount_forward_m * c,
@@ -186,7 +198,7 @@ pub fn pose_on_magnet(magnet: Point, offset_m: f64, heading_rad: f64, mount_forw
 pub fn heading_from_pair(a: Point, d_a_m: f64, b: Point, d_b_m: f64) -> Option<f64> {
     let length = a.distance_to(b);
     let ratio = (d_a_m - d_b_m) / length;
-    if !(length > 0.0) || !ratio.is_finite() || libm::fabs(ratio) > 1.0 {
+    if length <= 0.0 || !ratio.is_finite() || libm::fabs(ratio) > 1.0 {
         return None;
     }
     let theta_ab = libm::atan2(b.y_m - a.y_m, b.x_m - a.x_m);

@@ -36,8 +36,18 @@ pub struct HallBar {
 
 impl HallBar {
     pub fn new(model: HallBarModel, magnets: Vec<Point>, start: Pose) -> Self {
-        let mut bar = Self { model, schedule: Schedule::new(model.rate_hz), last_along_m: Vec::new(), magnets, crossings: 0 };
-        bar.last_along_m = bar.magnets.iter().map(|&m| bar.in_bar_frame(start, m).0).collect();
+        let mut bar = Self {
+            model,
+            schedule: Schedule::new(model.rate_hz),
+            last_along_m: Vec::new(),
+            magnets,
+            crossings: 0,
+        };
+        bar.last_along_m = bar
+            .magnets
+            .iter()
+            .map(|&m| bar.in_bar_frame(start, m).0)
+            .collect();
         bar
     }
 
@@ -53,11 +63,15 @@ impl HallBar {
 
     /// Counts the crossings of the motion that ended at `pose` (call once per tick).
     pub fn track_crossings(&mut self, pose: Pose) {
-        let reach = 0.5 * (self.model.count as f64 - 1.0) * self.model.pitch_m + self.model.field_radius_m;
+        let reach =
+            0.5 * (self.model.count as f64 - 1.0) * self.model.pitch_m + self.model.field_radius_m;
         for i in 0..self.magnets.len() {
             let (along, lateral) = self.in_bar_frame(pose, self.magnets[i]);
             let before = self.last_along_m[i];
-            if (before > 0.0) != (along > 0.0) && libm::fabs(lateral) <= reach && libm::fabs(before - along) < 0.5 {
+            if (before > 0.0) != (along > 0.0)
+                && libm::fabs(lateral) <= reach
+                && libm::fabs(before - along) < 0.5
+            {
                 self.crossings += 1;
             }
             self.last_along_m[i] = along;
@@ -86,7 +100,10 @@ impl HallBar {
 
     /// A reading if one is due at `now_us`.
     pub fn sample(&mut self, now_us: u64, pose: Pose) -> Option<HallSample> {
-        self.schedule.take_due(now_us).then(|| HallSample { stamp_us: now_us, pattern: self.pattern(pose) })
+        self.schedule.take_due(now_us).then(|| HallSample {
+            stamp_us: now_us,
+            pattern: self.pattern(pose),
+        })
     }
 }
 
@@ -94,7 +111,13 @@ impl HallBar {
 mod tests {
     use super::*;
 
-    const MODEL: HallBarModel = HallBarModel { rate_hz: 100.0, count: 16, pitch_m: 0.01, mount_forward_m: 0.1, field_radius_m: 0.012 };
+    const MODEL: HallBarModel = HallBarModel {
+        rate_hz: 100.0,
+        count: 16,
+        pitch_m: 0.01,
+        mount_forward_m: 0.1,
+        field_radius_m: 0.012,
+    };
 
     #[test]
     fn pattern_by_geometry() {
@@ -107,11 +130,19 @@ mod tests {
 
     #[test]
     fn crossings_counted_once_per_pass_and_only_within_reach() {
-        let mut bar = HallBar::new(MODEL, vec![Point::new(1.0, 0.0), Point::new(2.0, 0.5)], Pose::default());
+        let mut bar = HallBar::new(
+            MODEL,
+            vec![Point::new(1.0, 0.0), Point::new(2.0, 0.5)],
+            Pose::default(),
+        );
         for k in 0..300 {
             bar.track_crossings(Pose::new(k as f64 * 0.01, 0.0, 0.0));
         }
-        assert_eq!(bar.crossings(), 1, "(2, 0.5) is beyond the bar's reach of 0.087 m");
+        assert_eq!(
+            bar.crossings(),
+            1,
+            "(2, 0.5) is beyond the bar's reach of 0.087 m"
+        );
         for k in (0..300).rev() {
             bar.track_crossings(Pose::new(k as f64 * 0.01, 0.0, 0.0));
         }

@@ -50,9 +50,15 @@ impl Gyro {
             return None;
         }
         let m = self.model;
-        self.walk_radps += self.walk.gaussian(m.bias_walk_radps_per_sqrt_s * libm::sqrt(self.schedule.period_s()));
-        let yaw_rate_radps = true_rate_radps + self.bias_radps() + self.noise.gaussian(m.noise_std_radps);
-        Some(GyroSample { stamp_us: now_us, yaw_rate_radps })
+        self.walk_radps += self
+            .walk
+            .gaussian(m.bias_walk_radps_per_sqrt_s * libm::sqrt(self.schedule.period_s()));
+        let yaw_rate_radps =
+            true_rate_radps + self.bias_radps() + self.noise.gaussian(m.noise_std_radps);
+        Some(GyroSample {
+            stamp_us: now_us,
+            yaw_rate_radps,
+        })
     }
 }
 
@@ -62,10 +68,18 @@ mod tests {
 
     #[test]
     fn mean_reading_is_rate_plus_bias() {
-        let model = GyroModel { rate_hz: 100.0, noise_std_radps: 0.01, bias_radps: 0.002, bias_walk_radps_per_sqrt_s: 0.0 };
+        let model = GyroModel {
+            rate_hz: 100.0,
+            noise_std_radps: 0.01,
+            bias_radps: 0.002,
+            bias_walk_radps_per_sqrt_s: 0.0,
+        };
         let mut gyro = Gyro::new(model, 3);
         let n = 40_000u64;
-        let sum: f64 = (0..n).filter_map(|k| gyro.sample(k * 10_000, 0.5)).map(|s| s.yaw_rate_radps).sum();
+        let sum: f64 = (0..n)
+            .filter_map(|k| gyro.sample(k * 10_000, 0.5))
+            .map(|s| s.yaw_rate_radps)
+            .sum();
         // Standard error 0.01/√40000 = 5e-5.
         assert!((sum / n as f64 - 0.502).abs() < 2.5e-4);
     }

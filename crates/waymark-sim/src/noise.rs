@@ -63,9 +63,24 @@ mod tests {
 
     #[test]
     fn streams_are_reproducible_and_independent() {
-        let a: Vec<f64> = (0..5).map({ let mut s = Stream::new(7, Source::Gyro); move |_| s.normal() }).collect();
-        let b: Vec<f64> = (0..5).map({ let mut s = Stream::new(7, Source::Gyro); move |_| s.normal() }).collect();
-        let c: Vec<f64> = (0..5).map({ let mut s = Stream::new(7, Source::Sonar); move |_| s.normal() }).collect();
+        let a: Vec<f64> = (0..5)
+            .map({
+                let mut s = Stream::new(7, Source::Gyro);
+                move |_| s.normal()
+            })
+            .collect();
+        let b: Vec<f64> = (0..5)
+            .map({
+                let mut s = Stream::new(7, Source::Gyro);
+                move |_| s.normal()
+            })
+            .collect();
+        let c: Vec<f64> = (0..5)
+            .map({
+                let mut s = Stream::new(7, Source::Sonar);
+                move |_| s.normal()
+            })
+            .collect();
         assert_eq!(a, b);
         assert_ne!(a, c);
     }
@@ -78,6 +93,9 @@ mod tests {
         let mean = xs.iter().sum::<f64>() / n as f64;
         let var = xs.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n as f64;
         // Standard errors: 1/√n ≈ 0.0022 for the mean, √(2/n) ≈ 0.0032 for the variance.
-        assert!(mean.abs() < 0.01 && (var - 1.0).abs() < 0.015, "mean {mean} var {var}");
+        assert!(
+            mean.abs() < 0.01 && (var - 1.0).abs() < 0.015,
+            "mean {mean} var {var}"
+        );
     }
 }

@@ -96,7 +96,11 @@ impl Metrics {
 
     pub fn observe(&mut self, truth: Pose, estimate: Pose) {
         let p = truth.position();
-        let projection = self.route.project(p, self.route_s_m - PROGRESS_WINDOW_M, self.route_s_m + PROGRESS_WINDOW_M);
+        let projection = self.route.project(
+            p,
+            self.route_s_m - PROGRESS_WINDOW_M,
+            self.route_s_m + PROGRESS_WINDOW_M,
+        );
         self.route_s_m = projection.s_m;
         let cross = projection.distance_m;
         self.last_cross_track_m = cross.copysign(projection.lateral_m);
@@ -132,13 +136,20 @@ impl Metrics {
             collided: false,
             sim_time_s: round(end_us as f64 * 1e-6),
             final_position_error_m: round(final_error),
-            cross_track: ErrorStats { rmse_m: round((self.cross_sq / n).sqrt()), max_m: round(self.cross_max) },
+            cross_track: ErrorStats {
+                rmse_m: round((self.cross_sq / n).sqrt()),
+                max_m: round(self.cross_max),
+            },
             estimation: EstimationStats {
                 rmse_m: round((self.est_sq / n).sqrt()),
                 max_m: round(self.est_max),
                 heading_rmse_deg: round(rad_to_deg((self.heading_sq / n).sqrt())),
             },
-            magnets: MagnetStats { crossed, detected: counters.crossings_detected, accepted: counters.magnets_accepted },
+            magnets: MagnetStats {
+                crossed,
+                detected: counters.crossings_detected,
+                accepted: counters.magnets_accepted,
+            },
             min_clearance_m: None,
             route_length_m: round(prepared.route.length_m()),
             driven_length_m: round(robot.driven_m()),

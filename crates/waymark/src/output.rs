@@ -28,11 +28,32 @@ pub fn trajectory_csv(rows: &[TrajectoryRow]) -> String {
     for r in rows {
         let deg = rad_to_deg;
         let cells = [
-            r.true_x_m, r.true_y_m, deg(r.true_heading_rad), r.est_x_m, r.est_y_m, deg(r.est_heading_rad),
-            r.est_x_std_m, r.est_y_std_m, deg(r.est_heading_std_rad), deg(r.gyro_bias_est_radps), r.ref_x_m,
-            r.ref_y_m, deg(r.ref_heading_rad), r.ref_v_mps, deg(r.ref_omega_radps), r.cmd_v_mps,
-            deg(r.cmd_omega_radps), r.cmd_left_mps, r.cmd_right_mps, r.true_v_mps, deg(r.true_omega_radps),
-            r.err_along_m, r.err_lateral_m, deg(r.err_heading_rad), r.cross_track_m, r.estimation_error_m,
+            r.true_x_m,
+            r.true_y_m,
+            deg(r.true_heading_rad),
+            r.est_x_m,
+            r.est_y_m,
+            deg(r.est_heading_rad),
+            r.est_x_std_m,
+            r.est_y_std_m,
+            deg(r.est_heading_std_rad),
+            deg(r.gyro_bias_est_radps),
+            r.ref_x_m,
+            r.ref_y_m,
+            deg(r.ref_heading_rad),
+            r.ref_v_mps,
+            deg(r.ref_omega_radps),
+            r.cmd_v_mps,
+            deg(r.cmd_omega_radps),
+            r.cmd_left_mps,
+            r.cmd_right_mps,
+            r.true_v_mps,
+            deg(r.true_omega_radps),
+            r.err_along_m,
+            r.err_lateral_m,
+            deg(r.err_heading_rad),
+            r.cross_track_m,
+            r.estimation_error_m,
         ];
         let _ = write!(out, "{:.2}", r.t_s);
         for c in cells {

@@ -58,11 +58,28 @@ pub struct Recorder {
 
 impl Recorder {
     pub fn new(prepared: &Prepared, options: RunOptions) -> Self {
-        let magnet_names = prepared.scenario.map.magnets.iter().map(|m| m.name.clone()).collect();
-        Self { options, rows: Vec::new(), magnet_names }
+        let magnet_names = prepared
+            .scenario
+            .map
+            .magnets
+            .iter()
+            .map(|m| m.name.clone())
+            .collect();
+        Self {
+            options,
+            rows: Vec::new(),
+            magnet_names,
+        }
     }
 
-    pub fn row(&mut self, now: Stamp, robot: &TrueRobot, ekf: &Ekf, step: &ControlStep, metrics: &Metrics) {
+    pub fn row(
+        &mut self,
+        now: Stamp,
+        robot: &TrueRobot,
+        ekf: &Ekf,
+        step: &ControlStep,
+        metrics: &Metrics,
+    ) {
         if !self.options.trajectory {
             return;
         }
@@ -106,12 +123,19 @@ impl Recorder {
     }
 
     fn magnet(&self, index: u16) -> Value {
-        self.magnet_names.get(index as usize).map_or(Value::Null, |n| Value::from(n.as_str()))
+        self.magnet_names
+            .get(index as usize)
+            .map_or(Value::Null, |n| Value::from(n.as_str()))
     }
 
     /// The events as JSON objects, in the order they happened.
     pub fn events(&self, raw: &[(Stamp, Event)]) -> Vec<EventRecord> {
-        raw.iter().map(|&(stamp, event)| EventRecord { t_s: stamp as f64 * 1e-6, json: self.event_json(stamp, event) }).collect()
+        raw.iter()
+            .map(|&(stamp, event)| EventRecord {
+                t_s: stamp as f64 * 1e-6,
+                json: self.event_json(stamp, event),
+            })
+            .collect()
     }
 
     fn event_json(&self, stamp: Stamp, event: Event) -> Value {
@@ -120,14 +144,22 @@ impl Recorder {
             Event::ReadingDropped { sensor, reason } => {
                 json!({"event": "reading_dropped", "sensor": format!("{sensor:?}"), "reason": format!("{reason:?}")})
             }
-            Event::MagnetAccepted { magnet, offset_m, mahalanobis2 } => json!({
+            Event::MagnetAccepted {
+                magnet,
+                offset_m,
+                mahalanobis2,
+            } => json!({
                 "event": "magnet_accepted", "magnet": self.magnet(magnet),
                 "offset_m": round_or_null(offset_m), "mahalanobis2": round_or_null(mahalanobis2)
             }),
             Event::MagnetRejected { offset_m, reason } => {
                 json!({"event": "magnet_rejected", "offset_m": round_or_null(offset_m), "reason": format!("{reason:?}")})
             }
-            Event::HeadingFixed { from, to, heading_rad } => json!({
+            Event::HeadingFixed {
+                from,
+                to,
+                heading_rad,
+            } => json!({
                 "event": "heading_fixed", "from": self.magnet(from), "to": self.magnet(to),
                 "heading_deg": round_or_null(rad_to_deg(heading_rad))
             }),
@@ -140,8 +172,12 @@ impl Recorder {
             Event::ReferenceFinished => json!({"event": "reference_finished"}),
             Event::Arrived => json!({"event": "arrived"}),
             Event::Slowed { reason } => json!({"event": "slowed", "reason": format!("{reason:?}")}),
-            Event::Recovered { reason } => json!({"event": "recovered", "reason": format!("{reason:?}")}),
-            Event::Stopped { reason } => json!({"event": "stopped", "reason": format!("{reason:?}")}),
+            Event::Recovered { reason } => {
+                json!({"event": "recovered", "reason": format!("{reason:?}")})
+            }
+            Event::Stopped { reason } => {
+                json!({"event": "stopped", "reason": format!("{reason:?}")})
+            }
             Event::Resumed => json!({"event": "resumed"}),
             Event::AvoidanceEntered => json!({"event": "avoidance_entered"}),
             Event::AvoidanceLeft => json!({"event": "avoidance_left"}),

@@ -62,7 +62,12 @@ pub fn run(prepared: &Prepared, options: RunOptions) -> RunOutput {
     let mut encoders = Encoders::new(s.sensors.encoders.ticks_per_rev, s.sensors.encoders.rate_hz);
     let mut gyro = Gyro::new(prepared.gyro, seed);
     let mut hall = HallBar::new(prepared.hall, prepared.magnets.clone(), start);
-    let mut navigator = Navigator::new(prepared.navigator, &prepared.route, prepared.profile, &prepared.magnets);
+    let mut navigator = Navigator::new(
+        prepared.navigator,
+        &prepared.route,
+        prepared.profile,
+        &prepared.magnets,
+    );
     let mut metrics = Metrics::new(prepared);
     let mut recorder = Recorder::new(prepared, options);
     let mut raw_events = Vec::new();
@@ -76,17 +81,36 @@ pub fn run(prepared: &Prepared, options: RunOptions) -> RunOutput {
     for tick in 0..=last_tick {
         let now = tick * dt_us;
         end_stamp = now;
-        let mut sink = Sink { keep: options.events, events: &mut raw_events };
+        let mut sink = Sink {
+            keep: options.events,
+            events: &mut raw_events,
+        };
         let truth = robot.pose();
         if let Some(g) = gyro.sample(now, robot.twist().1) {
-            navigator.handle(Reading::Gyro { stamp: g.stamp_us, yaw_rate_radps: g.yaw_rate_radps }, &mut sink);
+            navigator.handle(
+                Reading::Gyro {
+                    stamp: g.stamp_us,
+                    yaw_rate_radps: g.yaw_rate_radps,
+                },
+                &mut sink,
+            );
         }
         if let Some(e) = encoders.sample(now, robot.wheel_angles_rad()) {
-            let reading = Reading::Encoders { stamp: e.stamp_us, left_ticks: e.left_ticks, right_ticks: e.right_ticks };
+            let reading = Reading::Encoders {
+                stamp: e.stamp_us,
+                left_ticks: e.left_ticks,
+                right_ticks: e.right_ticks,
+            };
             navigator.handle(reading, &mut sink);
         }
         if let Some(h) = hall.sample(now, truth) {
-            navigator.handle(Reading::HallBar { stamp: h.stamp_us, pattern: h.pattern }, &mut sink);
+            navigator.handle(
+                Reading::HallBar {
+                    stamp: h.stamp_us,
+                    pattern: h.pattern,
+                },
+                &mut sink,
+            );
         }
         let step = navigator.control(now, &mut sink);
         let estimate = navigator.estimate();
@@ -95,9 +119,16 @@ pub fn run(prepared: &Prepared, options: RunOptions) -> RunOutput {
 
         let (v, omega) = robot.twist();
         let still = v.abs() < STILL_V_MPS && omega.abs() < STILL_OMEGA_RADPS;
-        still_since = if still { still_since.or(Some(now)) } else { None };
+        still_since = if still {
+            still_since.or(Some(now))
+        } else {
+            None
+        };
         let stood = still_since.is_some_and(|since| now - since >= STILL_FOR_US);
-        if step.reference.finished && stood && estimate.pose().position().distance_to(goal) <= ARRIVED_WITHIN_M {
+        if step.reference.finished
+            && stood
+            && estimate.pose().position().distance_to(goal) <= ARRIVED_WITHIN_M
+        {
             arrived = true;
             break;
         }
@@ -107,7 +138,18 @@ pub fn run(prepared: &Prepared, options: RunOptions) -> RunOutput {
         }
     }
     let counters = navigator.counters();
-    let summary = metrics.summary(prepared, arrived, end_stamp, &robot, hall.crossings(), counters);
+    let summary = metrics.summary(
+        prepared,
+        arrived,
+        end_stamp,
+        &robot,
+        hall.crossings(),
+        counters,
+    );
     let events = recorder.events(&raw_events);
-    RunOutput { summary, trajectory: recorder.into_rows(), events }
+    RunOutput {
+        summary,
+        trajectory: recorder.into_rows(),
+        events,
+    }
 }

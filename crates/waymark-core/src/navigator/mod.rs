@@ -40,7 +40,11 @@ use nalgebra::{Matrix1, RowVector4, Vector1};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Reading {
     /// Cumulative encoder counts of the left and right wheel.
-    Encoders { stamp: Stamp, left_ticks: i64, right_ticks: i64 },
+    Encoders {
+        stamp: Stamp,
+        left_ticks: i64,
+        right_ticks: i64,
+    },
     /// Yaw rate, rad/s, counter-clockwise.
     Gyro { stamp: Stamp, yaw_rate_radps: f64 },
     /// The Hall bar's pattern: bit i set while sensor i sees a magnet.
@@ -111,7 +115,12 @@ const STILL_SAMPLES_REPORTED: u32 = 100;
 
 impl<'a> Navigator<'a> {
     /// A navigator at the route's start, with the magnets it knows of.
-    pub fn new(config: NavigatorConfig, route: &'a Route, profile: SpeedProfile, magnets: &'a [Point]) -> Self {
+    pub fn new(
+        config: NavigatorConfig,
+        route: &'a Route,
+        profile: SpeedProfile,
+        magnets: &'a [Point],
+    ) -> Self {
         let e = &config.estimator;
         let ekf = Ekf::new(
             route.start_pose(),
@@ -152,11 +161,26 @@ impl<'a> Navigator<'a> {
     /// Takes one reading into the estimator.
     pub fn handle(&mut self, reading: Reading, events: &mut impl EventSink) {
         match reading {
-            Reading::Encoders { stamp, left_ticks, right_ticks } => self.on_encoders(stamp, left_ticks, right_ticks, events),
-            Reading::Gyro { stamp, yaw_rate_radps } => self.on_gyro(stamp, yaw_rate_radps, events),
+            Reading::Encoders {
+                stamp,
+                left_ticks,
+                right_ticks,
+            } => self.on_encoders(stamp, left_ticks, right_ticks, events),
+            Reading::Gyro {
+                stamp,
+                yaw_rate_radps,
+            } => self.on_gyro(stamp, yaw_rate_radps, events),
             Reading::HallBar { stamp, pattern } => {
                 let pose = self.ekf.pose();
-                self.fixer.on_pattern(&self.config, &mut self.ekf, &mut self.counters, pose, stamp, pattern, events)
+                self.fixer.on_pattern(
+                    &self.config,
+                    &mut self.ekf,
+                    &mut self.counters,
+                    pose,
+                    stamp,
+                    pattern,
+                    events,
+                )
             }
         }
     }
@@ -175,7 +199,13 @@ impl<'a> Navigator<'a> {
             Some(DropReason::NotUsedInMode) => {}
             Some(reason) => {
                 self.counters.dropped_gyro += 1;
-                events.emit(stamp, Event::ReadingDropped { sensor: Sensor::Gyro, reason });
+                events.emit(
+                    stamp,
+                    Event::ReadingDropped {
+                        sensor: Sensor::Gyro,
+                        reason,
+                    },
+                );
             }
             None => {
                 self.gyro.rate_sum_radps += rate;
@@ -188,32 +218,55 @@ impl<'a> Navigator<'a> {
     fn on_encoders(&mut self, stamp: Stamp, left: i64, right: i64, events: &mut impl EventSink) {
         let Some((last_stamp, last_left, last_right)) = self.last_encoders else {
             self.last_encoders = Some((stamp, left, right));
-            self.gyro = GyroWindow { last_stamp: self.gyro.last_stamp, ..GyroWindow::default() };
+            self.gyro = GyroWindow {
+                last_stamp: self.gyro.last_stamp,
+                ..GyroWindow::default()
+            };
             return;
         };
         if stamp <= last_stamp {
             self.counters.dropped_encoders += 1;
-            events.emit(stamp, Event::ReadingDropped { sensor: Sensor::Encoders, reason: DropReason::OutOfOrder });
+            events.emit(
+                stamp,
+                Event::ReadingDropped {
+                    sensor: Sensor::Encoders,
+                    reason: DropReason::OutOfOrder,
+                },
+            );
             return;
         }
         self.last_encoders = Some((stamp, left, right));
         let dt_s = crate::seconds_between(last_stamp, stamp);
         let per_tick = self.config.travel_per_tick_m();
-        let (left_m, right_m) = ((left - last_left) as f64 * per_tick, (right - last_right) as f64 * per_tick);
+        let (left_m, right_m) = (
+            (left - last_left) as f64 * per_tick,
+            (right - last_right) as f64 * per_tick,
+        );
         let window = core::mem::take(&mut self.gyro);
         self.gyro.last_stamp = window.last_stamp;
         let heading = if window.samples > 0 {
-            HeadingSource::Gyro { mean_rate_radps: window.rate_sum_radps / window.samples as f64 }
+            HeadingSource::Gyro {
+                mean_rate_radps: window.rate_sum_radps / window.samples as f64,
+            }
         } else {
             HeadingSource::Encoders
         };
         let e = &self.config.estimator;
         let before = self.ekf.pose();
-        self.ekf.predict(&e.process, self.config.drive.wheel_base_m, left_m, right_m, heading, dt_s);
+        self.ekf.predict(
+            &e.process,
+            self.config.drive.wheel_base_m,
+            left_m,
+            right_m,
+            heading,
+            dt_s,
+        );
         self.fixer.on_motion(before, self.ekf.pose());
         // Standing: no count moved, and the robot was commanded to stand (a slow creep can
         // leave the counts unchanged over one interval while it turns).
-        let standing = left == last_left && right == last_right && matches!(self.phase, Phase::Arrived | Phase::Stopped(_));
+        let standing = left == last_left
+            && right == last_right
+            && matches!(self.phase, Phase::Arrived | Phase::Stopped(_));
         match heading {
             HeadingSource::Gyro { mean_rate_radps } if e.zero_velocity_bias && standing => {
                 self.calibrate_bias(stamp, mean_rate_radps, window.samples, events)
@@ -224,17 +277,31 @@ impl<'a> Navigator<'a> {
 
     /// Zero-velocity update: standing still, the gyro reads its own bias. Only the bias is
     /// corrected, so the estimate of a standing robot does not move.
-    fn calibrate_bias(&mut self, stamp: Stamp, mean_rate: f64, samples: u32, events: &mut impl EventSink) {
+    fn calibrate_bias(
+        &mut self,
+        stamp: Stamp,
+        mean_rate: f64,
+        samples: u32,
+        events: &mut impl EventSink,
+    ) {
         let std = self.config.estimator.process.gyro_rate_std_radps;
         let r = Matrix1::new(std * std / samples as f64);
         let h = RowVector4::new(0.0, 0.0, 0.0, 1.0);
         let innovation = Vector1::new(mean_rate - self.ekf.gyro_bias_radps());
         let gate = self.config.estimator.heading_gate_chi2;
-        let applied = self.ekf.update_masked(&innovation, &h, &r, gate, [false, false, false, true]).is_ok();
+        let applied = self
+            .ekf
+            .update_masked(&innovation, &h, &r, gate, [false, false, false, true])
+            .is_ok();
         // Reported once per standstill, after a second of it, not at every sample.
         self.still_samples = if applied { self.still_samples + 1 } else { 0 };
         if self.still_samples == STILL_SAMPLES_REPORTED {
-            events.emit(stamp, Event::GyroBiasCalibrated { bias_radps: self.ekf.gyro_bias_radps() });
+            events.emit(
+                stamp,
+                Event::GyroBiasCalibrated {
+                    bias_radps: self.ekf.gyro_bias_radps(),
+                },
+            );
         }
     }
 
@@ -243,7 +310,11 @@ impl<'a> Navigator<'a> {
         let start = *self.start.get_or_insert(now);
         self.check_freshness(now, events);
         // The reference clock runs slower while degraded: it falls behind by the difference.
-        let clock_rate = if self.gyro_degraded { self.config.degraded_speed_ratio } else { 1.0 };
+        let clock_rate = if self.gyro_degraded {
+            self.config.degraded_speed_ratio
+        } else {
+            1.0
+        };
         if let Some(previous) = self.last_control.replace(now) {
             let lost = now.saturating_sub(previous) as f64 * (1.0 - clock_rate);
             self.reference_delay_us += lost as i64;
@@ -258,12 +329,19 @@ impl<'a> Navigator<'a> {
         let (twist, error) = track(&self.config.gains, pose, reference.pose, feedforward);
         let twist = self.govern(now, pose, reference, twist, events);
         let twist = self.config.drive.limit_keeping_curvature(twist);
-        ControlStep { wheels: self.config.drive.wheels_from_twist(twist), twist, reference, error, phase: self.phase }
+        ControlStep {
+            wheels: self.config.drive.wheels_from_twist(twist),
+            twist,
+            reference,
+            error,
+            phase: self.phase,
+        }
     }
 
     fn check_freshness(&mut self, now: Stamp, events: &mut impl EventSink) {
         let limit = self.config.encoder_stale_after_us;
-        let fresh = |last: Option<Stamp>, start: Stamp| now.saturating_sub(last.unwrap_or(start)) <= limit;
+        let fresh =
+            |last: Option<Stamp>, start: Stamp| now.saturating_sub(last.unwrap_or(start)) <= limit;
         let start = self.start.unwrap_or(now);
         let encoders_fresh = fresh(self.last_encoders.map(|e| e.0), start);
         match self.phase {
@@ -274,21 +352,39 @@ impl<'a> Navigator<'a> {
             }
             Phase::Tracking | Phase::Settling if !encoders_fresh => {
                 self.phase = Phase::Stopped(StopReason::EncodersStale);
-                events.emit(now, Event::Stopped { reason: StopReason::EncodersStale });
+                events.emit(
+                    now,
+                    Event::Stopped {
+                        reason: StopReason::EncodersStale,
+                    },
+                );
             }
             _ => {}
         }
         if !self.ekf.pose().is_finite() && !matches!(self.phase, Phase::Stopped(_)) {
             self.phase = Phase::Stopped(StopReason::EstimateInvalid);
-            events.emit(now, Event::Stopped { reason: StopReason::EstimateInvalid });
+            events.emit(
+                now,
+                Event::Stopped {
+                    reason: StopReason::EstimateInvalid,
+                },
+            );
         }
         if self.config.estimator.mode.uses_gyro() {
             let gyro_limit = self.config.gyro_stale_after_us;
-            let gyro_fresh = now.saturating_sub(self.gyro.last_stamp.unwrap_or(start)) <= gyro_limit;
+            let gyro_fresh =
+                now.saturating_sub(self.gyro.last_stamp.unwrap_or(start)) <= gyro_limit;
             if gyro_fresh == self.gyro_degraded {
                 self.gyro_degraded = !gyro_fresh;
                 let reason = SlowReason::GyroStale;
-                events.emit(now, if gyro_fresh { Event::Recovered { reason } } else { Event::Slowed { reason } });
+                events.emit(
+                    now,
+                    if gyro_fresh {
+                        Event::Recovered { reason }
+                    } else {
+                        Event::Slowed { reason }
+                    },
+                );
             }
         }
     }
@@ -296,13 +392,22 @@ impl<'a> Navigator<'a> {
     /// Re-times the reference so that it reads, now, the arc length where the robot is.
     fn retime(&mut self, now: Stamp) {
         let start = self.start.unwrap_or(now);
-        let here = self.route.project(self.ekf.pose().position(), 0.0, self.route.length_m());
+        let here = self
+            .route
+            .project(self.ekf.pose().position(), 0.0, self.route.length_m());
         let elapsed_us = now as i64 - start as i64;
         self.reference_delay_us = elapsed_us - (self.profile.time_at(here.s_m) * 1e6) as i64;
     }
 
     /// Applies the phase to the tracker's command: settling, arrival, stops, slowing.
-    fn govern(&mut self, now: Stamp, pose: Pose, reference: ReferenceState, twist: Twist, events: &mut impl EventSink) -> Twist {
+    fn govern(
+        &mut self,
+        now: Stamp,
+        pose: Pose,
+        reference: ReferenceState,
+        twist: Twist,
+        events: &mut impl EventSink,
+    ) -> Twist {
         if self.phase == Phase::Tracking && reference.finished {
             self.phase = Phase::Settling;
             events.emit(now, Event::ReferenceFinished);

@@ -21,7 +21,11 @@ impl From<anyhow::Error> for Failure {
 }
 
 #[derive(Parser)]
-#[command(name = "waymark", version, about = "Magnet-guided AGV navigation: simulate, compare and sweep")]
+#[command(
+    name = "waymark",
+    version,
+    about = "Magnet-guided AGV navigation: simulate, compare and sweep"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -66,7 +70,11 @@ pub fn main() -> Result<(), Failure> {
             // Help and version are successes; anything else is bad input (exit 2).
             let bad = e.use_stderr();
             let _ = e.print();
-            return if bad { Err(Failure::BadInput(anyhow::anyhow!("invalid command line"))) } else { Ok(()) };
+            return if bad {
+                Err(Failure::BadInput(anyhow::anyhow!("invalid command line")))
+            } else {
+                Ok(())
+            };
         }
     };
     match cli.command {
@@ -86,8 +94,16 @@ pub fn main() -> Result<(), Failure> {
 /// `extra` applied and every check passed.
 fn load(args: &CommonArgs, extra: Option<String>) -> Result<Prepared, Failure> {
     let mut overrides = Vec::new();
-    for text in args.set.iter().cloned().chain(args.seed.map(|s| format!("seed={s}"))).chain(extra) {
-        let o = Override::parse(&text).ok_or_else(|| Failure::BadInput(anyhow::anyhow!("--set {text}: expected KEY=VALUE")))?;
+    for text in args
+        .set
+        .iter()
+        .cloned()
+        .chain(args.seed.map(|s| format!("seed={s}")))
+        .chain(extra)
+    {
+        let o = Override::parse(&text).ok_or_else(|| {
+            Failure::BadInput(anyhow::anyhow!("--set {text}: expected KEY=VALUE"))
+        })?;
         overrides.push(o);
     }
     let scenario: Scenario = match &args.scenario {

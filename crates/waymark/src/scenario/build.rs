@@ -22,14 +22,19 @@ pub fn build_route(r: &RouteSpec) -> Result<Route, String> {
         .iter()
         .map(|s| match (s.line_m, s.arc_radius_m, s.turn_deg) {
             (Some(length_m), _, _) => SegmentSpec::Line { length_m },
-            (_, Some(radius_m), Some(turn)) => SegmentSpec::Arc { radius_m, turn_rad: deg_to_rad(turn) },
+            (_, Some(radius_m), Some(turn)) => SegmentSpec::Arc {
+                radius_m,
+                turn_rad: deg_to_rad(turn),
+            },
             _ => SegmentSpec::Line { length_m: 0.0 },
         })
         .collect();
     let start = Pose::new(r.start.x_m, r.start.y_m, deg_to_rad(r.start.heading_deg));
     Route::new(start, &specs).map_err(|e| match e {
         RouteError::NoSegments => "at least one segment".to_string(),
-        RouteError::TooManySegments { count } => format!("at most {MAX_SEGMENTS} segments, found {count}"),
+        RouteError::TooManySegments { count } => {
+            format!("at most {MAX_SEGMENTS} segments, found {count}")
+        }
         RouteError::BadSegment { index } => format!("segment {index} with a length or radius > 0"),
     })
 }
@@ -74,7 +79,8 @@ impl Prepared {
         let s = &scenario;
         let mode = EstimatorMode::from_name(&s.estimator.mode).ok_or("unknown estimator mode")?;
         let e = &s.estimator;
-        let travel_per_tick = core::f64::consts::PI * s.robot.wheel_diameter_m / s.sensors.encoders.ticks_per_rev as f64;
+        let travel_per_tick = core::f64::consts::PI * s.robot.wheel_diameter_m
+            / s.sensors.encoders.ticks_per_rev as f64;
         let encoder_period_s = 1.0 / s.sensors.encoders.rate_hz;
         let estimator = EstimatorConfig {
             mode,
@@ -104,9 +110,17 @@ impl Prepared {
             },
             wheel_diameter_m: s.robot.wheel_diameter_m,
             encoder_ticks_per_rev: s.sensors.encoders.ticks_per_rev,
-            bar: BarGeometry { count: h.count as u8, pitch_m: h.pitch_m, mount_forward_m: h.mount_forward_m },
+            bar: BarGeometry {
+                count: h.count as u8,
+                pitch_m: h.pitch_m,
+                mount_forward_m: h.mount_forward_m,
+            },
             estimator,
-            gains: TrackerGains { k1_per_s: s.controller.k1, k2_per_m2: s.controller.k2, k3_per_s: s.controller.k3 },
+            gains: TrackerGains {
+                k1_per_s: s.controller.k1,
+                k2_per_m2: s.controller.k2,
+                k3_per_s: s.controller.k3,
+            },
             goal_tolerance_m: e.goal_tolerance_m,
             encoder_stale_after_us: (e.encoder_stale_after_s.max(encoder_period_s) * 1e6) as u64,
             gyro_stale_after_us: (e.gyro_stale_after_s * 1e6) as u64,
@@ -135,9 +149,25 @@ impl Prepared {
             mount_forward_m: h.mount_forward_m,
             field_radius_m: h.field_radius_m,
         };
-        let magnets = s.map.magnets.iter().map(|m| Point::new(m.x_m, m.y_m)).collect();
+        let magnets = s
+            .map
+            .magnets
+            .iter()
+            .map(|m| Point::new(m.x_m, m.y_m))
+            .collect();
         let dt_us = (s.dt_s * 1e6).round() as u64;
-        Ok(Self { mode, route, profile, magnets, navigator, motors, gyro, hall, dt_us, scenario })
+        Ok(Self {
+            mode,
+            route,
+            profile,
+            magnets,
+            navigator,
+            motors,
+            gyro,
+            hall,
+            dt_us,
+            scenario,
+        })
     }
 
     /// Sets the estimator mode (for `compare` and `--estimator`).

@@ -29,7 +29,9 @@ impl Default for UltrasonicSpec {
     fn default() -> Self {
         Self {
             count: 12,
-            angles_deg: vec![-82.5, -67.5, -52.5, -37.5, -22.5, -7.5, 7.5, 22.5, 37.5, 52.5, 67.5, 82.5],
+            angles_deg: vec![
+                -82.5, -67.5, -52.5, -37.5, -22.5, -7.5, 7.5, 22.5, 37.5, 52.5, 67.5, 82.5,
+            ],
             mount_radius_m: 0.30,
             min_range_m: 0.3,
             max_range_m: 4.0,
@@ -70,13 +72,21 @@ impl Default for EstimatorSpec {
 
 impl Default for ControllerSpec {
     fn default() -> Self {
-        Self { k1: 1.0, k2: 25.0, k3: 3.0 }
+        Self {
+            k1: 1.0,
+            k2: 25.0,
+            k3: 3.0,
+        }
     }
 }
 
 impl Default for WeightsSpec {
     fn default() -> Self {
-        Self { target: 5.0, current: 2.0, previous: 2.0 }
+        Self {
+            target: 5.0,
+            current: 2.0,
+            previous: 2.0,
+        }
     }
 }
 

@@ -39,13 +39,19 @@ pub fn validate(s: &Scenario) -> Check {
     positive("dt_s", s.dt_s)?;
     positive("max_time_s", s.max_time_s)?;
     if s.dt_s < 1e-6 || (s.dt_s * 1e6 - (s.dt_s * 1e6).round()).abs() > 1e-6 {
-        return fail("dt_s", format!("a whole number of microseconds, found {}", s.dt_s));
+        return fail(
+            "dt_s",
+            format!("a whole number of microseconds, found {}", s.dt_s),
+        );
     }
     robot(s)?;
     route(s)?;
     for (i, m) in s.map.magnets.iter().enumerate() {
         if s.map.magnets[..i].iter().any(|o| o.name == m.name) {
-            return fail(format!("map.magnets[{i}].name"), format!("a unique magnet name, `{}` is used twice", m.name));
+            return fail(
+                format!("map.magnets[{i}].name"),
+                format!("a unique magnet name, `{}` is used twice", m.name),
+            );
         }
     }
     sensors(s)?;
@@ -84,16 +90,28 @@ fn route(s: &Scenario) -> Check {
                     return fail(key("turn_deg"), "a turn ≠ 0 (positive = left)");
                 }
             }
-            (None, Some(_), None) => return fail(key("turn_deg"), "`turn_deg` with `arc_radius_m`"),
-            (None, None, Some(_)) => return fail(key("arc_radius_m"), "`arc_radius_m` with `turn_deg`"),
-            _ => return fail(format!("route.segments[{i}]"), "either { line_m } or { arc_radius_m, turn_deg }"),
+            (None, Some(_), None) => {
+                return fail(key("turn_deg"), "`turn_deg` with `arc_radius_m`")
+            }
+            (None, None, Some(_)) => {
+                return fail(key("arc_radius_m"), "`arc_radius_m` with `turn_deg`")
+            }
+            _ => {
+                return fail(
+                    format!("route.segments[{i}]"),
+                    "either { line_m } or { arc_radius_m, turn_deg }",
+                )
+            }
         }
     }
     positive("route.cruise_speed_mps", r.cruise_speed_mps)?;
     positive("route.accel_mps2", r.accel_mps2)?;
     positive("route.decel_distance_m", r.decel_distance_m)?;
     if r.cruise_speed_mps > s.robot.max_speed_mps {
-        return fail("route.cruise_speed_mps", format!("at most robot.max_speed_mps = {}", s.robot.max_speed_mps));
+        return fail(
+            "route.cruise_speed_mps",
+            format!("at most robot.max_speed_mps = {}", s.robot.max_speed_mps),
+        );
     }
     let built = build_route(r).map_err(|e| ("route.segments".to_string(), e))?;
     let end = built.end_pose();
@@ -101,10 +119,15 @@ fn route(s: &Scenario) -> Check {
     if off > 1e-3 {
         return fail(
             "route.goal",
-            format!("the end of the segments within 1 mm: they end at ({:.4}, {:.4}), {:.4} m away", end.x_m, end.y_m, off),
+            format!(
+                "the end of the segments within 1 mm: they end at ({:.4}, {:.4}), {:.4} m away",
+                end.x_m, end.y_m, off
+            ),
         );
     }
-    build_profile(r, built.length_m()).map(|_| ()).map_err(|(key, e)| (key.to_string(), e))
+    build_profile(r, built.length_m())
+        .map(|_| ())
+        .map_err(|(key, e)| (key.to_string(), e))
 }
 
 fn sensors(s: &Scenario) -> Check {
@@ -116,17 +139,26 @@ fn sensors(s: &Scenario) -> Check {
     non_negative("sensors.encoders.slip_std", e.slip_std)?;
     for (i, d) in e.diameter_error.iter().enumerate() {
         if *d <= -1.0 {
-            return fail(format!("sensors.encoders.diameter_error[{i}]"), "a ratio > −1");
+            return fail(
+                format!("sensors.encoders.diameter_error[{i}]"),
+                "a ratio > −1",
+            );
         }
     }
     let imu = &s.sensors.imu;
     positive("sensors.imu.rate_hz", imu.rate_hz)?;
     non_negative("sensors.imu.gyro_noise_std_dps", imu.gyro_noise_std_dps)?;
-    non_negative("sensors.imu.gyro_bias_walk_dps_per_sqrt_s", imu.gyro_bias_walk_dps_per_sqrt_s)?;
+    non_negative(
+        "sensors.imu.gyro_bias_walk_dps_per_sqrt_s",
+        imu.gyro_bias_walk_dps_per_sqrt_s,
+    )?;
     let h = &s.sensors.hall_bar;
     positive("sensors.hall_bar.rate_hz", h.rate_hz)?;
     if h.count == 0 || h.count > 32 {
-        return fail("sensors.hall_bar.count", format!("a count in 1..=32, found {}", h.count));
+        return fail(
+            "sensors.hall_bar.count",
+            format!("a count in 1..=32, found {}", h.count),
+        );
     }
     positive("sensors.hall_bar.pitch_m", h.pitch_m)?;
     positive("sensors.hall_bar.field_radius_m", h.field_radius_m)?;
@@ -135,30 +167,55 @@ fn sensors(s: &Scenario) -> Check {
         return fail("sensors.ultrasonic.count", "a count > 0");
     }
     if u.count as usize != u.angles_deg.len() {
-        return fail("sensors.ultrasonic.count", format!("the number of angles_deg ({}), found {}", u.angles_deg.len(), u.count));
+        return fail(
+            "sensors.ultrasonic.count",
+            format!(
+                "the number of angles_deg ({}), found {}",
+                u.angles_deg.len(),
+                u.count
+            ),
+        );
     }
     positive("sensors.ultrasonic.mount_radius_m", u.mount_radius_m)?;
     positive("sensors.ultrasonic.min_range_m", u.min_range_m)?;
     if u.max_range_m <= u.min_range_m {
-        return fail("sensors.ultrasonic.max_range_m", format!("a range > min_range_m = {}", u.min_range_m));
+        return fail(
+            "sensors.ultrasonic.max_range_m",
+            format!("a range > min_range_m = {}", u.min_range_m),
+        );
     }
     positive("sensors.ultrasonic.beam_width_deg", u.beam_width_deg)?;
     positive("sensors.ultrasonic.rate_hz", u.rate_hz)?;
     non_negative("sensors.ultrasonic.noise_std_m", u.noise_std_m)?;
     probability("sensors.ultrasonic.nan_probability", u.nan_probability)?;
-    probability("sensors.ultrasonic.dropout_probability", u.dropout_probability)?;
-    probability("sensors.ultrasonic.phantom_probability", u.phantom_probability)
+    probability(
+        "sensors.ultrasonic.dropout_probability",
+        u.dropout_probability,
+    )?;
+    probability(
+        "sensors.ultrasonic.phantom_probability",
+        u.phantom_probability,
+    )
 }
 
 fn estimator(s: &Scenario) -> Check {
     let e = &s.estimator;
     if EstimatorMode::from_name(&e.mode).is_none() {
-        return fail("estimator.mode", format!("one of \"encoder\", \"encoder+imu\", \"encoder+imu+hall\", found \"{}\"", e.mode));
+        return fail(
+            "estimator.mode",
+            format!(
+                "one of \"encoder\", \"encoder+imu\", \"encoder+imu+hall\", found \"{}\"",
+                e.mode
+            ),
+        );
     }
     for (key, v) in [
         ("wheel_travel_std_ratio", e.wheel_travel_std_ratio),
         ("gyro_rate_std_dps", e.gyro_rate_std_dps),
-        ("gyro_bias_walk_dps_per_sqrt_s", e.gyro_bias_walk_dps_per_sqrt_s),
+        (
+            "gyro_bias_walk_dps_per_sqrt_s",
+            e.gyro_bias_walk_dps_per_sqrt_s,
+        ),
         ("initial_position_std_m", e.initial_position_std_m),
         ("initial_heading_std_deg", e.initial_heading_std_deg),
         ("initial_gyro_bias_std_dps", e.initial_gyro_bias_std_dps),
@@ -188,16 +245,28 @@ fn estimator(s: &Scenario) -> Check {
 fn avoidance(s: &Scenario) -> Check {
     let a = &s.avoidance;
     if a.grid_cells == 0 || a.grid_cells % 2 == 0 || a.grid_cells > 255 {
-        return fail("avoidance.grid_cells", format!("an odd count in 1..=255, found {}", a.grid_cells));
+        return fail(
+            "avoidance.grid_cells",
+            format!("an odd count in 1..=255, found {}", a.grid_cells),
+        );
     }
     if a.window_cells == 0 || a.window_cells % 2 == 0 || a.window_cells > a.grid_cells {
-        return fail("avoidance.window_cells", format!("an odd count ≤ grid_cells, found {}", a.window_cells));
+        return fail(
+            "avoidance.window_cells",
+            format!("an odd count ≤ grid_cells, found {}", a.window_cells),
+        );
     }
     positive("avoidance.cell_m", a.cell_m)?;
     positive("avoidance.sector_deg", a.sector_deg)?;
     let sectors = 360.0 / a.sector_deg;
     if (sectors - sectors.round()).abs() > 1e-9 || sectors.round() > 720.0 {
-        return fail("avoidance.sector_deg", format!("a sector that divides 360 into at most 720, found {}", a.sector_deg));
+        return fail(
+            "avoidance.sector_deg",
+            format!(
+                "a sector that divides 360 into at most 720, found {}",
+                a.sector_deg
+            ),
+        );
     }
     if a.wide_opening_sectors == 0 {
         return fail("avoidance.wide_opening_sectors", "a count > 0");
@@ -208,7 +277,10 @@ fn avoidance(s: &Scenario) -> Check {
     non_negative("avoidance.safety_distance_m", a.safety_distance_m)?;
     positive("avoidance.threshold_low", a.threshold_low)?;
     if a.threshold_high < a.threshold_low {
-        return fail("avoidance.threshold_high", format!("a threshold ≥ threshold_low = {}", a.threshold_low));
+        return fail(
+            "avoidance.threshold_high",
+            format!("a threshold ≥ threshold_low = {}", a.threshold_low),
+        );
     }
     if a.blocking_certainty == 0 || a.blocking_certainty > 15 {
         return fail("avoidance.blocking_certainty", "a certainty in 1..=15");
@@ -229,7 +301,12 @@ fn obstacles(s: &Scenario) -> Check {
                 positive(&key("box.width_m"), b.width_m)?;
                 positive(&key("box.depth_m"), b.depth_m)?;
             }
-            _ => return fail(format!("obstacles[{i}]"), "exactly one of `circle` or `box`"),
+            _ => {
+                return fail(
+                    format!("obstacles[{i}]"),
+                    "exactly one of `circle` or `box`",
+                )
+            }
         }
     }
     Ok(())
