@@ -14,5 +14,7 @@ pub mod imu;
 pub mod noise;
 pub mod robot;
 pub mod schedule;
+pub mod sonar;
+pub mod world;
 
 pub use robot::{MotorModel, TrueRobot};

@@ -1,0 +1,246 @@
+//! Ultrasonic range sensors: sensor i sits at `mount_radius_m` from the robot's centre on bearing
+//! `angles[i]`, pointing outward, and returns the nearest echo inside its cone (half-angle
+//! `beam_width/2`). They fire in turn, sensor i at (n + i/count)/`rate_hz`.
+//!
+//! Readings follow REP-117: a number in [min, max] (true range plus N(0, σ) noise, clamped);
+//! +Inf when nothing lies within `max_range_m`; −Inf when the echo is closer than `min_range_m`;
+//! NaN for an erroneous reading. Faults, drawn per firing: a reading lost (never delivered), a
+//! NaN, or a phantom echo at a uniform range. Every firing draws the same numbers whatever
+//! happens, so faults never shift the other draws.
+//!
+//! Nearest point of an obstacle inside a cone from its apex: for a disc, its nearest point if
+//! that lies inside the cone, else the nearer entry of the two edge rays into it; for a box,
+//! the nearest point of each edge if inside the cone, and the edge rays' crossings of the edges.
+
+use crate::noise::{Source, Stream};
+use crate::schedule::Schedule;
+use crate::world::{Obstacle, World};
+use waymark_core::geometry::{Point, Pose};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct SonarModel {
+    pub angles_rad: Vec<f64>,
+    pub mount_radius_m: f64,
+    pub min_range_m: f64,
+    pub max_range_m: f64,
+    pub beam_width_rad: f64,
+    pub rate_hz: f64,
+    pub noise_std_m: f64,
+    pub nan_probability: f64,
+    pub dropout_probability: f64,
+    pub phantom_probability: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SonarSample {
+    pub stamp_us: u64,
+    pub sensor: u8,
+    pub range_m: f64,
+}
+
+/// Range from the apex (origin, axis +x) to the nearest point of `o` inside the cone of
+/// half-angle `half`, with `o` given in the sensor's frame by `to_local`.
+fn cone_range(o: &Obstacle, sensor: Pose, half: f64) -> Option<f64> {
+    let local = |p: Point| {
+        let (x, y) = sensor.to_body(p);
+        Point::new(x, y)
+    };
+    let inside_cone = |p: Point| p.x_m > 0.0 && p.y_m.atan2(p.x_m).abs() <= half;
+    let edges = [(half.cos(), half.sin()), (half.cos(), -half.sin())];
+    match *o {
+        Obstacle::Circle { centre, radius_m } => {
+            let c = local(centre);
+            let d = c.x_m.hypot(c.y_m);
+            if d <= radius_m {
+                return Some(0.0);
+            }
+            if inside_cone(c) {
+                return Some(d - radius_m);
+            }
+            edges
+                .iter()
+                .filter_map(|&(ux, uy)| {
+                    let t0 = c.x_m * ux + c.y_m * uy;
+                    let perp2 = d * d - t0 * t0;
+                    (t0 > 0.0 && perp2 <= radius_m * radius_m).then(|| t0 - (radius_m * radius_m - perp2).sqrt())
+                })
+                .reduce(f64::min)
+        }
+        Obstacle::Box { .. } => {
+            let corners = o.corners()?.map(local);
+            let origin = Point::new(0.0, 0.0);
+            if o.distance(sensor.position()) == 0.0 {
+                return Some(0.0);
+            }
+            let mut best: Option<f64> = None;
+            let mut keep = |t: f64| best = Some(best.map_or(t, |b: f64| b.min(t)));
+            for k in 0..4 {
+                let (a, b) = (corners[k], corners[(k + 1) % 4]);
+                let (ex, ey) = (b.x_m - a.x_m, b.y_m - a.y_m);
+                let len2 = ex * ex + ey * ey;
+                let s = (-(a.x_m * ex + a.y_m * ey) / len2).clamp(0.0, 1.0);
+                let nearest = Point::new(a.x_m + s * ex, a.y_m + s * ey);
+                if inside_cone(nearest) {
+                    keep(nearest.distance_to(origin));
+                }
+                for &(ux, uy) in &edges {
+                    // Solve t·u = a + s·e for t > 0, s in [0, 1].
+                    let det = ux * (-ey) + uy * ex;
+                    if det.abs() < 1e-15 {
+                        continue;
+                    }
+                    let t = (a.x_m * (-ey) + a.y_m * ex) / det;
+                    let s = (ux * a.y_m - uy * a.x_m) / det;
+                    if t > 0.0 && (0.0..=1.0).contains(&s) {
+                        keep(t);
+                    }
+                }
+            }
+            best
+        }
+    }
+}
+
+/// The ring of range sensors.
+#[derive(Clone, Debug)]
+pub struct Sonars {
+    model: SonarModel,
+    schedules: Vec<Schedule>,
+    noise: Stream,
+    faults: Stream,
+}
+
+impl Sonars {
+    pub fn new(model: SonarModel, seed: u64) -> Self {
+        let count = model.angles_rad.len() as u64;
+        let schedules = (0..count).map(|i| Schedule::with_phase(model.rate_hz, i, count)).collect();
+        Self { model, schedules, noise: Stream::new(seed, Source::Sonar), faults: Stream::new(seed, Source::SonarFaults) }
+    }
+
+    pub fn model(&self) -> &SonarModel {
+        &self.model
+    }
+
+    /// The pose of sensor `i` (position and acoustic axis) on a robot at `robot`.
+    pub fn sensor_pose(&self, robot: Pose, i: usize) -> Pose {
+        let a = self.model.angles_rad[i];
+        let p = robot.transform_point(self.model.mount_radius_m * a.cos(), self.model.mount_radius_m * a.sin());
+        Pose::new(p.x_m, p.y_m, robot.heading_rad + a)
+    }
+
+    /// The true distance to the nearest echo of sensor `i`, if any lies within `max_range_m`.
+    pub fn true_range(&self, robot: Pose, world: &World, i: usize) -> Option<f64> {
+        let sensor = self.sensor_pose(robot, i);
+        let half = 0.5 * self.model.beam_width_rad;
+        let mut best: Option<f64> = None;
+        world.near(sensor.position(), self.model.max_range_m, |o| {
+            if let Some(r) = cone_range(o, sensor, half) {
+                best = Some(best.map_or(r, |b: f64| b.min(r)));
+            }
+        });
+        best.filter(|r| *r <= self.model.max_range_m)
+    }
+
+    /// The readings due at `now_us`, appended to `out`.
+    pub fn sample(&mut self, now_us: u64, robot: Pose, world: &World, out: &mut Vec<SonarSample>) {
+        for i in 0..self.schedules.len() {
+            if !self.schedules[i].take_due(now_us) {
+                continue;
+            }
+            let m = &self.model;
+            let (lost, nan, phantom, phantom_at) = (self.faults.uniform(), self.faults.uniform(), self.faults.uniform(), self.faults.uniform());
+            let noise = self.noise.gaussian(m.noise_std_m);
+            if lost < m.dropout_probability {
+                continue;
+            }
+            let range_m = if nan < m.nan_probability {
+                f64::NAN
+            } else if phantom < m.phantom_probability {
+                m.min_range_m + phantom_at * (m.max_range_m - m.min_range_m)
+            } else {
+                match self.true_range(robot, world, i) {
+                    None => f64::INFINITY,
+                    Some(r) if r < m.min_range_m => f64::NEG_INFINITY,
+                    Some(r) => (r + noise).clamp(m.min_range_m, m.max_range_m),
+                }
+            };
+            out.push(SonarSample { stamp_us: now_us, sensor: i as u8, range_m });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    const HALF: f64 = 12.5 * PI / 180.0;
+
+    /// Brute force: the nearest of many points sampled inside the cone and the obstacle.
+    fn brute(o: &Obstacle, sensor: Pose) -> Option<f64> {
+        let mut best: Option<f64> = None;
+        for a in 0..=400 {
+            let angle = -HALF + 2.0 * HALF * a as f64 / 400.0;
+            for k in 0..8000 {
+                let r = k as f64 * 0.0005;
+                let p = Pose::new(sensor.x_m, sensor.y_m, sensor.heading_rad + angle).transform_point(r, 0.0);
+                if o.distance(p) == 0.0 {
+                    best = Some(best.map_or(r, |b: f64| b.min(r)));
+                    break;
+                }
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn circle_echo_by_hand_and_by_brute_force() {
+        let sensor = Pose::new(0.0, 0.0, 0.0);
+        let ahead = Obstacle::Circle { centre: Point::new(2.0, 0.0), radius_m: 0.5 };
+        assert!((cone_range(&ahead, sensor, HALF).unwrap() - 1.5).abs() < 1e-12);
+        // Off axis: centre at 20° (outside the 12.5° cone) but the disc reaches into it.
+        let off = Obstacle::Circle { centre: Point::new(2.0 * 20f64.to_radians().cos(), 2.0 * 20f64.to_radians().sin()), radius_m: 0.4 };
+        let exact = cone_range(&off, sensor, HALF).unwrap();
+        assert!((exact - brute(&off, sensor).unwrap()).abs() < 1e-3, "{exact}");
+        let away = Obstacle::Circle { centre: Point::new(0.0, 2.0), radius_m: 0.3 };
+        assert_eq!(cone_range(&away, sensor, HALF), None);
+    }
+
+    #[test]
+    fn box_echo_by_hand_and_by_brute_force() {
+        let sensor = Pose::new(0.0, 0.0, 0.0);
+        let wall = Obstacle::Box { pose: Pose::new(1.5, 0.0, 0.0), width_m: 0.2, depth_m: 2.0 };
+        assert!((cone_range(&wall, sensor, HALF).unwrap() - 1.4).abs() < 1e-12);
+        let tilted = Obstacle::Box { pose: Pose::new(1.2, 0.4, 0.7), width_m: 0.5, depth_m: 0.3 };
+        let exact = cone_range(&tilted, sensor, HALF).unwrap();
+        assert!((exact - brute(&tilted, sensor).unwrap()).abs() < 1e-3, "{exact}");
+    }
+
+    #[test]
+    fn readings_follow_rep_117() {
+        let model = SonarModel {
+            angles_rad: vec![0.0],
+            mount_radius_m: 0.3,
+            min_range_m: 0.3,
+            max_range_m: 4.0,
+            beam_width_rad: 2.0 * HALF,
+            rate_hz: 100.0,
+            noise_std_m: 0.0,
+            nan_probability: 0.0,
+            dropout_probability: 0.0,
+            phantom_probability: 0.0,
+        };
+        let mut sonars = Sonars::new(model, 1);
+        let mut out = Vec::new();
+        let near = World::new(vec![Obstacle::Circle { centre: Point::new(0.5, 0.0), radius_m: 0.1 }]);
+        sonars.sample(0, Pose::default(), &near, &mut out);
+        let far = World::new(vec![Obstacle::Circle { centre: Point::new(6.0, 0.0), radius_m: 0.1 }]);
+        sonars.sample(10_000, Pose::default(), &far, &mut out);
+        let mid = World::new(vec![Obstacle::Circle { centre: Point::new(2.3, 0.0), radius_m: 0.5 }]);
+        sonars.sample(20_000, Pose::default(), &mid, &mut out);
+        let ranges: Vec<f64> = out.iter().map(|s| s.range_m).collect();
+        assert_eq!(ranges[0], f64::NEG_INFINITY, "0.1 m from the sensor: closer than min");
+        assert_eq!(ranges[1], f64::INFINITY);
+        assert!((ranges[2] - 1.5).abs() < 1e-12);
+    }
+}
