@@ -31,6 +31,7 @@ pub mod profile;
 pub mod reference;
 pub mod route;
 pub mod tracker;
+pub mod vfh;
 
 /// A reading's or a command's time: microseconds on the robot's monotonic clock.
 pub type Stamp = u64;

@@ -1,0 +1,170 @@
+//! VFH+ stage 1: the histogram grid (Borenstein & Koren's HIMM; ERRATA "Grid").
+//!
+//! Inputs: range readings with the sensor's world pose (m, rad). Output: a square grid of
+//! `cells` × `cells` certainty values 0..=15 at `cell_m`, kept centred on the robot.
+//!
+//! Update per reading (HIMM): along the acoustic axis, −1 on every cell before the echo and +3
+//! on the cell at the measured range, clamped to 0..=15. +Inf (no echo) clears along the axis
+//! to `max_range_m`; −Inf (closer than `min_range_m`) adds +3 at `min_range_m` on the axis (the
+//! nearest place the sensor can vouch for). NaN never reaches the grid.
+//!
+//! Scrolling: world cell (i, j) = (⌊x/cell⌋, ⌊y/cell⌋) is stored at (i mod n, j mod n); when
+//! the robot's cell moves, only the rows and columns that enter the grid are cleared, so what the
+//! grid holds survives the move.
+
+use crate::geometry::{Point, Pose};
+
+/// The largest grid side, in cells.
+pub const MAX_GRID_CELLS: usize = 129;
+
+/// A range reading as REP-117 defines it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Range {
+    Echo(f64),
+    /// +Inf: nothing within the maximum range.
+    NoEcho,
+    /// −Inf: something closer than the minimum range.
+    TooClose,
+}
+
+impl Range {
+    /// Classifies a reading; `None` for NaN.
+    pub fn from_reading(range_m: f64) -> Option<Self> {
+        match range_m {
+            r if r.is_nan() => None,
+            r if r == f64::INFINITY => Some(Range::NoEcho),
+            r if r == f64::NEG_INFINITY => Some(Range::TooClose),
+            r => Some(Range::Echo(r)),
+        }
+    }
+}
+
+/// The certainty grid.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HistogramGrid {
+    cells: [u8; MAX_GRID_CELLS * MAX_GRID_CELLS],
+    n: i32,
+    cell_m: f64,
+    /// World cell of the grid's centre.
+    centre: (i32, i32),
+}
+
+impl HistogramGrid {
+    /// An empty grid of `cells` (odd, ≤ [`MAX_GRID_CELLS`]) centred on `at`.
+    pub fn new(cells: usize, cell_m: f64, at: Point) -> Self {
+        let n = cells.clamp(1, MAX_GRID_CELLS) as i32;
+        let mut grid = Self { cells: [0; MAX_GRID_CELLS * MAX_GRID_CELLS], n, cell_m, centre: (0, 0) };
+        grid.centre = grid.cell_of(at);
+        grid
+    }
+
+    pub fn cell_m(&self) -> f64 {
+        self.cell_m
+    }
+
+    pub fn side(&self) -> usize {
+        self.n as usize
+    }
+
+    pub fn centre(&self) -> (i32, i32) {
+        self.centre
+    }
+
+    /// The world cell holding `p`.
+    pub fn cell_of(&self, p: Point) -> (i32, i32) {
+        (libm::floor(p.x_m / self.cell_m) as i32, libm::floor(p.y_m / self.cell_m) as i32)
+    }
+
+    /// The centre of world cell (i, j).
+    pub fn cell_centre(&self, (i, j): (i32, i32)) -> Point {
+        Point::new((i as f64 + 0.5) * self.cell_m, (j as f64 + 0.5) * self.cell_m)
+    }
+
+    fn contains(&self, (i, j): (i32, i32)) -> bool {
+        let h = self.n / 2;
+        (i - self.centre.0).abs() <= h && (j - self.centre.1).abs() <= h
+    }
+
+    fn index(&self, (i, j): (i32, i32)) -> usize {
+        (i.rem_euclid(self.n) * self.n + j.rem_euclid(self.n)) as usize
+    }
+
+    /// Certainty of world cell (i, j); 0 outside the grid.
+    pub fn get(&self, cell: (i32, i32)) -> u8 {
+        if self.contains(cell) {
+            self.cells[self.index(cell)]
+        } else {
+            0
+        }
+    }
+
+    /// Sets the certainty of world cell (i, j) (clamped to 15), e.g. to load a recorded grid.
+    pub fn set(&mut self, cell: (i32, i32), certainty: u8) {
+        if self.contains(cell) {
+            let k = self.index(cell);
+            self.cells[k] = certainty.min(15);
+        }
+    }
+
+    fn add(&mut self, cell: (i32, i32), delta: i8) {
+        if self.contains(cell) {
+            let k = self.index(cell);
+            self.cells[k] = (self.cells[k] as i16 + delta as i16).clamp(0, 15) as u8;
+        }
+    }
+
+    /// Re-centres the grid on `at`, clearing only the cells that enter it.
+    pub fn recentre(&mut self, at: Point) {
+        let new = self.cell_of(at);
+        let (di, dj) = (new.0 - self.centre.0, new.1 - self.centre.1);
+        if di == 0 && dj == 0 {
+            return;
+        }
+        let h = self.n / 2;
+        if di.abs() >= self.n || dj.abs() >= self.n {
+            self.cells = [0; MAX_GRID_CELLS * MAX_GRID_CELLS];
+            self.centre = new;
+            return;
+        }
+        self.centre = new;
+        // Columns (i) that entered: those beyond the old edge in the direction of motion.
+        let entering_i = if di > 0 { (new.0 + h - di + 1)..=(new.0 + h) } else { (new.0 - h)..=(new.0 - h - di - 1) };
+        for i in entering_i {
+            for j in (new.1 - h)..=(new.1 + h) {
+                let k = self.index((i, j));
+                self.cells[k] = 0;
+            }
+        }
+        let entering_j = if dj > 0 { (new.1 + h - dj + 1)..=(new.1 + h) } else { (new.1 - h)..=(new.1 - h - dj - 1) };
+        for j in entering_j {
+            for i in (new.0 - h)..=(new.0 + h) {
+                let k = self.index((i, j));
+                self.cells[k] = 0;
+            }
+        }
+    }
+
+    /// The HIMM update of one reading from a sensor at `sensor` (position and acoustic axis).
+    pub fn update(&mut self, sensor: Pose, range: Range, min_range_m: f64, max_range_m: f64) {
+        let (clear_to, hit) = match range {
+            Range::Echo(r) => (r, Some(r)),
+            Range::NoEcho => (max_range_m, None),
+            Range::TooClose => (0.0, Some(min_range_m)),
+        };
+        let hit_cell = hit.map(|r| self.cell_of(sensor.transform_point(r, 0.0)));
+        let step = 0.5 * self.cell_m;
+        let mut last = None;
+        let mut t = 0.0;
+        while t < clear_to {
+            let cell = self.cell_of(sensor.transform_point(t, 0.0));
+            if Some(cell) != last && Some(cell) != hit_cell {
+                self.add(cell, -1);
+            }
+            last = Some(cell);
+            t += step;
+        }
+        if let Some(cell) = hit_cell {
+            self.add(cell, 3);
+        }
+    }
+}

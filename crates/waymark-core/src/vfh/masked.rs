@@ -1,0 +1,80 @@
+//! VFH+ stage 4: the masked polar histogram (paper Eqs. 27-31 with ERRATA).
+//!
+//! Inputs: the binary histogram, the grid around the robot, its heading θ, the turning radius
+//! R = |v|/ω_max (from the current speed and the turn-rate limit), and r = robot radius +
+//! safety distance. Output: H^m (blocked or free per sector) and the limit angles φ_r, φ_l.
+//!
+//! Turning circles (ERRATA Eq. 27): right centre (R sin θ, −R cos θ), left (−R sin θ, R cos θ)
+//! relative to the robot. A cell with certainty ≥ `blocking_certainty` (its own threshold,
+//! ERRATA Eq. 31) at offset (Δx, Δy) and direction β blocks the right side if β is right of θ
+//! and left of φ_r and (Δx − x_r)² + (Δy − y_r)² < (R + r)² (condition 1; squared distances),
+//! and the left side likewise with the left centre (condition 2); φ_r or φ_l then moves to β.
+//! Both start at θ + π. H^m_k is free only if H^b_k is free and kα lies between φ_r and φ_l
+//! through θ.
+
+use super::binary::BinaryHistogram;
+use super::grid::HistogramGrid;
+use super::polar::{WindowGeometry, MAX_SECTORS};
+use crate::angle::wrap_angle;
+use core::f64::consts::PI;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MaskedHistogram {
+    pub blocked: [bool; MAX_SECTORS],
+    pub sectors: usize,
+    /// φ_r and φ_l relative to θ: the free arc is [right, left] (rad, right ≤ 0 ≤ left).
+    pub right_limit_rad: f64,
+    pub left_limit_rad: f64,
+}
+
+impl MaskedHistogram {
+    pub fn as_slice(&self) -> &[bool] {
+        &self.blocked[..self.sectors]
+    }
+}
+
+/// Whether an obstacle cell at (dx, dy) from the robot lies within R + r of the turning
+/// centre (cx, cy): conditions 1 and 2 of Eqs. 29/30.
+pub fn blocks(dx: f64, dy: f64, cx: f64, cy: f64, turn_radius_m: f64, r_m: f64) -> bool {
+    let (ex, ey) = (dx - cx, dy - cy);
+    ex * ex + ey * ey < (turn_radius_m + r_m) * (turn_radius_m + r_m)
+}
+
+/// The turning centres (right, left) relative to the robot (ERRATA Eq. 27).
+pub fn turning_centres(heading_rad: f64, turn_radius_m: f64) -> ((f64, f64), (f64, f64)) {
+    let (s, c) = libm::sincos(heading_rad);
+    ((turn_radius_m * s, -turn_radius_m * c), (-turn_radius_m * s, turn_radius_m * c))
+}
+
+#[allow(clippy::too_many_arguments)]
+pub fn masked_histogram(
+    binary: &BinaryHistogram,
+    grid: &HistogramGrid,
+    robot_cell: (i32, i32),
+    window: &WindowGeometry,
+    heading_rad: f64,
+    turn_radius_m: f64,
+    r_m: f64,
+    blocking_certainty: u8,
+) -> MaskedHistogram {
+    let ((xr, yr), (xl, yl)) = turning_centres(heading_rad, turn_radius_m);
+    let (mut right, mut left) = (-PI, PI);
+    for cell in window.cells() {
+        if grid.get((robot_cell.0 + cell.di, robot_cell.1 + cell.dj)) < blocking_certainty {
+            continue;
+        }
+        let relative = wrap_angle(cell.beta_rad - heading_rad);
+        if relative < 0.0 && relative > right && blocks(cell.dx_m, cell.dy_m, xr, yr, turn_radius_m, r_m) {
+            right = relative;
+        } else if relative > 0.0 && relative < left && blocks(cell.dx_m, cell.dy_m, xl, yl, turn_radius_m, r_m) {
+            left = relative;
+        }
+    }
+    let n = binary.sectors;
+    let mut blocked = [true; MAX_SECTORS];
+    for (k, b) in blocked.iter_mut().enumerate().take(n) {
+        let relative = wrap_angle(k as f64 * window.sector_rad - heading_rad);
+        *b = binary.blocked[k] || relative < right || relative > left;
+    }
+    MaskedHistogram { blocked, sectors: n, right_limit_rad: right, left_limit_rad: left }
+}

@@ -1,0 +1,147 @@
+//! VFH+ obstacle avoidance (Ulrich & Borenstein, ICRA 1998; paper Sect. 3.2 with ERRATA), one
+//! stage per module: [`grid`] (HIMM certainty grid), [`polar`] (active window, primary
+//! histogram), [`binary`] (hysteresis), [`masked`] (turning circles), [`select`] (openings,
+//! candidates, cost). [`Vfh`] holds their state and runs one cycle.
+//!
+//! Inputs of a cycle: the robot's pose (m, rad, world frame), its speed (m/s) and the direction
+//! of its target (rad, world frame). Output: a [`Steering`]: the chosen sector (direction kα,
+//! counter-clockwise from world +x), or no free direction. VFH+ gives a direction only; the
+//! speed comes from the tracker and a clearance rule (ERRATA 3.2; see the navigator).
+//!
+//! The histograms of the last cycle stay readable ([`Vfh::primary`], [`Vfh::binary`],
+//! [`Vfh::masked`]) for plots such as the paper's Fig. 9.
+
+pub mod binary;
+pub mod grid;
+pub mod masked;
+pub mod polar;
+pub mod select;
+
+pub use select::{CostWeights, Steering};
+
+use crate::geometry::{Point, Pose};
+use binary::BinaryHistogram;
+use grid::{HistogramGrid, Range};
+use masked::{masked_histogram, MaskedHistogram};
+use polar::{primary_histogram, sector_of, PolarHistogram, WindowGeometry};
+
+/// VFH+ parameters (defaults in `docs/scenarios.md`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VfhConfig {
+    pub grid_cells: usize,
+    pub cell_m: f64,
+    pub window_cells: usize,
+    pub sectors: usize,
+    pub wide_opening_sectors: usize,
+    pub weights: CostWeights,
+    pub robot_radius_m: f64,
+    pub safety_distance_m: f64,
+    pub threshold_low: f64,
+    pub threshold_high: f64,
+    /// Certainty from which a cell can block a side of the masked histogram.
+    pub blocking_certainty: u8,
+    /// b of m = c²(a − b d²), 1/m²; a follows from a − b·d_max² = 1.
+    pub b_per_m2: f64,
+    pub max_turn_rate_radps: f64,
+}
+
+impl VfhConfig {
+    /// r of Eq. 23: robot radius plus safety distance.
+    pub fn enlargement_radius_m(&self) -> f64 {
+        self.robot_radius_m + self.safety_distance_m
+    }
+}
+
+/// The state of VFH+ across cycles.
+#[derive(Clone, Debug)]
+pub struct Vfh {
+    config: VfhConfig,
+    window: WindowGeometry,
+    grid: HistogramGrid,
+    primary: PolarHistogram,
+    binary: BinaryHistogram,
+    masked: MaskedHistogram,
+    previous: Option<usize>,
+}
+
+impl Vfh {
+    pub fn new(config: VfhConfig, at: Point) -> Self {
+        let window = WindowGeometry::new(config.window_cells, config.cell_m, config.sectors, config.enlargement_radius_m(), config.b_per_m2);
+        let n = window.sectors();
+        Self {
+            grid: HistogramGrid::new(config.grid_cells, config.cell_m, at),
+            primary: PolarHistogram::zero(n),
+            binary: BinaryHistogram::free(n),
+            masked: MaskedHistogram { blocked: [false; polar::MAX_SECTORS], sectors: n, right_limit_rad: 0.0, left_limit_rad: 0.0 },
+            previous: None,
+            window,
+            config,
+        }
+    }
+
+    pub fn config(&self) -> &VfhConfig {
+        &self.config
+    }
+
+    pub fn grid(&self) -> &HistogramGrid {
+        &self.grid
+    }
+
+    pub fn primary(&self) -> &PolarHistogram {
+        &self.primary
+    }
+
+    pub fn binary(&self) -> &BinaryHistogram {
+        &self.binary
+    }
+
+    pub fn masked(&self) -> &MaskedHistogram {
+        &self.masked
+    }
+
+    pub fn sectors(&self) -> usize {
+        self.window.sectors()
+    }
+
+    /// The direction of sector `k`, rad in (−π, π].
+    pub fn sector_heading(&self, k: usize) -> f64 {
+        crate::angle::wrap_angle(k as f64 * self.window.sector_rad())
+    }
+
+    /// Takes one range reading from a sensor at `sensor`, the grid kept centred on `robot`.
+    pub fn integrate(&mut self, robot: Point, sensor: Pose, range: Range, min_range_m: f64, max_range_m: f64) {
+        self.grid.recentre(robot);
+        self.grid.update(sensor, range, min_range_m, max_range_m);
+    }
+
+    /// One VFH+ cycle (module docs).
+    pub fn cycle(&mut self, pose: Pose, speed_mps: f64, target_rad: f64) -> Steering {
+        let c = self.config;
+        self.grid.recentre(pose.position());
+        let robot_cell = self.grid.cell_of(pose.position());
+        self.primary = primary_histogram(&self.grid, robot_cell, &self.window);
+        self.binary.update(&self.primary, c.threshold_low, c.threshold_high);
+        let turn_radius = libm::fabs(speed_mps) / c.max_turn_rate_radps;
+        self.masked = masked_histogram(
+            &self.binary,
+            &self.grid,
+            robot_cell,
+            &self.window,
+            pose.heading_rad,
+            turn_radius,
+            c.enlargement_radius_m(),
+            c.blocking_certainty,
+        );
+        let n = self.sectors();
+        let target = sector_of(target_rad, n);
+        let current = sector_of(pose.heading_rad, n);
+        let steering = select::select(self.masked.as_slice(), c.wide_opening_sectors, target, current, self.previous, &c.weights);
+        if let Steering::Direction { sector } = steering {
+            self.previous = Some(sector);
+        }
+        steering
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,144 @@
+//! VFH+ stage 2: the active window and the primary polar histogram (Ulrich & Borenstein 1998;
+//! paper Eqs. 21-25 with ERRATA).
+//!
+//! Inputs: the grid, the robot's cell, the window side (cells), the sector count n = 360°/α, and
+//! the enlargement radius r = robot radius + safety distance (m). Output: H^p, n sector values.
+//!
+//! For every window cell at offset (Δx, Δy) from the robot (measured from the centre of the
+//! robot's cell, as VFH+ does, so the geometry of the window is computed once):
+//! β = atan2(Δy, Δx) (from the robot to the cell; ERRATA Eq. 21), d = |(Δx, Δy)|,
+//! m = c²·(a − b·d²) with a − b·d_max² = 1 (ERRATA Eq. 22; b = `b_per_m2`, d_max the distance to
+//! the window's corner cell), γ = asin(r/d), clamped to π/2 when d ≤ r (Eq. 23), and
+//! H^p_k = Σ m over the cells with kα ∈ [β − γ, β + γ] (Eqs. 24/25). Sector k is the direction kα,
+//! counter-clockwise from the world's +x; all sector arithmetic is modulo n.
+
+use super::grid::HistogramGrid;
+use core::f64::consts::{FRAC_PI_2, PI};
+
+/// The largest active window side, in cells.
+pub const MAX_WINDOW_CELLS: usize = 65;
+/// The most sectors a histogram holds.
+pub const MAX_SECTORS: usize = 360;
+
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(super) struct WindowCell {
+    pub di: i32,
+    pub dj: i32,
+    pub dx_m: f64,
+    pub dy_m: f64,
+    pub beta_rad: f64,
+    factor: f64,
+    first_sector: i32,
+    sector_count: i32,
+}
+
+/// The window's geometry, computed once for a configuration.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WindowGeometry {
+    pub(super) cells: [WindowCell; MAX_WINDOW_CELLS * MAX_WINDOW_CELLS],
+    pub(super) count: usize,
+    pub(super) sectors: usize,
+    pub(super) sector_rad: f64,
+}
+
+/// Enlargement angle γ = asin(r/d), π/2 when d ≤ r (Eq. 23).
+pub fn enlargement_angle(robot_and_safety_m: f64, distance_m: f64) -> f64 {
+    if distance_m <= robot_and_safety_m {
+        FRAC_PI_2
+    } else {
+        libm::asin(robot_and_safety_m / distance_m)
+    }
+}
+
+/// The sector holding direction `angle_rad` (nearest kα), modulo n.
+pub fn sector_of(angle_rad: f64, sectors: usize) -> usize {
+    let alpha = 2.0 * PI / sectors as f64;
+    (libm::round(angle_rad / alpha) as i64).rem_euclid(sectors as i64) as usize
+}
+
+impl WindowGeometry {
+    pub fn new(window_cells: usize, cell_m: f64, sectors: usize, robot_and_safety_m: f64, b_per_m2: f64) -> Self {
+        let side = window_cells.clamp(1, MAX_WINDOW_CELLS) as i32;
+        let sectors = sectors.clamp(1, MAX_SECTORS);
+        let h = side / 2;
+        let sector_rad = 2.0 * PI / sectors as f64;
+        let d_max = libm::sqrt(2.0) * h as f64 * cell_m;
+        let a = 1.0 + b_per_m2 * d_max * d_max;
+        let mut cells = [WindowCell::default(); MAX_WINDOW_CELLS * MAX_WINDOW_CELLS];
+        let mut count = 0;
+        for di in -h..=h {
+            for dj in -h..=h {
+                if di == 0 && dj == 0 {
+                    continue;
+                }
+                let (dx_m, dy_m) = (di as f64 * cell_m, dj as f64 * cell_m);
+                let d = libm::hypot(dx_m, dy_m);
+                let beta_rad = libm::atan2(dy_m, dx_m);
+                let gamma = enlargement_angle(robot_and_safety_m, d);
+                // The interval is closed: a sector on its edge (a tangent ray) counts, also when
+                // rounding puts the edge a hair beyond the sector.
+                let first = libm::ceil((beta_rad - gamma) / sector_rad - 1e-9) as i32;
+                let last = libm::floor((beta_rad + gamma) / sector_rad + 1e-9) as i32;
+                let sector_count = (last - first + 1).clamp(0, sectors as i32);
+                cells[count] = WindowCell {
+                    di,
+                    dj,
+                    dx_m,
+                    dy_m,
+                    beta_rad,
+                    factor: a - b_per_m2 * d * d,
+                    first_sector: first,
+                    sector_count,
+                };
+                count += 1;
+            }
+        }
+        Self { cells, count, sectors, sector_rad }
+    }
+
+    pub fn sectors(&self) -> usize {
+        self.sectors
+    }
+
+    pub fn sector_rad(&self) -> f64 {
+        self.sector_rad
+    }
+
+    pub(super) fn cells(&self) -> &[WindowCell] {
+        &self.cells[..self.count]
+    }
+}
+
+/// A polar histogram: one value a sector.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PolarHistogram {
+    pub values: [f64; MAX_SECTORS],
+    pub sectors: usize,
+}
+
+impl PolarHistogram {
+    pub fn zero(sectors: usize) -> Self {
+        Self { values: [0.0; MAX_SECTORS], sectors }
+    }
+
+    pub fn as_slice(&self) -> &[f64] {
+        &self.values[..self.sectors]
+    }
+}
+
+/// H^p of the window around the robot's cell `robot_cell`.
+pub fn primary_histogram(grid: &HistogramGrid, robot_cell: (i32, i32), window: &WindowGeometry) -> PolarHistogram {
+    let n = window.sectors as i32;
+    let mut h = PolarHistogram::zero(window.sectors);
+    for cell in window.cells() {
+        let c = grid.get((robot_cell.0 + cell.di, robot_cell.1 + cell.dj));
+        if c == 0 {
+            continue;
+        }
+        let m = (c as f64) * (c as f64) * cell.factor;
+        for k in cell.first_sector..cell.first_sector + cell.sector_count {
+            h.values[k.rem_euclid(n) as usize] += m;
+        }
+    }
+    h
+}

@@ -1,0 +1,203 @@
+//! VFH+ against values computed by hand and by a brute-force reference written here.
+
+use super::grid::{HistogramGrid, Range};
+use super::masked::{masked_histogram, turning_centres};
+use super::polar::{enlargement_angle, primary_histogram, sector_of, WindowGeometry};
+use super::select::{candidates, openings, sector_distance, select, CostWeights, Steering};
+use super::binary::BinaryHistogram;
+use crate::angle::deg_to_rad;
+use crate::geometry::{Point, Pose};
+use core::f64::consts::{FRAC_PI_2, PI};
+
+extern crate std;
+use std::vec::Vec;
+
+const R_ENLARGE: f64 = 0.4;
+
+fn window() -> WindowGeometry {
+    WindowGeometry::new(33, 0.1, 72, R_ENLARGE, 1.0)
+}
+
+#[test]
+fn sectors_across_the_seam() {
+    assert_eq!(sector_of(PI, 72), 36);
+    assert_eq!(sector_of(-PI, 72), 36);
+    assert_eq!(sector_of(deg_to_rad(-5.0), 72), 71);
+    assert_eq!(sector_of(deg_to_rad(355.0), 72), 71);
+    assert_eq!(sector_of(deg_to_rad(-2.4), 72), 0);
+    assert_eq!(sector_of(deg_to_rad(2.6), 72), 1);
+    assert_eq!(sector_distance(71, 1, 72), 2);
+    assert_eq!(sector_distance(0, 36, 72), 36);
+    assert_eq!(sector_distance(10, 70, 72), 12);
+}
+
+#[test]
+fn enlargement_angle_by_hand() {
+    assert!((enlargement_angle(0.4, 0.8) - PI / 6.0).abs() < 1e-12);
+    assert_eq!(enlargement_angle(0.4, 0.3), FRAC_PI_2);
+    assert_eq!(enlargement_angle(0.4, 0.4), FRAC_PI_2);
+}
+
+#[test]
+fn one_cell_ahead_by_hand() {
+    let mut grid = HistogramGrid::new(81, 0.1, Point::new(0.05, 0.05));
+    let robot = grid.cell_of(Point::new(0.05, 0.05));
+    grid.set((robot.0 + 5, robot.1), 15);
+    let h = primary_histogram(&grid, robot, &window());
+    // d = 0.5 m, β = 0, γ = asin(0.4/0.5) = 53.13°: sectors −10..=10 (−50°..50°).
+    // a = 1 + b·d_max² with d_max = √2·16·0.1: m = 15²·(a − 0.25).
+    let a = 1.0 + 2.0 * 1.6 * 1.6;
+    let m = 225.0 * (a - 0.25);
+    for k in 0..72 {
+        let expected = if k <= 10 || k >= 62 { m } else { 0.0 };
+        assert!((h.values[k] - expected).abs() < 1e-9, "sector {k}: {}", h.values[k]);
+    }
+}
+
+/// Brute force Eqs. 21-25: every window cell, every sector, angles compared directly.
+fn brute_primary(grid: &HistogramGrid, robot: (i32, i32)) -> Vec<f64> {
+    let (h, cell, n) = (16, 0.1, 72);
+    let d_max = (2.0f64).sqrt() * h as f64 * cell;
+    let a = 1.0 + d_max * d_max;
+    let mut out = std::vec![0.0; n];
+    for di in -h..=h {
+        for dj in -h..=h {
+            let c = grid.get((robot.0 + di, robot.1 + dj)) as f64;
+            if c == 0.0 || (di == 0 && dj == 0) {
+                continue;
+            }
+            let (dx, dy) = (di as f64 * cell, dj as f64 * cell);
+            let d = (dx * dx + dy * dy).sqrt();
+            let beta = dy.atan2(dx);
+            let gamma = if d <= R_ENLARGE { FRAC_PI_2 } else { (R_ENLARGE / d).asin() };
+            for (k, v) in out.iter_mut().enumerate() {
+                let angle = k as f64 * 5.0f64.to_radians();
+                // Is kα within [β − γ, β + γ], modulo 2π?
+                let off = crate::angle::wrap_angle(angle - beta).abs();
+                if off <= gamma + 1e-12 {
+                    *v += c * c * (a - d * d);
+                }
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn primary_histogram_matches_brute_force() {
+    let mut grid = HistogramGrid::new(81, 0.1, Point::new(1.03, -0.47));
+    let robot = grid.cell_of(Point::new(1.03, -0.47));
+    for k in 0..60i32 {
+        let cell = (robot.0 + (k * 7 % 31) - 15, robot.1 + (k * 11 % 29) - 14);
+        grid.set(cell, (k % 15 + 1) as u8);
+    }
+    let fast = primary_histogram(&grid, robot, &window());
+    let slow = brute_primary(&grid, robot);
+    for k in 0..72 {
+        assert!((fast.values[k] - slow[k]).abs() < 1e-6 * slow[k].max(1.0), "sector {k}: {} vs {}", fast.values[k], slow[k]);
+    }
+}
+
+#[test]
+fn turning_circles_block_each_side_per_the_corrected_equations() {
+    // Heading 0, R = 1 m: right centre (0, −1), left centre (0, 1) (ERRATA Eq. 27).
+    let ((xr, yr), (xl, yl)) = turning_centres(0.0, 1.0);
+    assert!(xr.abs() < 1e-12 && (yr + 1.0).abs() < 1e-12 && xl.abs() < 1e-12 && (yl - 1.0).abs() < 1e-12);
+    let at = Point::new(0.05, 0.05);
+    let mut grid = HistogramGrid::new(81, 0.1, at);
+    let robot = grid.cell_of(at);
+    // (0.5, −0.5): 0.71 m from the right centre < R + r = 1.4: blocks right at β = −45°.
+    grid.set((robot.0 + 5, robot.1 - 5), 15);
+    // (1.5, 1.5): 1.58 m from the left centre > 1.4: does not block.
+    grid.set((robot.0 + 15, robot.1 + 15), 15);
+    let free = BinaryHistogram::free(72);
+    let m = masked_histogram(&free, &grid, robot, &window(), 0.0, 1.0, R_ENLARGE, 3);
+    assert!((m.right_limit_rad + PI / 4.0).abs() < 1e-12);
+    assert_eq!(m.left_limit_rad, PI);
+    // Sectors right of −45° are masked; −45° itself and everything to the left stay free.
+    assert!(m.blocked[62] && !m.blocked[63] && !m.blocked[0] && !m.blocked[30]);
+    // (0.3, 0.6): 0.5 m from the left centre: blocks left at atan2(0.6, 0.3).
+    grid.set((robot.0 + 3, robot.1 + 6), 15);
+    let m = masked_histogram(&free, &grid, robot, &window(), 0.0, 1.0, R_ENLARGE, 3);
+    assert!((m.left_limit_rad - 0.6f64.atan2(0.3)).abs() < 1e-12);
+    // Below the blocking certainty a cell blocks nothing.
+    let mut faint = HistogramGrid::new(81, 0.1, at);
+    faint.set((robot.0 + 5, robot.1 - 5), 2);
+    let m = masked_histogram(&free, &faint, robot, &window(), 0.0, 1.0, R_ENLARGE, 3);
+    assert_eq!((m.right_limit_rad, m.left_limit_rad), (-PI, PI));
+}
+
+fn collect_openings(blocked: &[bool]) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    openings(blocked, |k, w| out.push((k, w)));
+    out
+}
+
+#[test]
+fn narrow_and_wide_openings_and_their_candidates() {
+    let mut blocked = [true; 72];
+    blocked[10..=14].iter_mut().for_each(|b| *b = false);
+    blocked[30..=59].iter_mut().for_each(|b| *b = false);
+    assert_eq!(collect_openings(&blocked), std::vec![(10, 5), (30, 30)]);
+    let mut narrow = Vec::new();
+    candidates(10, 5, 72, 16, 0, |c| narrow.push(c));
+    assert_eq!(narrow, std::vec![12]);
+    let mut wide = Vec::new();
+    candidates(30, 30, 72, 16, 45, |c| wide.push(c));
+    assert_eq!(wide, std::vec![38, 51, 45]);
+    let mut wide_target_outside = Vec::new();
+    candidates(30, 30, 72, 16, 20, |c| wide_target_outside.push(c));
+    assert_eq!(wide_target_outside, std::vec![38, 51]);
+    // An opening across the seam (68..=71, 0..=3) is one opening; its midpoint is 71.
+    let mut seam = [true; 72];
+    for k in [68, 69, 70, 71, 0, 1, 2, 3] {
+        seam[k] = false;
+    }
+    assert_eq!(collect_openings(&seam), std::vec![(68, 8)]);
+    let mut mid = Vec::new();
+    candidates(68, 8, 72, 16, 0, |c| mid.push(c));
+    assert_eq!(mid, std::vec![71]);
+}
+
+#[test]
+fn cost_wraps_around_and_no_free_direction_is_explicit() {
+    let w = CostWeights { target: 5.0, current: 2.0, previous: 2.0 };
+    let mut blocked = [true; 72];
+    for k in [70, 71, 0, 1] {
+        blocked[k] = false;
+    }
+    blocked[30] = false;
+    // Target and heading at sector 2: the seam opening's midpoint 71 is 3 sectors away across
+    // the seam; sector 30 is 28 away.
+    assert_eq!(select(&blocked, 16, 2, 2, None, &w), Steering::Direction { sector: 71 });
+    assert_eq!(select(&[true; 72], 16, 0, 0, None, &w), Steering::NoFreeDirection);
+    assert_eq!(select(&[false; 72], 16, 40, 0, None, &w), Steering::Direction { sector: 40 });
+}
+
+#[test]
+fn himm_updates_and_scrolling_keep_what_the_grid_holds() {
+    let mut grid = HistogramGrid::new(81, 0.1, Point::new(0.05, 0.05));
+    let sensor = Pose::new(0.05, 0.05, 0.0);
+    grid.update(sensor, Range::Echo(1.0), 0.3, 4.0);
+    let hit = grid.cell_of(Point::new(1.05, 0.05));
+    assert_eq!(grid.get(hit), 3);
+    grid.update(sensor, Range::Echo(1.0), 0.3, 4.0);
+    assert_eq!(grid.get(hit), 6);
+    // A no-echo reading along the same axis clears the cell by one.
+    grid.update(sensor, Range::NoEcho, 0.3, 4.0);
+    assert_eq!(grid.get(hit), 5);
+    // −Inf: +3 at the minimum range on the axis.
+    grid.update(sensor, Range::TooClose, 0.3, 4.0);
+    assert_eq!(grid.get(grid.cell_of(Point::new(0.35, 0.05))), 3);
+    // Moving 2 m keeps the cell (still within 4 m), moving 10 m loses it.
+    grid.recentre(Point::new(2.05, 0.05));
+    assert_eq!(grid.get(hit), 5);
+    grid.recentre(Point::new(0.05, 0.05));
+    assert_eq!(grid.get(hit), 5);
+    grid.recentre(Point::new(5.55, 0.05));
+    assert_eq!(grid.get(hit), 0, "1.05 m is 4.5 m behind: out of the grid");
+    grid.recentre(Point::new(0.05, 0.05));
+    assert_eq!(grid.get(hit), 0, "what left the grid does not come back");
+    assert_eq!(Range::from_reading(f64::NAN), None);
+}
+
