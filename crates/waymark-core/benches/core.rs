@@ -25,9 +25,7 @@ fn ekf(c: &mut Criterion) {
                 0.47,
                 black_box(0.002),
                 black_box(0.0021),
-                HeadingSource::Gyro {
-                    mean_rate_radps: black_box(0.01),
-                },
+                HeadingSource::Gyro { mean_rate_radps: black_box(0.01) },
                 0.01,
             );
             let _ = black_box(filter.update(&black_box(Vector2::new(1e-4, -2e-4)), &h, &r, 1e9));
@@ -41,9 +39,7 @@ fn ekf(c: &mut Criterion) {
                 0.47,
                 black_box(0.002),
                 black_box(0.0021),
-                HeadingSource::Gyro {
-                    mean_rate_radps: black_box(0.01),
-                },
+                HeadingSource::Gyro { mean_rate_radps: black_box(0.01) },
                 0.01,
             )
         })
@@ -51,21 +47,14 @@ fn ekf(c: &mut Criterion) {
 }
 
 fn tracker(c: &mut Criterion) {
-    let gains = TrackerGains {
-        k1_per_s: 1.0,
-        k2_per_m2: 25.0,
-        k3_per_s: 3.0,
-    };
+    let gains = TrackerGains { k1_per_s: 1.0, k2_per_m2: 25.0, k3_per_s: 3.0 };
     c.bench_function("tracker step (Eq. 20)", |b| {
         b.iter(|| {
             track(
                 &gains,
                 black_box(Pose::new(1.0, 0.01, 0.02)),
                 black_box(Pose::new(1.01, 0.0, 0.0)),
-                black_box(Twist {
-                    v_mps: 0.2,
-                    omega_radps: 0.0,
-                }),
+                black_box(Twist { v_mps: 0.2, omega_radps: 0.0 }),
             )
         })
     });

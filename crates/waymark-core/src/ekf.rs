@@ -84,10 +84,7 @@ impl Ekf {
             heading_std_rad * heading_std_rad,
             bias_std_radps * bias_std_radps,
         );
-        Self {
-            state,
-            covariance: Covariance::from_diagonal(&diag),
-        }
+        Self { state, covariance: Covariance::from_diagonal(&diag) }
     }
 
     pub fn pose(&self) -> Pose {
@@ -109,11 +106,7 @@ impl Ekf {
     /// Standard deviations of x, y (m) and θ (rad).
     pub fn pose_std(&self) -> (f64, f64, f64) {
         let p = &self.covariance;
-        (
-            libm::sqrt(p[(0, 0)]),
-            libm::sqrt(p[(1, 1)]),
-            libm::sqrt(p[(2, 2)]),
-        )
+        (libm::sqrt(p[(0, 0)]), libm::sqrt(p[(1, 1)]), libm::sqrt(p[(2, 2)]))
     }
 
     /// One prediction over `dt_s` from the wheel travels and a heading source (module docs).
@@ -146,11 +139,8 @@ impl Ekf {
         let dc = 0.5 * sinc_derivative(half);
         // ∂(x, y, θ)/∂Δs and ∂(x, y, θ)/∂Δθ of the exact arc.
         let d_ds = [c * cos_phi, c * sin_phi, 0.0];
-        let d_dtheta = [
-            ds * (dc * cos_phi - 0.5 * c * sin_phi),
-            ds * (dc * sin_phi + 0.5 * c * cos_phi),
-            1.0,
-        ];
+        let d_dtheta =
+            [ds * (dc * cos_phi - 0.5 * c * sin_phi), ds * (dc * sin_phi + 0.5 * c * cos_phi), 1.0];
 
         let mut f = Covariance::identity();
         f[(0, 2)] = -ds * c * sin_phi;
@@ -178,9 +168,8 @@ impl Ekf {
                     f[(r, 3)] = -d_dtheta[r] * dt_s;
                 }
                 input_var[2] = noise.gyro_rate_std_radps * noise.gyro_rate_std_radps;
-                bias_var = noise.gyro_bias_walk_radps_per_sqrt_s
-                    * noise.gyro_bias_walk_radps_per_sqrt_s
-                    * dt_s;
+                bias_var =
+                    noise.gyro_bias_walk_radps_per_sqrt_s * noise.gyro_bias_walk_radps_per_sqrt_s * dt_s;
             }
         }
         let pose = integrate_arc(self.pose(), ds, dtheta);
@@ -222,12 +211,7 @@ impl Ekf {
         gate_chi2: f64,
         correct: [bool; 4],
     ) -> Result<UpdateOutcome, UpdateRejection> {
-        if innovation
-            .iter()
-            .chain(h.iter())
-            .chain(r.iter())
-            .any(|v| !v.is_finite())
-        {
+        if innovation.iter().chain(h.iter()).chain(r.iter()).any(|v| !v.is_finite()) {
             return Err(UpdateRejection::NonFinite);
         }
         let p = &self.covariance;

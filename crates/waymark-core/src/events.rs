@@ -29,10 +29,7 @@ pub enum DropReason {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum MagnetRejection {
     /// No mapped magnet within the gate; `nearest` and its Mahalanobis distance² if any.
-    OutsideGate {
-        nearest: Option<u16>,
-        mahalanobis2: f64,
-    },
+    OutsideGate { nearest: Option<u16>, mahalanobis2: f64 },
     /// Two mapped magnets within the gate.
     Ambiguous { first: u16, second: u16 },
     /// No pattern of the crossing gave an offset (all split or unknown bits).
@@ -75,43 +72,17 @@ pub enum SlowReason {
 /// One event of the navigator.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Event {
-    ReadingDropped {
-        sensor: Sensor,
-        reason: DropReason,
-    },
-    MagnetAccepted {
-        magnet: u16,
-        offset_m: f64,
-        mahalanobis2: f64,
-    },
-    MagnetRejected {
-        offset_m: f64,
-        reason: MagnetRejection,
-    },
-    HeadingFixed {
-        from: u16,
-        to: u16,
-        heading_rad: f64,
-    },
-    HeadingFixSkipped {
-        from: u16,
-        to: u16,
-        reason: HeadingFixSkip,
-    },
-    GyroBiasCalibrated {
-        bias_radps: f64,
-    },
+    ReadingDropped { sensor: Sensor, reason: DropReason },
+    MagnetAccepted { magnet: u16, offset_m: f64, mahalanobis2: f64 },
+    MagnetRejected { offset_m: f64, reason: MagnetRejection },
+    HeadingFixed { from: u16, to: u16, heading_rad: f64 },
+    HeadingFixSkipped { from: u16, to: u16, reason: HeadingFixSkip },
+    GyroBiasCalibrated { bias_radps: f64 },
     ReferenceFinished,
     Arrived,
-    Slowed {
-        reason: SlowReason,
-    },
-    Recovered {
-        reason: SlowReason,
-    },
-    Stopped {
-        reason: StopReason,
-    },
+    Slowed { reason: SlowReason },
+    Recovered { reason: SlowReason },
+    Stopped { reason: StopReason },
     Resumed,
     AvoidanceEntered,
     AvoidanceLeft,

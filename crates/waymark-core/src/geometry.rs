@@ -35,11 +35,7 @@ pub struct Pose {
 
 impl Pose {
     pub fn new(x_m: f64, y_m: f64, heading_rad: f64) -> Self {
-        Self {
-            x_m,
-            y_m,
-            heading_rad: wrap_angle(heading_rad),
-        }
+        Self { x_m, y_m, heading_rad: wrap_angle(heading_rad) }
     }
 
     pub fn position(self) -> Point {
@@ -49,10 +45,7 @@ impl Pose {
     /// The point `forward_m` ahead of and `left_m` to the left of this pose.
     pub fn transform_point(self, forward_m: f64, left_m: f64) -> Point {
         let (s, c) = libm::sincos(self.heading_rad);
-        Point::new(
-            self.x_m + forward_m * c - left_m * s,
-            self.y_m + forward_m * s + left_m * c,
-        )
+        Point::new(self.x_m + forward_m * c - left_m * s, self.y_m + forward_m * s + left_m * c)
     }
 
     /// `p` expressed in this pose's body frame: (forward, left), metres.

@@ -126,11 +126,7 @@ impl CrossingDetector {
                 match self.active.take() {
                     Some(mut crossing) => {
                         let good = crossing.patterns - crossing.garbled;
-                        crossing.offset_m = if good > 0 {
-                            offset_sum_m / good as f64
-                        } else {
-                            f64::NAN
-                        };
+                        crossing.offset_m = if good > 0 { offset_sum_m / good as f64 } else { f64::NAN };
                         CrossingStep::Exited(crossing)
                     }
                     None => CrossingStep::Idle,
@@ -163,11 +159,7 @@ impl CrossingDetector {
 
 /// The magnet's (along, lateral) position in the bar frame seen from `pose`, and the Jacobian
 /// of both with respect to (x, y, θ) (see the module docs).
-pub fn bar_measurement(
-    pose: Pose,
-    mount_forward_m: f64,
-    magnet: Point,
-) -> ([f64; 2], [[f64; 3]; 2]) {
+pub fn bar_measurement(pose: Pose, mount_forward_m: f64, magnet: Point) -> ([f64; 2], [[f64; 3]; 2]) {
     let (s, c) = libm::sincos(pose.heading_rad);
     let dx = magnet.x_m - (pose.x_m + mount_forward_m * c);
     let dy = magnet.y_m - (pose.y_m + mount_forward_m * s);
@@ -179,12 +171,7 @@ pub fn bar_measurement(
 
 /// The robot's pose when the bar's centre is over `magnet` with offset `offset_m`, for a known
 /// heading (ERRATA Eq. 5/6).
-pub fn pose_on_magnet(
-    magnet: Point,
-    offset_m: f64,
-    heading_rad: f64,
-    mount_forward_m: f64,
-) -> Pose {
+pub fn pose_on_magnet(magnet: Point, offset_m: f64, heading_rad: f64, mount_forward_m: f64) -> Pose {
     let (s, c) = libm::sincos(heading_rad);
     Pose::new(
         magnet.x_m + offset_m * s - mount_forward_m * c,

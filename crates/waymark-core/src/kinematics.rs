@@ -44,10 +44,7 @@ pub struct DiffDrive {
 impl DiffDrive {
     pub fn wheels_from_twist(&self, twist: Twist) -> WheelSpeeds {
         let half = 0.5 * twist.omega_radps * self.wheel_base_m;
-        WheelSpeeds {
-            left_mps: twist.v_mps - half,
-            right_mps: twist.v_mps + half,
-        }
+        WheelSpeeds { left_mps: twist.v_mps - half, right_mps: twist.v_mps + half }
     }
 
     pub fn twist_from_wheels(&self, wheels: WheelSpeeds) -> Twist {
@@ -70,10 +67,7 @@ impl DiffDrive {
         if fastest > self.max_wheel_speed_mps {
             scale = scale.min(self.max_wheel_speed_mps / fastest);
         }
-        Twist {
-            v_mps: twist.v_mps * scale,
-            omega_radps: twist.omega_radps * scale,
-        }
+        Twist { v_mps: twist.v_mps * scale, omega_radps: twist.omega_radps * scale }
     }
 }
 
@@ -82,11 +76,7 @@ impl DiffDrive {
 pub fn integrate_arc(pose: Pose, ds_m: f64, dtheta_rad: f64) -> Pose {
     let chord = ds_m * sinc(0.5 * dtheta_rad);
     let (s, c) = libm::sincos(pose.heading_rad + 0.5 * dtheta_rad);
-    Pose::new(
-        pose.x_m + chord * c,
-        pose.y_m + chord * s,
-        pose.heading_rad + dtheta_rad,
-    )
+    Pose::new(pose.x_m + chord * c, pose.y_m + chord * s, pose.heading_rad + dtheta_rad)
 }
 
 /// Travel and heading change of the body from the two wheels' travels.
@@ -99,25 +89,16 @@ mod tests {
     use super::*;
     use core::f64::consts::PI;
 
-    const DRIVE: DiffDrive = DiffDrive {
-        wheel_base_m: 0.47,
-        max_wheel_speed_mps: 1.0,
-        max_turn_rate_radps: 2.0,
-    };
+    const DRIVE: DiffDrive =
+        DiffDrive { wheel_base_m: 0.47, max_wheel_speed_mps: 1.0, max_turn_rate_radps: 2.0 };
 
     #[test]
     fn wheel_twist_round_trip_and_spin_on_the_spot() {
-        let w = DRIVE.wheels_from_twist(Twist {
-            v_mps: 0.2,
-            omega_radps: 0.5,
-        });
+        let w = DRIVE.wheels_from_twist(Twist { v_mps: 0.2, omega_radps: 0.5 });
         assert!((w.left_mps - (0.2 - 0.5 * 0.235)).abs() < 1e-12);
         let t = DRIVE.twist_from_wheels(w);
         assert!((t.v_mps - 0.2).abs() < 1e-12 && (t.omega_radps - 0.5).abs() < 1e-12);
-        let spin = DRIVE.twist_from_wheels(WheelSpeeds {
-            left_mps: -0.1,
-            right_mps: 0.1,
-        });
+        let spin = DRIVE.twist_from_wheels(WheelSpeeds { left_mps: -0.1, right_mps: 0.1 });
         assert_eq!(spin.v_mps, 0.0);
         assert!((spin.omega_radps - 0.2 / 0.47).abs() < 1e-12);
     }
@@ -146,21 +127,12 @@ mod tests {
 
     #[test]
     fn limits_keep_curvature() {
-        let cmd = Twist {
-            v_mps: 1.5,
-            omega_radps: 1.0,
-        };
+        let cmd = Twist { v_mps: 1.5, omega_radps: 1.0 };
         let limited = DRIVE.limit_keeping_curvature(cmd);
         let w = DRIVE.wheels_from_twist(limited);
-        assert!(
-            (w.right_mps - 1.0).abs() < 1e-12,
-            "fastest wheel on its limit"
-        );
+        assert!((w.right_mps - 1.0).abs() < 1e-12, "fastest wheel on its limit");
         assert!((limited.omega_radps / limited.v_mps - 1.0 / 1.5).abs() < 1e-12);
-        let spin = DRIVE.limit_keeping_curvature(Twist {
-            v_mps: 0.1,
-            omega_radps: 4.0,
-        });
+        let spin = DRIVE.limit_keeping_curvature(Twist { v_mps: 0.1, omega_radps: 4.0 });
         assert!((spin.omega_radps - 2.0).abs() < 1e-12 && (spin.v_mps - 0.05).abs() < 1e-12);
     }
 }

@@ -59,10 +59,7 @@ impl SpeedProfile {
         }
         let braking_mps2 = cruise_mps * cruise_mps / (2.0 * decel_distance_m);
         if braking_mps2 > accel_mps2 * (1.0 + 1e-12) {
-            return Err(ProfileError::BrakingAboveAccel {
-                braking_mps2,
-                accel_mps2,
-            });
+            return Err(ProfileError::BrakingAboveAccel { braking_mps2, accel_mps2 });
         }
         let cruise_start_m = cruise_mps * cruise_mps / (2.0 * accel_mps2);
         let needed_m = cruise_start_m + decel_distance_m;
@@ -102,31 +99,18 @@ impl SpeedProfile {
         let t = t_s.clamp(0.0, self.duration_s());
         if t < self.accel_end_s {
             let a = self.accel_mps2;
-            return ProfileState {
-                s_m: 0.5 * a * t * t,
-                v_mps: a * t,
-                accel_mps2: a,
-            };
+            return ProfileState { s_m: 0.5 * a * t * t, v_mps: a * t, accel_mps2: a };
         }
         if t < self.cruise_end_s {
             let s_m = self.cruise_start_m + self.cruise_mps * (t - self.accel_end_s);
-            return ProfileState {
-                s_m,
-                v_mps: self.cruise_mps,
-                accel_mps2: 0.0,
-            };
+            return ProfileState { s_m, v_mps: self.cruise_mps, accel_mps2: 0.0 };
         }
         let tau = t - self.cruise_end_s;
         let b = self.braking_mps2;
         let v_mps = (self.cruise_mps - b * tau).max(0.0);
-        let s_m =
-            (self.braking_start_m + self.cruise_mps * tau - 0.5 * b * tau * tau).min(self.length_m);
+        let s_m = (self.braking_start_m + self.cruise_mps * tau - 0.5 * b * tau * tau).min(self.length_m);
         let accel_mps2 = if t >= self.duration_s() { 0.0 } else { -b };
-        ProfileState {
-            s_m,
-            v_mps,
-            accel_mps2,
-        }
+        ProfileState { s_m, v_mps, accel_mps2 }
     }
 
     /// The first time at which the reference reaches arc length `s_m` (inverse of [`Self::at`]).
@@ -140,8 +124,7 @@ impl SpeedProfile {
         }
         // s − s_b = v_c τ − b τ²/2, the smaller root.
         let b = self.braking_mps2;
-        let disc =
-            (self.cruise_mps * self.cruise_mps - 2.0 * b * (s - self.braking_start_m)).max(0.0);
+        let disc = (self.cruise_mps * self.cruise_mps - 2.0 * b * (s - self.braking_start_m)).max(0.0);
         self.cruise_end_s + (self.cruise_mps - libm::sqrt(disc)) / b
     }
 }
@@ -181,14 +164,7 @@ mod tests {
     #[test]
     fn time_at_inverts_at() {
         let p = SpeedProfile::new(LAB_LENGTH, 0.2, 0.15, 0.2).unwrap();
-        for &t in &[
-            0.3,
-            1.0,
-            5.0,
-            20.0,
-            p.duration_s() - 1.0,
-            p.duration_s() - 0.01,
-        ] {
+        for &t in &[0.3, 1.0, 5.0, 20.0, p.duration_s() - 1.0, p.duration_s() - 0.01] {
             let s = p.at(t).s_m;
             assert!((p.time_at(s) - t).abs() < 1e-6, "t {t}");
         }
@@ -200,13 +176,7 @@ mod tests {
             SpeedProfile::new(5.0, 0.2, 0.05, 0.2),
             Err(ProfileError::BrakingAboveAccel { .. })
         ));
-        assert!(matches!(
-            SpeedProfile::new(0.25, 0.2, 0.15, 0.2),
-            Err(ProfileError::TooShort { .. })
-        ));
-        assert_eq!(
-            SpeedProfile::new(5.0, 0.0, 0.1, 0.2),
-            Err(ProfileError::NotPositive)
-        );
+        assert!(matches!(SpeedProfile::new(0.25, 0.2, 0.15, 0.2), Err(ProfileError::TooShort { .. })));
+        assert_eq!(SpeedProfile::new(5.0, 0.0, 0.1, 0.2), Err(ProfileError::NotPositive));
     }
 }

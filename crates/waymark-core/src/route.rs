@@ -123,30 +123,18 @@ impl Route {
                     if bad_radius || !turn_rad.is_finite() || turn_rad == 0.0 {
                         return Err(RouteError::BadSegment { index });
                     }
-                    (
-                        radius_m * libm::fabs(turn_rad),
-                        libm::copysign(1.0 / radius_m, turn_rad),
-                    )
+                    (radius_m * libm::fabs(turn_rad), libm::copysign(1.0 / radius_m, turn_rad))
                 }
             };
             if !(length_m > 0.0 && length_m.is_finite()) {
                 return Err(RouteError::BadSegment { index });
             }
-            let segment = Segment {
-                start: pose,
-                start_s_m: s,
-                length_m,
-                curvature_1pm,
-            };
+            let segment = Segment { start: pose, start_s_m: s, length_m, curvature_1pm };
             pose = segment.pose_at_local(length_m);
             s += length_m;
             segments[index] = segment;
         }
-        Ok(Self {
-            segments,
-            count: specs.len(),
-            length_m: s,
-        })
+        Ok(Self { segments, count: specs.len(), length_m: s })
     }
 
     pub fn length_m(&self) -> f64 {
@@ -167,10 +155,7 @@ impl Route {
 
     fn segment_at(&self, s_m: f64) -> &Segment {
         let segments = self.segments();
-        let index = segments
-            .iter()
-            .rposition(|seg| seg.start_s_m <= s_m)
-            .unwrap_or(0);
+        let index = segments.iter().rposition(|seg| seg.start_s_m <= s_m).unwrap_or(0);
         &segments[index]
     }
 
@@ -190,11 +175,7 @@ impl Route {
     pub fn project(&self, p: Point, s_from: f64, s_to: f64) -> Projection {
         let from = s_from.clamp(0.0, self.length_m);
         let to = s_to.clamp(from, self.length_m);
-        let mut best = Projection {
-            s_m: from,
-            distance_m: f64::INFINITY,
-            lateral_m: 0.0,
-        };
+        let mut best = Projection { s_m: from, distance_m: f64::INFINITY, lateral_m: 0.0 };
         for seg in self.segments() {
             let seg_end = seg.start_s_m + seg.length_m;
             if seg_end < from || seg.start_s_m > to {
@@ -207,11 +188,7 @@ impl Route {
             let (forward, left) = pose.to_body(p);
             let distance_m = libm::hypot(forward, left);
             if distance_m < best.distance_m {
-                best = Projection {
-                    s_m: seg.start_s_m + local,
-                    distance_m,
-                    lateral_m: left,
-                };
+                best = Projection { s_m: seg.start_s_m + local, distance_m, lateral_m: left };
             }
         }
         best
@@ -227,15 +204,9 @@ mod tests {
     pub(crate) fn paper_route() -> Route {
         let specs = [
             SegmentSpec::Line { length_m: 2.0 },
-            SegmentSpec::Arc {
-                radius_m: 1.0,
-                turn_rad: deg_to_rad(90.0),
-            },
+            SegmentSpec::Arc { radius_m: 1.0, turn_rad: deg_to_rad(90.0) },
             SegmentSpec::Line { length_m: 1.0 },
-            SegmentSpec::Arc {
-                radius_m: 1.0,
-                turn_rad: deg_to_rad(-90.0),
-            },
+            SegmentSpec::Arc { radius_m: 1.0, turn_rad: deg_to_rad(-90.0) },
             SegmentSpec::Line { length_m: 0.5 },
         ];
         Route::new(Pose::new(0.0, 0.0, 0.0), &specs).unwrap()
@@ -261,9 +232,7 @@ mod tests {
     fn projection_signs_and_distances() {
         let route = paper_route();
         let left_of_line = route.project(Point::new(1.0, 0.03), 0.0, route.length_m());
-        assert!(
-            (left_of_line.s_m - 1.0).abs() < 1e-12 && (left_of_line.lateral_m - 0.03).abs() < 1e-12
-        );
+        assert!((left_of_line.s_m - 1.0).abs() < 1e-12 && (left_of_line.lateral_m - 0.03).abs() < 1e-12);
         // Inside the first (left) arc, 0.9 m from its centre (2, 1): 0.1 m left of the route.
         let a = deg_to_rad(-45.0);
         let inside = Point::new(2.0 + 0.9 * libm::cos(a), 1.0 + 0.9 * libm::sin(a));
@@ -288,17 +257,8 @@ mod tests {
 
     #[test]
     fn bad_segments_refused() {
-        let bad = [SegmentSpec::Arc {
-            radius_m: 0.0,
-            turn_rad: 1.0,
-        }];
-        assert_eq!(
-            Route::new(Pose::default(), &bad),
-            Err(RouteError::BadSegment { index: 0 })
-        );
-        assert_eq!(
-            Route::new(Pose::default(), &[]),
-            Err(RouteError::NoSegments)
-        );
+        let bad = [SegmentSpec::Arc { radius_m: 0.0, turn_rad: 1.0 }];
+        assert_eq!(Route::new(Pose::default(), &bad), Err(RouteError::BadSegment { index: 0 }));
+        assert_eq!(Route::new(Pose::default(), &[]), Err(RouteError::NoSegments));
     }
 }

@@ -41,11 +41,7 @@ pub struct TrackingError {
 impl TrackingError {
     pub fn between(pose: Pose, reference: Pose) -> Self {
         let (along_m, lateral_m) = pose.to_body(reference.position());
-        Self {
-            along_m,
-            lateral_m,
-            heading_rad: angle_diff(reference.heading_rad, pose.heading_rad),
-        }
+        Self { along_m, lateral_m, heading_rad: angle_diff(reference.heading_rad, pose.heading_rad) }
     }
 
     /// V = k2 (e1² + e2²)/2 + e3²/2.
@@ -76,11 +72,7 @@ mod tests {
     use super::*;
     use crate::kinematics::integrate_arc;
 
-    const GAINS: TrackerGains = TrackerGains {
-        k1_per_s: 1.0,
-        k2_per_m2: 25.0,
-        k3_per_s: 3.0,
-    };
+    const GAINS: TrackerGains = TrackerGains { k1_per_s: 1.0, k2_per_m2: 25.0, k3_per_s: 3.0 };
 
     #[test]
     fn errors_by_hand() {
@@ -90,15 +82,7 @@ mod tests {
         let e = TrackingError::between(pose, reference);
         assert!((e.along_m - 0.1).abs() < 1e-12 && (e.lateral_m + 0.2).abs() < 1e-12);
         assert!((e.heading_rad + core::f64::consts::FRAC_PI_2).abs() < 1e-12);
-        let (cmd, _) = track(
-            &GAINS,
-            pose,
-            reference,
-            Twist {
-                v_mps: 0.2,
-                omega_radps: 0.0,
-            },
-        );
+        let (cmd, _) = track(&GAINS, pose, reference, Twist { v_mps: 0.2, omega_radps: 0.0 });
         let s = libm::sin(-core::f64::consts::FRAC_PI_2) / -core::f64::consts::FRAC_PI_2;
         assert!((cmd.v_mps - (0.0 + 0.1)).abs() < 1e-12);
         let omega = 25.0 * 0.2 * s * -0.2 + 3.0 * -core::f64::consts::FRAC_PI_2;
@@ -115,15 +99,7 @@ mod tests {
         for k in 0..3000 {
             let t = k as f64 * dt;
             let reference = Pose::new(0.2 * t, 0.0, 0.0);
-            let (cmd, e) = track(
-                &GAINS,
-                pose,
-                reference,
-                Twist {
-                    v_mps: 0.2,
-                    omega_radps: 0.0,
-                },
-            );
+            let (cmd, e) = track(&GAINS, pose, reference, Twist { v_mps: 0.2, omega_radps: 0.0 });
             let v_l = e.lyapunov(&GAINS);
             if v_l > prev_v {
                 lyapunov_rises = lyapunov_rises.max(v_l - prev_v);
@@ -133,20 +109,12 @@ mod tests {
             pose = integrate_arc(pose, cmd.v_mps * dt, cmd.omega_radps * dt);
         }
         let e = TrackingError::between(pose, Pose::new(0.2 * 30.0, 0.0, 0.0));
-        (
-            libm::hypot(e.along_m, e.lateral_m) + e.heading_rad.abs(),
-            lyapunov_rises,
-        )
+        (libm::hypot(e.along_m, e.lateral_m) + e.heading_rad.abs(), lyapunov_rises)
     }
 
     #[test]
     fn converges_from_position_and_heading_offsets() {
-        for &(x, y, th) in &[
-            (-0.1, 0.05, 0.0),
-            (0.05, -0.1, 0.3),
-            (0.0, 0.0, -0.5),
-            (-0.2, 0.2, 0.8),
-        ] {
+        for &(x, y, th) in &[(-0.1, 0.05, 0.0), (0.05, -0.1, 0.3), (0.0, 0.0, -0.5), (-0.2, 0.2, 0.8)] {
             let (err, rises) = converge_from(Pose::new(x, y, th));
             assert!(err < 1e-4, "from ({x},{y},{th}) residual {err}");
             // V decreases along the trajectory up to the O(dt²) of the discrete step.

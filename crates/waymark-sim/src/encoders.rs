@@ -20,10 +20,7 @@ pub struct Encoders {
 
 impl Encoders {
     pub fn new(ticks_per_rev: u32, rate_hz: f64) -> Self {
-        Self {
-            ticks_per_rev,
-            schedule: Schedule::new(rate_hz),
-        }
+        Self { ticks_per_rev, schedule: Schedule::new(rate_hz) }
     }
 
     /// Count of one wheel turned by `angle_rad` from its start.

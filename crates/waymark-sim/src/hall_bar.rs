@@ -43,11 +43,7 @@ impl HallBar {
             magnets,
             crossings: 0,
         };
-        bar.last_along_m = bar
-            .magnets
-            .iter()
-            .map(|&m| bar.in_bar_frame(start, m).0)
-            .collect();
+        bar.last_along_m = bar.magnets.iter().map(|&m| bar.in_bar_frame(start, m).0).collect();
         bar
     }
 
@@ -63,8 +59,7 @@ impl HallBar {
 
     /// Counts the crossings of the motion that ended at `pose` (call once per tick).
     pub fn track_crossings(&mut self, pose: Pose) {
-        let reach =
-            0.5 * (self.model.count as f64 - 1.0) * self.model.pitch_m + self.model.field_radius_m;
+        let reach = 0.5 * (self.model.count as f64 - 1.0) * self.model.pitch_m + self.model.field_radius_m;
         for i in 0..self.magnets.len() {
             let (along, lateral) = self.in_bar_frame(pose, self.magnets[i]);
             let before = self.last_along_m[i];
@@ -100,10 +95,7 @@ impl HallBar {
 
     /// A reading if one is due at `now_us`.
     pub fn sample(&mut self, now_us: u64, pose: Pose) -> Option<HallSample> {
-        self.schedule.take_due(now_us).then(|| HallSample {
-            stamp_us: now_us,
-            pattern: self.pattern(pose),
-        })
+        self.schedule.take_due(now_us).then(|| HallSample { stamp_us: now_us, pattern: self.pattern(pose) })
     }
 }
 
@@ -130,19 +122,11 @@ mod tests {
 
     #[test]
     fn crossings_counted_once_per_pass_and_only_within_reach() {
-        let mut bar = HallBar::new(
-            MODEL,
-            vec![Point::new(1.0, 0.0), Point::new(2.0, 0.5)],
-            Pose::default(),
-        );
+        let mut bar = HallBar::new(MODEL, vec![Point::new(1.0, 0.0), Point::new(2.0, 0.5)], Pose::default());
         for k in 0..300 {
             bar.track_crossings(Pose::new(k as f64 * 0.01, 0.0, 0.0));
         }
-        assert_eq!(
-            bar.crossings(),
-            1,
-            "(2, 0.5) is beyond the bar's reach of 0.087 m"
-        );
+        assert_eq!(bar.crossings(), 1, "(2, 0.5) is beyond the bar's reach of 0.087 m");
         for k in (0..300).rev() {
             bar.track_crossings(Pose::new(k as f64 * 0.01, 0.0, 0.0));
         }

@@ -50,15 +50,10 @@ impl Gyro {
             return None;
         }
         let m = self.model;
-        self.walk_radps += self
-            .walk
-            .gaussian(m.bias_walk_radps_per_sqrt_s * libm::sqrt(self.schedule.period_s()));
-        let yaw_rate_radps =
-            true_rate_radps + self.bias_radps() + self.noise.gaussian(m.noise_std_radps);
-        Some(GyroSample {
-            stamp_us: now_us,
-            yaw_rate_radps,
-        })
+        self.walk_radps +=
+            self.walk.gaussian(m.bias_walk_radps_per_sqrt_s * libm::sqrt(self.schedule.period_s()));
+        let yaw_rate_radps = true_rate_radps + self.bias_radps() + self.noise.gaussian(m.noise_std_radps);
+        Some(GyroSample { stamp_us: now_us, yaw_rate_radps })
     }
 }
 
@@ -76,10 +71,7 @@ mod tests {
         };
         let mut gyro = Gyro::new(model, 3);
         let n = 40_000u64;
-        let sum: f64 = (0..n)
-            .filter_map(|k| gyro.sample(k * 10_000, 0.5))
-            .map(|s| s.yaw_rate_radps)
-            .sum();
+        let sum: f64 = (0..n).filter_map(|k| gyro.sample(k * 10_000, 0.5)).map(|s| s.yaw_rate_radps).sum();
         // Standard error 0.01/√40000 = 5e-5.
         assert!((sum / n as f64 - 0.502).abs() < 2.5e-4);
     }

@@ -49,10 +49,7 @@ impl TrueRobot {
             v_mps: 0.0,
             omega_radps: 0.0,
             driven_m: 0.0,
-            slip: [
-                Stream::new(seed, Source::SlipLeft),
-                Stream::new(seed, Source::SlipRight),
-            ],
+            slip: [Stream::new(seed, Source::SlipLeft), Stream::new(seed, Source::SlipRight)],
         }
     }
 
@@ -84,10 +81,7 @@ impl TrueRobot {
         let nominal_radius = 0.5 * m.wheel_diameter_m;
         let decay = libm::exp(-dt_s / m.motor_time_constant_s);
         let max_change = m.max_wheel_accel_mps2 * dt_s / nominal_radius;
-        let targets = [
-            command.left_mps / nominal_radius,
-            command.right_mps / nominal_radius,
-        ];
+        let targets = [command.left_mps / nominal_radius, command.right_mps / nominal_radius];
         let mut travel = [0.0; 2];
         for wheel in 0..2 {
             let rate = self.wheel_rate_radps[wheel];
@@ -132,10 +126,7 @@ mod tests {
     #[test]
     fn lag_reaches_command_with_time_constant() {
         let mut robot = TrueRobot::new(model([0.0; 2]), Pose::default(), 1);
-        let cmd = WheelSpeeds {
-            left_mps: 0.02,
-            right_mps: 0.02,
-        };
+        let cmd = WheelSpeeds { left_mps: 0.02, right_mps: 0.02 };
         // 0.02 m/s is reached well inside the 1 m/s² limit: pure lag, 1 − e^(−t/τ) after t.
         for _ in 0..5 {
             robot.step(cmd, 0.01);
@@ -148,13 +139,7 @@ mod tests {
     #[test]
     fn acceleration_limit_holds() {
         let mut robot = TrueRobot::new(model([0.0; 2]), Pose::default(), 1);
-        robot.step(
-            WheelSpeeds {
-                left_mps: 1.0,
-                right_mps: 1.0,
-            },
-            0.01,
-        );
+        robot.step(WheelSpeeds { left_mps: 1.0, right_mps: 1.0 }, 0.01);
         assert!((robot.wheel_rate_radps[0] * 0.075 - 0.01).abs() < 1e-12);
     }
 
@@ -164,13 +149,7 @@ mod tests {
         // travels l = s, r = 1.01 s  → dθ = 0.01 s / L.
         let mut robot = TrueRobot::new(model([0.0, 0.01]), Pose::default(), 1);
         for _ in 0..300 {
-            robot.step(
-                WheelSpeeds {
-                    left_mps: 0.2,
-                    right_mps: 0.2,
-                },
-                0.01,
-            );
+            robot.step(WheelSpeeds { left_mps: 0.2, right_mps: 0.2 }, 0.01);
         }
         let left_travel = robot.wheel_angles_rad()[0] * 0.075;
         let expected_heading = 0.01 * left_travel / 0.47;

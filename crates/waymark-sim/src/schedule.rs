@@ -18,12 +18,7 @@ impl Schedule {
     }
 
     pub fn with_phase(rate_hz: f64, phase_num: u64, phase_den: u64) -> Self {
-        Self {
-            rate_hz,
-            phase_num,
-            phase_den: phase_den.max(1),
-            next: 0,
-        }
+        Self { rate_hz, phase_num, phase_den: phase_den.max(1), next: 0 }
     }
 
     fn due_us(&self, n: u64) -> u64 {

@@ -62,7 +62,8 @@ fn cone_range(o: &Obstacle, sensor: Pose, half: f64) -> Option<f64> {
                 .filter_map(|&(ux, uy)| {
                     let t0 = c.x_m * ux + c.y_m * uy;
                     let perp2 = d * d - t0 * t0;
-                    (t0 > 0.0 && perp2 <= radius_m * radius_m).then(|| t0 - (radius_m * radius_m - perp2).sqrt())
+                    (t0 > 0.0 && perp2 <= radius_m * radius_m)
+                        .then(|| t0 - (radius_m * radius_m - perp2).sqrt())
                 })
                 .reduce(f64::min)
         }
@@ -114,7 +115,12 @@ impl Sonars {
     pub fn new(model: SonarModel, seed: u64) -> Self {
         let count = model.angles_rad.len() as u64;
         let schedules = (0..count).map(|i| Schedule::with_phase(model.rate_hz, i, count)).collect();
-        Self { model, schedules, noise: Stream::new(seed, Source::Sonar), faults: Stream::new(seed, Source::SonarFaults) }
+        Self {
+            model,
+            schedules,
+            noise: Stream::new(seed, Source::Sonar),
+            faults: Stream::new(seed, Source::SonarFaults),
+        }
     }
 
     pub fn model(&self) -> &SonarModel {
@@ -124,7 +130,8 @@ impl Sonars {
     /// The pose of sensor `i` (position and acoustic axis) on a robot at `robot`.
     pub fn sensor_pose(&self, robot: Pose, i: usize) -> Pose {
         let a = self.model.angles_rad[i];
-        let p = robot.transform_point(self.model.mount_radius_m * a.cos(), self.model.mount_radius_m * a.sin());
+        let p =
+            robot.transform_point(self.model.mount_radius_m * a.cos(), self.model.mount_radius_m * a.sin());
         Pose::new(p.x_m, p.y_m, robot.heading_rad + a)
     }
 
@@ -148,7 +155,8 @@ impl Sonars {
                 continue;
             }
             let m = &self.model;
-            let (lost, nan, phantom, phantom_at) = (self.faults.uniform(), self.faults.uniform(), self.faults.uniform(), self.faults.uniform());
+            let (lost, nan, phantom, phantom_at) =
+                (self.faults.uniform(), self.faults.uniform(), self.faults.uniform(), self.faults.uniform());
             let noise = self.noise.gaussian(m.noise_std_m);
             if lost < m.dropout_probability {
                 continue;
@@ -199,7 +207,10 @@ mod tests {
         let ahead = Obstacle::Circle { centre: Point::new(2.0, 0.0), radius_m: 0.5 };
         assert!((cone_range(&ahead, sensor, HALF).unwrap() - 1.5).abs() < 1e-12);
         // Off axis: centre at 20° (outside the 12.5° cone) but the disc reaches into it.
-        let off = Obstacle::Circle { centre: Point::new(2.0 * 20f64.to_radians().cos(), 2.0 * 20f64.to_radians().sin()), radius_m: 0.4 };
+        let off = Obstacle::Circle {
+            centre: Point::new(2.0 * 20f64.to_radians().cos(), 2.0 * 20f64.to_radians().sin()),
+            radius_m: 0.4,
+        };
         let exact = cone_range(&off, sensor, HALF).unwrap();
         assert!((exact - brute(&off, sensor).unwrap()).abs() < 1e-3, "{exact}");
         let away = Obstacle::Circle { centre: Point::new(0.0, 2.0), radius_m: 0.3 };

@@ -50,7 +50,12 @@ impl Obstacle {
             Obstacle::Circle { .. } => None,
             Obstacle::Box { pose, width_m, depth_m } => {
                 let (w, d) = (0.5 * width_m, 0.5 * depth_m);
-                Some([pose.transform_point(w, -d), pose.transform_point(w, d), pose.transform_point(-w, d), pose.transform_point(-w, -d)])
+                Some([
+                    pose.transform_point(w, -d),
+                    pose.transform_point(w, d),
+                    pose.transform_point(-w, d),
+                    pose.transform_point(-w, -d),
+                ])
             }
         }
     }
@@ -74,7 +79,8 @@ impl World {
         if obstacles.is_empty() {
             return Self::default();
         }
-        let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+        let (mut x0, mut y0, mut x1, mut y1) =
+            (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
         for o in &obstacles {
             let (c, r) = (o.centre(), o.bounding_radius_m());
             x0 = x0.min(c.x_m - r);
@@ -116,7 +122,8 @@ impl World {
         if p.x_m + reach_m < ox || p.y_m + reach_m < oy {
             return;
         }
-        let (i0, i1) = (to_index(p.x_m - reach_m, ox, self.columns), to_index(p.x_m + reach_m, ox, self.columns));
+        let (i0, i1) =
+            (to_index(p.x_m - reach_m, ox, self.columns), to_index(p.x_m + reach_m, ox, self.columns));
         let (j0, j1) = (to_index(p.y_m - reach_m, oy, self.rows), to_index(p.y_m + reach_m, oy, self.rows));
         let mut seen_last = u32::MAX;
         for j in j0..=j1 {
@@ -149,7 +156,11 @@ mod tests {
     fn distances_by_hand() {
         let c = Obstacle::Circle { centre: Point::new(1.0, 0.0), radius_m: 0.25 };
         assert!((c.distance(Point::new(0.0, 0.0)) - 0.75).abs() < 1e-12);
-        let b = Obstacle::Box { pose: Pose::new(0.0, 0.0, core::f64::consts::FRAC_PI_2), width_m: 2.0, depth_m: 1.0 };
+        let b = Obstacle::Box {
+            pose: Pose::new(0.0, 0.0, core::f64::consts::FRAC_PI_2),
+            width_m: 2.0,
+            depth_m: 1.0,
+        };
         // Rotated a quarter turn: 2 m along y, 1 m along x.
         assert!((b.distance(Point::new(1.5, 0.0)) - 1.0).abs() < 1e-12);
         assert!((b.distance(Point::new(0.0, 2.0)) - 1.0).abs() < 1e-12);

@@ -8,14 +8,12 @@ use waymark::{run, Prepared, RunOptions};
 fn closed_loop(c: &mut Criterion) {
     let scenario = waymark::load_str(PAPER_LAB_TOML, PAPER_LAB, &[]).expect("built-in scenario");
     let prepared = Prepared::new(scenario).expect("built-in scenario builds");
-    let ticks =
-        (run(&prepared, RunOptions::default()).summary.sim_time_s / 0.01).round() as u64 + 1;
+    let ticks = (run(&prepared, RunOptions::default()).summary.sim_time_s / 0.01).round() as u64 + 1;
     let mut group = c.benchmark_group("closed loop");
     group.throughput(Throughput::Elements(ticks));
-    group.bench_function(
-        format!("paper-lab run, {ticks} ticks, encoder+imu+hall"),
-        |b| b.iter(|| run(&prepared, RunOptions::default())),
-    );
+    group.bench_function(format!("paper-lab run, {ticks} ticks, encoder+imu+hall"), |b| {
+        b.iter(|| run(&prepared, RunOptions::default()))
+    });
     group.finish();
 }
 

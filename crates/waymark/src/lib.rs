@@ -14,5 +14,5 @@ pub mod runner;
 pub mod scenario;
 
 pub use metrics::Summary;
-pub use runner::{run, RunOptions, RunOutput};
+pub use runner::{run, HistogramSnapshot, RunOptions, RunOutput};
 pub use scenario::{load_file, load_str, Override, Prepared, Scenario, ScenarioError};

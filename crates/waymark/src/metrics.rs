@@ -96,11 +96,8 @@ impl Metrics {
 
     pub fn observe(&mut self, truth: Pose, estimate: Pose) {
         let p = truth.position();
-        let projection = self.route.project(
-            p,
-            self.route_s_m - PROGRESS_WINDOW_M,
-            self.route_s_m + PROGRESS_WINDOW_M,
-        );
+        let projection =
+            self.route.project(p, self.route_s_m - PROGRESS_WINDOW_M, self.route_s_m + PROGRESS_WINDOW_M);
         self.route_s_m = projection.s_m;
         let cross = projection.distance_m;
         self.last_cross_track_m = cross.copysign(projection.lateral_m);

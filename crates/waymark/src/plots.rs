@@ -45,12 +45,8 @@ fn register_font() {
     });
 }
 
-const PALETTE: [RGBColor; 4] = [
-    RGBColor(200, 30, 30),
-    RGBColor(30, 110, 200),
-    RGBColor(20, 150, 60),
-    RGBColor(200, 120, 0),
-];
+const PALETTE: [RGBColor; 4] =
+    [RGBColor(200, 30, 30), RGBColor(30, 110, 200), RGBColor(20, 150, 60), RGBColor(200, 120, 0)];
 
 type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
@@ -63,35 +59,22 @@ trait Figure {
 fn both(dir: &Path, stem: &str, figure: &impl Figure) -> Result<(), PlotError> {
     register_font();
     let png = dir.join(format!("{stem}.png"));
-    render(BitMapBackend::new(&png, SIZE).into_drawing_area(), figure).map_err(|message| {
-        PlotError {
-            file: png.display().to_string(),
-            message,
-        }
-    })?;
+    render(BitMapBackend::new(&png, SIZE).into_drawing_area(), figure)
+        .map_err(|message| PlotError { file: png.display().to_string(), message })?;
     let svg = dir.join(format!("{stem}.svg"));
-    render(SVGBackend::new(&svg, SIZE).into_drawing_area(), figure).map_err(|message| PlotError {
-        file: svg.display().to_string(),
-        message,
-    })
+    render(SVGBackend::new(&svg, SIZE).into_drawing_area(), figure)
+        .map_err(|message| PlotError { file: svg.display().to_string(), message })
 }
 
-fn render<DB: DrawingBackend>(
-    root: DrawingArea<DB, Shift>,
-    figure: &impl Figure,
-) -> Result<(), String> {
+fn render<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, figure: &impl Figure) -> Result<(), String> {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     figure.draw(&root).map_err(|e| e.to_string())?;
     root.present().map_err(|e| e.to_string())
 }
 
 fn bounds(points: impl Iterator<Item = (f64, f64)>, margin: f64) -> ((f64, f64), (f64, f64)) {
-    let (mut x0, mut x1, mut y0, mut y1) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
+    let (mut x0, mut x1, mut y0, mut y1) =
+        (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
     for (x, y) in points.filter(|(x, y)| x.is_finite() && y.is_finite()) {
         x0 = x0.min(x);
         x1 = x1.max(x);
@@ -124,31 +107,20 @@ pub fn trajectory(
 ) -> Result<(), PlotError> {
     let n = 400;
     let route: Vec<(f64, f64)> = (0..=n)
-        .map(|i| {
-            scene
-                .route
-                .pose_at(scene.route.length_m() * i as f64 / n as f64)
-        })
+        .map(|i| scene.route.pose_at(scene.route.length_m() * i as f64 / n as f64))
         .map(|p| (p.x_m, p.y_m))
         .collect();
-    let all = route.iter().copied().chain(
-        series
-            .iter()
-            .flat_map(|s| s.rows.iter().map(|r| (r.true_x_m, r.true_y_m))),
-    );
+    let all = route
+        .iter()
+        .copied()
+        .chain(series.iter().flat_map(|s| s.rows.iter().map(|r| (r.true_x_m, r.true_y_m))));
     let ((x0, x1), (y0, y1)) = bounds(all.chain(scene.obstacles.iter().flatten().copied()), 0.3);
     // Equal scales on both axes.
     let span = (x1 - x0).max((y1 - y0) * SIZE.0 as f64 / SIZE.1 as f64);
     let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
     let (hx, hy) = (0.5 * span, 0.5 * span * SIZE.1 as f64 / SIZE.0 as f64);
-    let figure = TrajectoryFigure {
-        title,
-        scene,
-        series,
-        route,
-        x: (cx - hx, cx + hx),
-        y: (cy - hy, cy + hy),
-    };
+    let figure =
+        TrajectoryFigure { title, scene, series, route, x: (cx - hx, cx + hx), y: (cy - hy, cy + hy) };
     both(dir, stem, &figure)
 }
 
@@ -161,12 +133,7 @@ impl Figure for TrajectoryFigure<'_> {
             .x_label_area_size(40)
             .y_label_area_size(55)
             .build_cartesian_2d(self.x.0..self.x.1, self.y.0..self.y.1)?;
-        chart
-            .configure_mesh()
-            .x_desc("x (m)")
-            .y_desc("y (m)")
-            .label_style(("sans-serif", 15))
-            .draw()?;
+        chart.configure_mesh().x_desc("x (m)").y_desc("y (m)").label_style(("sans-serif", 15)).draw()?;
         for outline in &scene.obstacles {
             chart.draw_series(std::iter::once(Polygon::new(
                 outline.clone(),
@@ -174,28 +141,19 @@ impl Figure for TrajectoryFigure<'_> {
             )))?;
         }
         chart
-            .draw_series(LineSeries::new(
-                self.route.iter().copied(),
-                BLACK.stroke_width(2),
-            ))?
+            .draw_series(LineSeries::new(self.route.iter().copied(), BLACK.stroke_width(2)))?
             .label("reference")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
         for (i, s) in series.iter().enumerate() {
             let colour = PALETTE[i % PALETTE.len()];
-            let label = if series.len() == 1 {
-                "truth".to_string()
-            } else {
-                format!("{} (truth)", s.label)
-            };
+            let label = if series.len() == 1 { "truth".to_string() } else { format!("{} (truth)", s.label) };
             chart
                 .draw_series(LineSeries::new(
                     s.rows.iter().map(|r| (r.true_x_m, r.true_y_m)),
                     colour.stroke_width(2),
                 ))?
                 .label(label)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-                });
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
             if series.len() == 1 {
                 let est = PALETTE[1];
                 chart
@@ -204,24 +162,18 @@ impl Figure for TrajectoryFigure<'_> {
                         est.stroke_width(1),
                     ))?
                     .label("estimate")
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], est.stroke_width(1))
-                    });
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], est.stroke_width(1)));
             }
         }
+        chart.draw_series(
+            scene.magnets.iter().map(|(_, m)| Circle::new((m.x_m, m.y_m), 5, PALETTE[3].filled())),
+        )?;
         chart.draw_series(
             scene
                 .magnets
                 .iter()
-                .map(|(_, m)| Circle::new((m.x_m, m.y_m), 5, PALETTE[3].filled())),
+                .map(|(name, m)| Text::new(name.clone(), (m.x_m + 0.05, m.y_m - 0.05), ("sans-serif", 16))),
         )?;
-        chart.draw_series(scene.magnets.iter().map(|(name, m)| {
-            Text::new(
-                name.clone(),
-                (m.x_m + 0.05, m.y_m - 0.05),
-                ("sans-serif", 16),
-            )
-        }))?;
         chart
             .configure_series_labels()
             .background_style(WHITE.mix(0.85))
@@ -240,12 +192,7 @@ struct PanelsFigure<'a> {
     panels: &'a [(&'a str, Vec<Curve>)],
 }
 
-fn time_panels(
-    dir: &Path,
-    stem: &str,
-    title: &str,
-    panels: &[(&str, Vec<Curve>)],
-) -> Result<(), PlotError> {
+fn time_panels(dir: &Path, stem: &str, title: &str, panels: &[(&str, Vec<Curve>)]) -> Result<(), PlotError> {
     both(dir, stem, &PanelsFigure { title, panels })
 }
 
@@ -254,27 +201,18 @@ impl Figure for PanelsFigure<'_> {
         let root = root.titled(self.title, ("sans-serif", 24))?;
         let areas = root.split_evenly((self.panels.len(), 1));
         for (area, (y_desc, curves)) in areas.iter().zip(self.panels) {
-            let ((t0, t1), (y0, y1)) =
-                bounds(curves.iter().flat_map(|(_, c)| c.iter().copied()), 0.0);
+            let ((t0, t1), (y0, y1)) = bounds(curves.iter().flat_map(|(_, c)| c.iter().copied()), 0.0);
             let pad = ((y1 - y0) * 0.08).max(1e-4);
             let mut chart = ChartBuilder::on(area)
                 .margin(12)
                 .x_label_area_size(35)
                 .y_label_area_size(70)
                 .build_cartesian_2d(t0..t1.max(t0 + 1e-3), (y0 - pad)..(y1 + pad))?;
-            chart
-                .configure_mesh()
-                .x_desc("t (s)")
-                .y_desc(*y_desc)
-                .label_style(("sans-serif", 14))
-                .draw()?;
+            chart.configure_mesh().x_desc("t (s)").y_desc(*y_desc).label_style(("sans-serif", 14)).draw()?;
             for (i, (label, curve)) in curves.iter().enumerate() {
                 let colour = PALETTE[i % PALETTE.len()];
                 chart
-                    .draw_series(LineSeries::new(
-                        curve.iter().copied(),
-                        colour.stroke_width(2),
-                    ))?
+                    .draw_series(LineSeries::new(curve.iter().copied(), colour.stroke_width(2)))?
                     .label(label.clone())
                     .legend(move |(x, y)| {
                         PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
@@ -339,18 +277,9 @@ pub fn time_plots(dir: &Path, title: &str, rows: &[TrajectoryRow]) -> Result<(),
             (
                 "ω (deg/s)",
                 vec![
-                    (
-                        "reference".into(),
-                        curve(rows, |r| rad_to_deg(r.ref_omega_radps)),
-                    ),
-                    (
-                        "command".into(),
-                        curve(rows, |r| rad_to_deg(r.cmd_omega_radps)),
-                    ),
-                    (
-                        "truth".into(),
-                        curve(rows, |r| rad_to_deg(r.true_omega_radps)),
-                    ),
+                    ("reference".into(), curve(rows, |r| rad_to_deg(r.ref_omega_radps))),
+                    ("command".into(), curve(rows, |r| rad_to_deg(r.cmd_omega_radps))),
+                    ("truth".into(), curve(rows, |r| rad_to_deg(r.true_omega_radps))),
                 ],
             ),
         ],
@@ -360,35 +289,21 @@ pub fn time_plots(dir: &Path, title: &str, rows: &[TrajectoryRow]) -> Result<(),
         "error",
         &format!("{title}: position error over time (Fig. 14)"),
         &[
-            (
-                "|truth − reference| (m)",
-                vec![("tracking".into(), curve(rows, tracking_error))],
-            ),
-            (
-                "|estimate − truth| (m)",
-                vec![("estimation".into(), curve(rows, |r| r.estimation_error_m))],
-            ),
+            ("|truth − reference| (m)", vec![("tracking".into(), curve(rows, tracking_error))]),
+            ("|estimate − truth| (m)", vec![("estimation".into(), curve(rows, |r| r.estimation_error_m))]),
         ],
     )
 }
 
 /// The error plot of `compare`: each run's tracking and estimation error over time.
 pub fn compare_errors(dir: &Path, title: &str, series: &[Series]) -> Result<(), PlotError> {
-    let tracking = series
-        .iter()
-        .map(|s| (s.label.to_string(), curve(s.rows, tracking_error)))
-        .collect();
-    let estimation = series
-        .iter()
-        .map(|s| (s.label.to_string(), curve(s.rows, |r| r.estimation_error_m)))
-        .collect();
+    let tracking = series.iter().map(|s| (s.label.to_string(), curve(s.rows, tracking_error))).collect();
+    let estimation =
+        series.iter().map(|s| (s.label.to_string(), curve(s.rows, |r| r.estimation_error_m))).collect();
     time_panels(
         dir,
         "compare_error",
         &format!("{title}: position error by estimator"),
-        &[
-            ("|truth − reference| (m)", tracking),
-            ("|estimate − truth| (m)", estimation),
-        ],
+        &[("|truth − reference| (m)", tracking), ("|estimate − truth| (m)", estimation)],
     )
 }

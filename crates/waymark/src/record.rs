@@ -58,28 +58,11 @@ pub struct Recorder {
 
 impl Recorder {
     pub fn new(prepared: &Prepared, options: RunOptions) -> Self {
-        let magnet_names = prepared
-            .scenario
-            .map
-            .magnets
-            .iter()
-            .map(|m| m.name.clone())
-            .collect();
-        Self {
-            options,
-            rows: Vec::new(),
-            magnet_names,
-        }
+        let magnet_names = prepared.scenario.map.magnets.iter().map(|m| m.name.clone()).collect();
+        Self { options, rows: Vec::new(), magnet_names }
     }
 
-    pub fn row(
-        &mut self,
-        now: Stamp,
-        robot: &TrueRobot,
-        ekf: &Ekf,
-        step: &ControlStep,
-        metrics: &Metrics,
-    ) {
+    pub fn row(&mut self, now: Stamp, robot: &TrueRobot, ekf: &Ekf, step: &ControlStep, metrics: &Metrics) {
         if !self.options.trajectory {
             return;
         }
@@ -123,9 +106,7 @@ impl Recorder {
     }
 
     fn magnet(&self, index: u16) -> Value {
-        self.magnet_names
-            .get(index as usize)
-            .map_or(Value::Null, |n| Value::from(n.as_str()))
+        self.magnet_names.get(index as usize).map_or(Value::Null, |n| Value::from(n.as_str()))
     }
 
     /// The events as JSON objects, in the order they happened.
@@ -144,22 +125,14 @@ impl Recorder {
             Event::ReadingDropped { sensor, reason } => {
                 json!({"event": "reading_dropped", "sensor": format!("{sensor:?}"), "reason": format!("{reason:?}")})
             }
-            Event::MagnetAccepted {
-                magnet,
-                offset_m,
-                mahalanobis2,
-            } => json!({
+            Event::MagnetAccepted { magnet, offset_m, mahalanobis2 } => json!({
                 "event": "magnet_accepted", "magnet": self.magnet(magnet),
                 "offset_m": round_or_null(offset_m), "mahalanobis2": round_or_null(mahalanobis2)
             }),
             Event::MagnetRejected { offset_m, reason } => {
                 json!({"event": "magnet_rejected", "offset_m": round_or_null(offset_m), "reason": format!("{reason:?}")})
             }
-            Event::HeadingFixed {
-                from,
-                to,
-                heading_rad,
-            } => json!({
+            Event::HeadingFixed { from, to, heading_rad } => json!({
                 "event": "heading_fixed", "from": self.magnet(from), "to": self.magnet(to),
                 "heading_deg": round_or_null(rad_to_deg(heading_rad))
             }),

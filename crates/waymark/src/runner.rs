@@ -11,10 +11,12 @@ use crate::record::{EventRecord, Recorder, TrajectoryRow};
 use crate::scenario::Prepared;
 use waymark_core::events::{Event, EventSink};
 use waymark_core::navigator::{Navigator, Reading};
+use waymark_core::vfh::Steering;
 use waymark_core::Stamp;
 use waymark_sim::encoders::Encoders;
 use waymark_sim::hall_bar::HallBar;
 use waymark_sim::imu::Gyro;
+use waymark_sim::sonar::{SonarSample, Sonars};
 use waymark_sim::TrueRobot;
 
 /// What to keep besides the summary.
@@ -24,6 +26,24 @@ pub struct RunOptions {
     pub trajectory: bool,
     /// Keep the navigator's events.
     pub events: bool,
+    /// Keep the VFH+ histograms of the first tick at or after this stamp (µs).
+    pub histograms_at_us: Option<u64>,
+}
+
+/// The VFH+ histograms at one tick (the paper's Fig. 9).
+#[derive(Clone, Debug, PartialEq)]
+pub struct HistogramSnapshot {
+    pub t_s: f64,
+    pub sector_deg: f64,
+    pub primary: Vec<f64>,
+    pub binary: Vec<bool>,
+    pub masked: Vec<bool>,
+    pub threshold_low: f64,
+    pub threshold_high: f64,
+    /// The chosen direction (deg, world frame), `None` if no cycle ran or none was free.
+    pub chosen_deg: Option<f64>,
+    pub heading_deg: f64,
+    pub avoiding: bool,
 }
 
 /// A finished run.
@@ -32,6 +52,7 @@ pub struct RunOutput {
     pub summary: Summary,
     pub trajectory: Vec<TrajectoryRow>,
     pub events: Vec<EventRecord>,
+    pub histograms: Option<HistogramSnapshot>,
 }
 
 struct Sink<'r> {
@@ -62,12 +83,16 @@ pub fn run(prepared: &Prepared, options: RunOptions) -> RunOutput {
     let mut encoders = Encoders::new(s.sensors.encoders.ticks_per_rev, s.sensors.encoders.rate_hz);
     let mut gyro = Gyro::new(prepared.gyro, seed);
     let mut hall = HallBar::new(prepared.hall, prepared.magnets.clone(), start);
-    let mut navigator = Navigator::new(
-        prepared.navigator,
-        &prepared.route,
-        prepared.profile,
-        &prepared.magnets,
-    );
+    let mut sonars = Sonars::new(prepared.sonar.clone(), seed);
+    let use_sonars = prepared.navigator.avoidance.enabled;
+    let mut sonar_buffer: Vec<SonarSample> = Vec::with_capacity(16);
+    let world = &prepared.world;
+    let radius = s.robot.radius_m;
+    let mut min_clearance = world.distance(start.position(), f64::INFINITY) - radius;
+    let mut collided = min_clearance <= 0.0;
+    let mut histograms = None;
+    let mut navigator =
+        Navigator::new(prepared.navigator, &prepared.route, prepared.profile, &prepared.magnets);
     let mut metrics = Metrics::new(prepared);
     let mut recorder = Recorder::new(prepared, options);
     let mut raw_events = Vec::new();
@@ -81,49 +106,39 @@ pub fn run(prepared: &Prepared, options: RunOptions) -> RunOutput {
     for tick in 0..=last_tick {
         let now = tick * dt_us;
         end_stamp = now;
-        let mut sink = Sink {
-            keep: options.events,
-            events: &mut raw_events,
-        };
+        let mut sink = Sink { keep: options.events, events: &mut raw_events };
         let truth = robot.pose();
         if let Some(g) = gyro.sample(now, robot.twist().1) {
-            navigator.handle(
-                Reading::Gyro {
-                    stamp: g.stamp_us,
-                    yaw_rate_radps: g.yaw_rate_radps,
-                },
-                &mut sink,
-            );
+            navigator
+                .handle(Reading::Gyro { stamp: g.stamp_us, yaw_rate_radps: g.yaw_rate_radps }, &mut sink);
         }
         if let Some(e) = encoders.sample(now, robot.wheel_angles_rad()) {
-            let reading = Reading::Encoders {
-                stamp: e.stamp_us,
-                left_ticks: e.left_ticks,
-                right_ticks: e.right_ticks,
-            };
+            let reading =
+                Reading::Encoders { stamp: e.stamp_us, left_ticks: e.left_ticks, right_ticks: e.right_ticks };
             navigator.handle(reading, &mut sink);
         }
         if let Some(h) = hall.sample(now, truth) {
-            navigator.handle(
-                Reading::HallBar {
-                    stamp: h.stamp_us,
-                    pattern: h.pattern,
-                },
-                &mut sink,
-            );
+            navigator.handle(Reading::HallBar { stamp: h.stamp_us, pattern: h.pattern }, &mut sink);
+        }
+        if use_sonars {
+            sonar_buffer.clear();
+            sonars.sample(now, truth, world, &mut sonar_buffer);
+            for r in &sonar_buffer {
+                let reading = Reading::Range { stamp: r.stamp_us, sensor: r.sensor, range_m: r.range_m };
+                navigator.handle(reading, &mut sink);
+            }
         }
         let step = navigator.control(now, &mut sink);
+        if histograms.is_none() && options.histograms_at_us.is_some_and(|at| now >= at) {
+            histograms = snapshot(&navigator, now);
+        }
         let estimate = navigator.estimate();
         metrics.observe(truth, estimate.pose());
         recorder.row(now, &robot, estimate, &step, &metrics);
 
         let (v, omega) = robot.twist();
         let still = v.abs() < STILL_V_MPS && omega.abs() < STILL_OMEGA_RADPS;
-        still_since = if still {
-            still_since.or(Some(now))
-        } else {
-            None
-        };
+        still_since = if still { still_since.or(Some(now)) } else { None };
         let stood = still_since.is_some_and(|since| now - since >= STILL_FOR_US);
         if step.reference.finished
             && stood
@@ -132,24 +147,51 @@ pub fn run(prepared: &Prepared, options: RunOptions) -> RunOutput {
             arrived = true;
             break;
         }
+        if collided {
+            break;
+        }
         if tick < last_tick {
             robot.step(step.wheels, dt_s);
             hall.track_crossings(robot.pose());
+            if !world.is_empty() {
+                let clearance = world.distance(robot.pose().position(), radius + 1.0) - radius;
+                min_clearance = min_clearance.min(clearance);
+                if clearance <= 0.0 {
+                    // The bumper: the robot stops at once, and the run ends on the next tick.
+                    collided = true;
+                    robot.halt();
+                }
+            }
         }
     }
     let counters = navigator.counters();
-    let summary = metrics.summary(
-        prepared,
-        arrived,
-        end_stamp,
-        &robot,
-        hall.crossings(),
-        counters,
-    );
+    let mut summary = metrics.summary(prepared, arrived, end_stamp, &robot, hall.crossings(), counters);
+    summary.collided = collided;
+    summary.reached_goal &= !collided;
+    summary.arrived &= !collided;
+    summary.min_clearance_m = (!world.is_empty()).then(|| crate::metrics::round(min_clearance.max(0.0)));
     let events = recorder.events(&raw_events);
-    RunOutput {
-        summary,
-        trajectory: recorder.into_rows(),
-        events,
-    }
+    RunOutput { summary, trajectory: recorder.into_rows(), events, histograms }
+}
+
+fn snapshot(navigator: &Navigator, now: Stamp) -> Option<HistogramSnapshot> {
+    let vfh = navigator.vfh()?;
+    let n = vfh.sectors();
+    let c = vfh.config();
+    let deg = waymark_core::angle::rad_to_deg;
+    Some(HistogramSnapshot {
+        t_s: now as f64 * 1e-6,
+        sector_deg: 360.0 / n as f64,
+        primary: vfh.primary().as_slice().to_vec(),
+        binary: vfh.binary().as_slice().to_vec(),
+        masked: vfh.masked().as_slice().to_vec(),
+        threshold_low: c.threshold_low,
+        threshold_high: c.threshold_high,
+        chosen_deg: match vfh.last_steering() {
+            Some(Steering::Direction { sector }) => Some(deg(vfh.sector_heading(sector))),
+            _ => None,
+        },
+        heading_deg: deg(navigator.estimate().pose().heading_rad),
+        avoiding: navigator.is_avoiding(),
+    })
 }

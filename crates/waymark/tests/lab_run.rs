@@ -5,10 +5,7 @@ use waymark::{output, run, Override, Prepared, RunOptions, Summary};
 use waymark_core::navigator::EstimatorMode;
 
 fn lab(seed: u64, mode: EstimatorMode) -> Prepared {
-    let seed = Override {
-        key: "seed".into(),
-        value: seed.to_string(),
-    };
+    let seed = Override { key: "seed".into(), value: seed.to_string() };
     let scenario = waymark::load_str(PAPER_LAB_TOML, PAPER_LAB, &[seed]).unwrap();
     Prepared::new(scenario).unwrap().with_mode(mode)
 }
@@ -24,41 +21,18 @@ fn every_mode_arrives_and_the_hall_mode_meets_its_figures() {
         assert!(s.arrived, "{mode:?} did not arrive: {s:?}");
         // The route is 2 + π/2 + 1 + π/2 + 0.5 m long, and the robot drove about that far.
         assert!((s.route_length_m - (3.5 + std::f64::consts::PI)).abs() < 1e-6);
-        assert!(
-            (s.driven_length_m - s.route_length_m).abs() < 0.1,
-            "{mode:?} drove {}",
-            s.driven_length_m
-        );
+        assert!((s.driven_length_m - s.route_length_m).abs() < 0.1, "{mode:?} drove {}", s.driven_length_m);
     }
     let s = summary(1, EstimatorMode::EncoderImuHall);
     assert!(s.reached_goal);
-    assert!(
-        s.final_position_error_m <= 0.010,
-        "final {}",
-        s.final_position_error_m
-    );
-    assert!(
-        s.cross_track.rmse_m <= 0.010,
-        "cross-track {}",
-        s.cross_track.rmse_m
-    );
-    assert!(
-        s.estimation.rmse_m <= 0.010,
-        "estimation {}",
-        s.estimation.rmse_m
-    );
-    assert_eq!(
-        (s.magnets.crossed, s.magnets.detected, s.magnets.accepted),
-        (8, 8, 8)
-    );
+    assert!(s.final_position_error_m <= 0.010, "final {}", s.final_position_error_m);
+    assert!(s.cross_track.rmse_m <= 0.010, "cross-track {}", s.cross_track.rmse_m);
+    assert!(s.estimation.rmse_m <= 0.010, "estimation {}", s.estimation.rmse_m);
+    assert_eq!((s.magnets.crossed, s.magnets.detected, s.magnets.accepted), (8, 8, 8));
     // The profile lasts 4/3 + (L − 0.4/3 − 0.2)/0.2 + 2 s; arrival needs it finished and the
     // robot standing for 0.5 s (which may begin while the reference creeps below 0.01 m/s).
     let duration = 4.0 / 3.0 + (s.route_length_m - 0.04 / 0.3 - 0.2) / 0.2 + 2.0;
-    assert!(
-        s.sim_time_s >= duration && s.sim_time_s < duration + 2.0,
-        "t {}",
-        s.sim_time_s
-    );
+    assert!(s.sim_time_s >= duration && s.sim_time_s < duration + 2.0, "t {}", s.sim_time_s);
 }
 
 fn median(mut xs: Vec<f64>) -> f64 {
@@ -77,49 +51,23 @@ fn medians_over_twenty_seeds_order_the_three_configurations() {
     let mut cross = Vec::new();
     for mode in EstimatorMode::ALL {
         let runs: Vec<Summary> = (1..=20).map(|seed| summary(seed, mode)).collect();
-        assert!(
-            runs.iter().all(|s| s.arrived),
-            "{mode:?}: not every seed arrived"
-        );
-        finals.push(median(
-            runs.iter().map(|s| s.final_position_error_m).collect(),
-        ));
+        assert!(runs.iter().all(|s| s.arrived), "{mode:?}: not every seed arrived");
+        finals.push(median(runs.iter().map(|s| s.final_position_error_m).collect()));
         cross.push(median(runs.iter().map(|s| s.cross_track.rmse_m).collect()));
     }
-    assert!(
-        finals[0] > finals[1] && finals[1] > finals[2],
-        "final medians {finals:?}"
-    );
-    assert!(
-        cross[0] > cross[1] && cross[1] > cross[2],
-        "cross-track medians {cross:?}"
-    );
-    assert!(
-        finals[0] >= 5.0 * finals[2] && cross[0] >= 5.0 * cross[2],
-        "{finals:?} {cross:?}"
-    );
+    assert!(finals[0] > finals[1] && finals[1] > finals[2], "final medians {finals:?}");
+    assert!(cross[0] > cross[1] && cross[1] > cross[2], "cross-track medians {cross:?}");
+    assert!(finals[0] >= 5.0 * finals[2] && cross[0] >= 5.0 * cross[2], "{finals:?} {cross:?}");
 }
 
 #[test]
 fn same_seed_same_bytes() {
-    let options = RunOptions {
-        trajectory: true,
-        events: true,
-    };
+    let options = RunOptions { trajectory: true, events: true };
     let a = run(&lab(7, EstimatorMode::EncoderImuHall), options);
     let b = run(&lab(7, EstimatorMode::EncoderImuHall), options);
-    assert_eq!(
-        output::summary_json(&a.summary),
-        output::summary_json(&b.summary)
-    );
-    assert_eq!(
-        output::trajectory_csv(&a.trajectory),
-        output::trajectory_csv(&b.trajectory)
-    );
-    assert_eq!(
-        output::events_jsonl(&a.events),
-        output::events_jsonl(&b.events)
-    );
+    assert_eq!(output::summary_json(&a.summary), output::summary_json(&b.summary));
+    assert_eq!(output::trajectory_csv(&a.trajectory), output::trajectory_csv(&b.trajectory));
+    assert_eq!(output::events_jsonl(&a.events), output::events_jsonl(&b.events));
     let c = run(&lab(8, EstimatorMode::EncoderImuHall), options);
     assert_ne!(
         output::trajectory_csv(&a.trajectory),
@@ -130,31 +78,14 @@ fn same_seed_same_bytes() {
 
 #[test]
 fn trajectory_rows_are_consistent_with_the_summary() {
-    let out = run(
-        &lab(1, EstimatorMode::EncoderImuHall),
-        RunOptions {
-            trajectory: true,
-            events: true,
-        },
-    );
+    let out = run(&lab(1, EstimatorMode::EncoderImuHall), RunOptions { trajectory: true, events: true });
     let rows = &out.trajectory;
     // One row a tick from t = 0 to the end of the run, 10 ms apart.
-    assert_eq!(
-        rows.len() as f64,
-        (out.summary.sim_time_s / 0.01).round() + 1.0
-    );
-    let rmse = (rows
-        .iter()
-        .map(|r| r.cross_track_m * r.cross_track_m)
-        .sum::<f64>()
-        / rows.len() as f64)
-        .sqrt();
+    assert_eq!(rows.len() as f64, (out.summary.sim_time_s / 0.01).round() + 1.0);
+    let rmse =
+        (rows.iter().map(|r| r.cross_track_m * r.cross_track_m).sum::<f64>() / rows.len() as f64).sqrt();
     assert!((rmse - out.summary.cross_track.rmse_m).abs() < 2e-6);
-    let accepted = out
-        .events
-        .iter()
-        .filter(|e| e.json["event"] == "magnet_accepted")
-        .count();
+    let accepted = out.events.iter().filter(|e| e.json["event"] == "magnet_accepted").count();
     assert_eq!(accepted as u32, out.summary.magnets.accepted);
     let names: Vec<&str> = out
         .events

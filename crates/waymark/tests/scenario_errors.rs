@@ -8,11 +8,7 @@ use waymark::ScenarioError;
 
 /// The lab scenario with `from` replaced by `to` (which must occur exactly once).
 fn edited(from: &str, to: &str) -> String {
-    assert_eq!(
-        PAPER_LAB_TOML.matches(from).count(),
-        1,
-        "`{from}` must occur once"
-    );
+    assert_eq!(PAPER_LAB_TOML.matches(from).count(), 1, "`{from}` must occur once");
     PAPER_LAB_TOML.replace(from, to)
 }
 
@@ -36,22 +32,12 @@ fn check(from: &str, to: &str, key: &str, value: &str, expected_words: &str) {
     let (line, column) = position_after(&text, text.find(to).unwrap(), value);
     assert_eq!((e.line, e.column), (line, column), "{e}");
     assert!(e.expected.contains(expected_words), "{e}");
-    assert!(
-        e.to_string()
-            .starts_with(&format!("lab.toml:{line}:{column}: `{key}`:")),
-        "{e}"
-    );
+    assert!(e.to_string().starts_with(&format!("lab.toml:{line}:{column}: `{key}`:")), "{e}");
 }
 
 #[test]
 fn non_positive_sizes_rates_gains() {
-    check(
-        "wheel_base_m = 0.47",
-        "wheel_base_m = 0",
-        "robot.wheel_base_m",
-        "0\n",
-        "> 0",
-    );
+    check("wheel_base_m = 0.47", "wheel_base_m = 0", "robot.wheel_base_m", "0\n", "> 0");
     check(
         "rate_hz = 100\ndiameter_error",
         "rate_hz = -100\ndiameter_error",
@@ -67,24 +53,12 @@ fn non_positive_sizes_rates_gains() {
         "-1.0",
         "> 0",
     );
-    check(
-        "pitch_m = 0.010",
-        "pitch_m = -0.01",
-        "sensors.hall_bar.pitch_m",
-        "-0.01",
-        "> 0",
-    );
+    check("pitch_m = 0.010", "pitch_m = -0.01", "sensors.hall_bar.pitch_m", "-0.01", "> 0");
 }
 
 #[test]
 fn non_finite_anywhere() {
-    check(
-        "gyro_bias_dps = 0.03",
-        "gyro_bias_dps = nan",
-        "sensors.imu.gyro_bias_dps",
-        "nan",
-        "finite",
-    );
+    check("gyro_bias_dps = 0.03", "gyro_bias_dps = nan", "sensors.imu.gyro_bias_dps", "nan", "finite");
     check(
         "{ name = \"C\", x_m = 1.5, y_m = 0.0 }",
         "{ name = \"C\", x_m = inf, y_m = 0.0 }",
@@ -96,13 +70,7 @@ fn non_finite_anywhere() {
 
 #[test]
 fn unknown_keys_wrong_types_missing_keys() {
-    check(
-        "max_time_s = 90.0",
-        "max_time_s = 90.0\nmax_tme_s = 3",
-        "max_tme_s",
-        "max_tme_s",
-        "unknown field",
-    );
+    check("max_time_s = 90.0", "max_time_s = 90.0\nmax_tme_s = 3", "max_tme_s", "max_tme_s", "unknown field");
     check(
         "ticks_per_rev = 4096",
         "ticks_per_rev = \"many\"",
@@ -112,10 +80,7 @@ fn unknown_keys_wrong_types_missing_keys() {
     );
     let text = edited("wheel_diameter_m = 0.15\n", "");
     let e = error_of(&text);
-    assert!(
-        e.expected.contains("missing field `wheel_diameter_m`"),
-        "{e}"
-    );
+    assert!(e.expected.contains("missing field `wheel_diameter_m`"), "{e}");
     assert_eq!(e.key, "robot", "{e}");
     assert_eq!(e.line, position_after(&text, 0, "[robot]").0, "{e}");
 }
@@ -129,27 +94,9 @@ fn route_goal_mode_counts_sectors_profiles() {
         "{ x_m = 4.5",
         "within 1 mm",
     );
-    check(
-        "mode = \"encoder+imu+hall\"",
-        "mode = \"lidar\"",
-        "estimator.mode",
-        "\"lidar\"",
-        "one of",
-    );
-    check(
-        "count = 12",
-        "count = 11",
-        "sensors.ultrasonic.count",
-        "11",
-        "number of angles_deg (12)",
-    );
-    check(
-        "sector_deg = 5.0",
-        "sector_deg = 7.0",
-        "avoidance.sector_deg",
-        "7.0",
-        "divides 360",
-    );
+    check("mode = \"encoder+imu+hall\"", "mode = \"lidar\"", "estimator.mode", "\"lidar\"", "one of");
+    check("count = 12", "count = 11", "sensors.ultrasonic.count", "11", "number of angles_deg (12)");
+    check("sector_deg = 5.0", "sector_deg = 7.0", "avoidance.sector_deg", "7.0", "divides 360");
     // Braking at 0.2²/(2·0.1) = 0.2 m/s² exceeds the 0.15 m/s² limit.
     check(
         "decel_distance_m = 0.2 ",
@@ -162,10 +109,7 @@ fn route_goal_mode_counts_sectors_profiles() {
     let text = edited("  { line_m = 2.0 },\n  { arc_radius_m = 1.0, turn_deg = 90.0 },\n  { line_m = 1.0 },\n  { arc_radius_m = 1.0, turn_deg = -90.0 },\n  { line_m = 0.5 },", "  { line_m = 0.3 },")
         .replace("goal = { x_m = 4.5, y_m = 3.0 }", "goal = { x_m = 0.3, y_m = 0.0 }");
     let e = error_of(&text);
-    assert!(
-        e.key == "route.segments" && e.expected.contains("long enough"),
-        "{e}"
-    );
+    assert!(e.key == "route.segments" && e.expected.contains("long enough"), "{e}");
 }
 
 #[test]
@@ -176,19 +120,11 @@ fn a_whole_number_is_a_decimal() {
 
 #[test]
 fn set_overrides_are_checked_like_the_file() {
-    let set = |k: &str, v: &str| waymark::Override {
-        key: k.into(),
-        value: v.into(),
-    };
-    let s = waymark::load_str(
-        PAPER_LAB_TOML,
-        "lab.toml",
-        &[set("sensors.imu.gyro_bias_dps", "0.1")],
-    )
-    .unwrap();
+    let set = |k: &str, v: &str| waymark::Override { key: k.into(), value: v.into() };
+    let s =
+        waymark::load_str(PAPER_LAB_TOML, "lab.toml", &[set("sensors.imu.gyro_bias_dps", "0.1")]).unwrap();
     assert_eq!(s.sensors.imu.gyro_bias_dps, 0.1);
-    let e =
-        waymark::load_str(PAPER_LAB_TOML, "lab.toml", &[set("robot.radius_m", "-1")]).unwrap_err();
+    let e = waymark::load_str(PAPER_LAB_TOML, "lab.toml", &[set("robot.radius_m", "-1")]).unwrap_err();
     assert_eq!(e.key, "robot.radius_m");
 }
 
@@ -201,34 +137,17 @@ fn the_command_exits_2_and_writes_nothing() {
     std::fs::write(&bad, edited("k1 = 1.0 ", "k1 = -1.0 ")).unwrap();
     let out_dir = dir.join("out");
     let output = Command::new(env!("CARGO_BIN_EXE_waymark"))
-        .args([
-            "run",
-            bad.to_str().unwrap(),
-            "--out",
-            out_dir.to_str().unwrap(),
-        ])
+        .args(["run", bad.to_str().unwrap(), "--out", out_dir.to_str().unwrap()])
         .output()
         .unwrap();
     assert_eq!(output.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(
-        stderr.contains("bad.toml:") && stderr.contains("`controller.k1`"),
-        "{stderr}"
-    );
+    assert!(stderr.contains("bad.toml:") && stderr.contains("`controller.k1`"), "{stderr}");
     assert!(!out_dir.exists(), "nothing may be written");
-    let flags = Command::new(env!("CARGO_BIN_EXE_waymark"))
-        .args(["run", "--bogus"])
-        .output()
-        .unwrap();
+    let flags = Command::new(env!("CARGO_BIN_EXE_waymark")).args(["run", "--bogus"]).output().unwrap();
     assert_eq!(flags.status.code(), Some(2));
     let mode = Command::new(env!("CARGO_BIN_EXE_waymark"))
-        .args([
-            "run",
-            "--estimator",
-            "sonar",
-            "--out",
-            out_dir.to_str().unwrap(),
-        ])
+        .args(["run", "--estimator", "sonar", "--out", out_dir.to_str().unwrap()])
         .output()
         .unwrap();
     assert_eq!(mode.status.code(), Some(2));

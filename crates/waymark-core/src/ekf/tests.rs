@@ -34,16 +34,7 @@ fn prediction_follows_the_closed_form_arc() {
 fn gyro_heading_subtracts_the_bias_state() {
     let mut ekf = filter();
     ekf.state[3] = 0.01;
-    assert!(ekf.predict(
-        &NOISE,
-        L,
-        0.0,
-        0.0,
-        HeadingSource::Gyro {
-            mean_rate_radps: 0.11
-        },
-        0.5
-    ));
+    assert!(ekf.predict(&NOISE, L, 0.0, 0.0, HeadingSource::Gyro { mean_rate_radps: 0.11 }, 0.5));
     assert!((ekf.pose().heading_rad - 0.05).abs() < 1e-15);
 }
 
@@ -62,16 +53,7 @@ fn jacobian_matches_finite_differences_of_the_motion() {
             gyro_rate_std_radps: 0.0,
             gyro_bias_walk_radps_per_sqrt_s: 0.0,
         };
-        e.predict(
-            &quiet,
-            L,
-            0.011,
-            0.014,
-            HeadingSource::Gyro {
-                mean_rate_radps: 0.3,
-            },
-            0.01,
-        );
+        e.predict(&quiet, L, 0.011, 0.014, HeadingSource::Gyro { mean_rate_radps: 0.3 }, 0.01);
         e
     };
     let h = 1e-6;
@@ -86,25 +68,13 @@ fn jacobian_matches_finite_differences_of_the_motion() {
             gyro_rate_std_radps: 0.0,
             gyro_bias_walk_radps_per_sqrt_s: 0.0,
         };
-        probe.predict(
-            &quiet,
-            L,
-            0.011,
-            0.014,
-            HeadingSource::Gyro {
-                mean_rate_radps: 0.3,
-            },
-            0.01,
-        );
+        probe.predict(&quiet, L, 0.011, 0.014, HeadingSource::Gyro { mean_rate_radps: 0.3 }, 0.01);
         // With P = e_j e_jᵀ, F P Fᵀ = F_j F_jᵀ: its diagonal is F_{ij}².
         let mut plus = base;
         plus[j] += h;
         let fd = (step(plus).state - step(base).state) / h;
         for i in 0..4 {
-            assert!(
-                (fd[i] * fd[i] - probe.covariance[(i, i)]).abs() < 1e-6,
-                "F[{i}][{j}]"
-            );
+            assert!((fd[i] * fd[i] - probe.covariance[(i, i)]).abs() < 1e-6, "F[{i}][{j}]");
         }
     }
 }
@@ -117,9 +87,7 @@ fn outlier_fix_is_rejected_by_the_gate() {
     let r = Matrix2::from_diagonal(&Vector2::new(1e-6, 1e-6));
     // 0.5 m off with a 5 mm prior: far outside a 99.9 % gate.
     let result = ekf.update(&Vector2::new(0.5, 0.0), &h, &r, 13.8);
-    assert!(
-        matches!(result, Err(UpdateRejection::OutsideGate { mahalanobis2 }) if mahalanobis2 > 1e3)
-    );
+    assert!(matches!(result, Err(UpdateRejection::OutsideGate { mahalanobis2 }) if mahalanobis2 > 1e3));
     assert_eq!(ekf, before);
     // A consistent fix is accepted and pulls the state toward it by K = P/(P + R).
     let ok = ekf.update(&Vector2::new(0.004, 0.0), &h, &r, 13.8).unwrap();
@@ -133,22 +101,10 @@ fn nan_inputs_leave_the_state_unchanged() {
     let mut ekf = filter();
     let before = ekf;
     assert!(!ekf.predict(&NOISE, L, f64::NAN, 0.01, HeadingSource::Encoders, 0.01));
-    assert!(!ekf.predict(
-        &NOISE,
-        L,
-        0.01,
-        0.01,
-        HeadingSource::Gyro {
-            mean_rate_radps: f64::NAN
-        },
-        0.01
-    ));
+    assert!(!ekf.predict(&NOISE, L, 0.01, 0.01, HeadingSource::Gyro { mean_rate_radps: f64::NAN }, 0.01));
     let h = Matrix1x4::new(0.0, 0.0, 1.0, 0.0);
     let r = Matrix1::new(1e-4);
-    assert_eq!(
-        ekf.update(&Vector1::new(f64::NAN), &h, &r, 10.0),
-        Err(UpdateRejection::NonFinite)
-    );
+    assert_eq!(ekf.update(&Vector1::new(f64::NAN), &h, &r, 10.0), Err(UpdateRejection::NonFinite));
     assert_eq!(ekf, before);
 }
 

@@ -1,11 +1,7 @@
 use super::*;
 use crate::angle::deg_to_rad;
 
-const BAR: BarGeometry = BarGeometry {
-    count: 16,
-    pitch_m: 0.01,
-    mount_forward_m: 0.0,
-};
+const BAR: BarGeometry = BarGeometry { count: 16, pitch_m: 0.01, mount_forward_m: 0.0 };
 
 #[test]
 fn pattern_centroids_by_hand() {
@@ -45,11 +41,7 @@ fn known_crossing_reproduced_within_half_pitch() {
     for i in 0..=120 {
         let offset = -0.06 + i as f64 * 0.001;
         let c = sweep_over(offset, 0.012, 0.002);
-        assert!(
-            (c.offset_m - offset).abs() <= 0.005,
-            "offset {offset} decoded {}",
-            c.offset_m
-        );
+        assert!((c.offset_m - offset).abs() <= 0.005, "offset {offset} decoded {}", c.offset_m);
         // The midpoint is where the bar's centre line passed the magnet (along = 0 at k = 25).
         let mid_along = -0.05 + (c.mid_stamp() / 10_000) as f64 * 0.002;
         assert!(mid_along.abs() <= 0.002, "mid at {mid_along}");
@@ -81,11 +73,7 @@ fn measurement_jacobian_matches_finite_differences() {
         let (zp, _) = bar_measurement(p, 0.12, magnet);
         for r in 0..2 {
             let fd = (zp[r] - z[r]) / h;
-            assert!(
-                (fd - jac[r][j]).abs() < 1e-6,
-                "d z{r}/d s{j}: {fd} vs {}",
-                jac[r][j]
-            );
+            assert!((fd - jac[r][j]).abs() < 1e-6, "d z{r}/d s{j}: {fd} vs {}", jac[r][j]);
         }
     }
 }

@@ -1,6 +1,7 @@
 //! The navigator's configuration: the robot's nominal geometry, the estimator's own noise model
 //! and the tracker's gains. Every field is in SI units with its unit in the name.
 
+use super::avoidance::AvoidanceConfig;
 use crate::ekf::ProcessNoise;
 use crate::hall::BarGeometry;
 use crate::kinematics::DiffDrive;
@@ -82,8 +83,11 @@ pub struct NavigatorConfig {
     /// Gyro readings older than this make the estimator fall back to the encoders' heading and
     /// the robot slow down, µs.
     pub gyro_stale_after_us: u64,
-    /// While degraded (gyro stale) the reference runs at this fraction of its speed, in (0, 1].
+    /// While degraded (gyro or range sensors stale) the reference runs at this fraction of its
+    /// speed, in (0, 1].
     pub degraded_speed_ratio: f64,
+    /// Obstacle avoidance with VFH+ and the range sensors.
+    pub avoidance: AvoidanceConfig,
 }
 
 impl NavigatorConfig {

@@ -106,9 +106,7 @@ impl<'a> MagnetFixer<'a> {
         let offset_m = crossing.offset_m;
         let outcome = match (self.first_pose.take(), self.last_pose.take()) {
             _ if !offset_m.is_finite() => Err(MagnetRejection::Garbled),
-            (Some(first), Some(last)) => {
-                self.associate(config, ekf, midpoint(first, last), offset_m)
-            }
+            (Some(first), Some(last)) => self.associate(config, ekf, midpoint(first, last), offset_m),
             _ => Err(MagnetRejection::NoPoseAtCrossing),
         };
         let candidate = match outcome {
@@ -128,25 +126,14 @@ impl<'a> MagnetFixer<'a> {
                         mahalanobis2: candidate.mahalanobis2,
                     },
                 );
-                self.heading_fix(
-                    config,
-                    ekf,
-                    counters,
-                    stamp,
-                    candidate.magnet,
-                    offset_m,
-                    events,
-                );
+                self.heading_fix(config, ekf, counters, stamp, candidate.magnet, offset_m, events);
             }
             Err(rejection) => {
                 let mahalanobis2 = match rejection {
                     UpdateRejection::OutsideGate { mahalanobis2 } => mahalanobis2,
                     _ => f64::NAN,
                 };
-                let reason = MagnetRejection::OutsideGate {
-                    nearest: Some(candidate.magnet),
-                    mahalanobis2,
-                };
+                let reason = MagnetRejection::OutsideGate { nearest: Some(candidate.magnet), mahalanobis2 };
                 self.reject(counters, stamp, offset_m, reason, events);
             }
         }
@@ -182,20 +169,13 @@ impl<'a> MagnetFixer<'a> {
             }
             let ([along, lateral], j) = bar_measurement(pose, config.bar.mount_forward_m, magnet);
             let innovation = Vector2::new(0.0 - along, offset_m - lateral);
-            let h = SMatrix::<f64, 2, 4>::new(
-                j[0][0], j[0][1], j[0][2], 0.0, j[1][0], j[1][1], j[1][2], 0.0,
-            );
+            let h = SMatrix::<f64, 2, 4>::new(j[0][0], j[0][1], j[0][2], 0.0, j[1][0], j[1][1], j[1][2], 0.0);
             let s = h * ekf.covariance() * h.transpose() + r;
             let Some(s_inv) = s.try_inverse() else {
                 continue;
             };
             let mahalanobis2 = (innovation.transpose() * s_inv * innovation)[(0, 0)];
-            let candidate = Candidate {
-                magnet: index as u16,
-                mahalanobis2,
-                innovation,
-                h,
-            };
+            let candidate = Candidate { magnet: index as u16, mahalanobis2, innovation, h };
             match &best {
                 Some(b) if b.mahalanobis2 <= mahalanobis2 => {
                     if mahalanobis2 <= e.magnet_gate_chi2 && second.is_none() {
@@ -203,10 +183,7 @@ impl<'a> MagnetFixer<'a> {
                     }
                 }
                 _ => {
-                    if best
-                        .as_ref()
-                        .is_some_and(|b| b.mahalanobis2 <= e.magnet_gate_chi2)
-                    {
+                    if best.as_ref().is_some_and(|b| b.mahalanobis2 <= e.magnet_gate_chi2) {
                         second = best.as_ref().map(|b| b.magnet);
                     }
                     best = Some(candidate);
@@ -215,10 +192,7 @@ impl<'a> MagnetFixer<'a> {
         }
         match (best, second) {
             (Some(b), Some(other)) if b.mahalanobis2 <= e.magnet_gate_chi2 => {
-                Err(MagnetRejection::Ambiguous {
-                    first: b.magnet,
-                    second: other,
-                })
+                Err(MagnetRejection::Ambiguous { first: b.magnet, second: other })
             }
             (Some(b), _) if b.mahalanobis2 <= e.magnet_gate_chi2 => Ok(b),
             (b, _) => Err(MagnetRejection::OutsideGate {
@@ -245,28 +219,15 @@ impl<'a> MagnetFixer<'a> {
         let Some(from) = previous.filter(|p| p.magnet != magnet) else {
             return;
         };
-        let (a, b) = (
-            self.magnets[from.magnet as usize],
-            self.magnets[magnet as usize],
-        );
+        let (a, b) = (self.magnets[from.magnet as usize], self.magnets[magnet as usize]);
         let length = a.distance_to(b);
         let e = &config.estimator;
         if travel > 1.02 * length + 0.02 || turn > e.heading_fix_max_turn_rad {
             let reason = HeadingFixSkip::NotStraight;
-            return events.emit(
-                stamp,
-                Event::HeadingFixSkipped {
-                    from: from.magnet,
-                    to: magnet,
-                    reason,
-                },
-            );
+            return events.emit(stamp, Event::HeadingFixSkipped { from: from.magnet, to: magnet, reason });
         }
-        let skipped = Event::HeadingFixSkipped {
-            from: from.magnet,
-            to: magnet,
-            reason: HeadingFixSkip::Inconsistent,
-        };
+        let skipped =
+            Event::HeadingFixSkipped { from: from.magnet, to: magnet, reason: HeadingFixSkip::Inconsistent };
         let Some(heading) = heading_from_pair(a, from.offset_m, b, offset_m) else {
             return events.emit(stamp, skipped);
         };
@@ -276,14 +237,8 @@ impl<'a> MagnetFixer<'a> {
         match ekf.update(&innovation, &h, &Matrix1::new(var), e.heading_gate_chi2) {
             Ok(_) => {
                 counters.heading_fixes += 1;
-                events.emit(
-                    stamp,
-                    Event::HeadingFixed {
-                        from: from.magnet,
-                        to: magnet,
-                        heading_rad: heading,
-                    },
-                );
+                events
+                    .emit(stamp, Event::HeadingFixed { from: from.magnet, to: magnet, heading_rad: heading });
             }
             Err(_) => events.emit(stamp, skipped),
         }
@@ -305,8 +260,5 @@ fn sq(x: f64) -> f64 {
 
 /// R of a magnet fix: along-track and lateral variances.
 fn fix_noise(e: &EstimatorConfig) -> Matrix2<f64> {
-    Matrix2::from_diagonal(&Vector2::new(
-        sq(e.hall_along_std_m),
-        sq(e.hall_lateral_std_m),
-    ))
+    Matrix2::from_diagonal(&Vector2::new(sq(e.hall_along_std_m), sq(e.hall_lateral_std_m)))
 }

@@ -19,9 +19,11 @@
 //! Stale or non-finite readings are never used silently: they are dropped and counted, and the
 //! robot slows (gyro stale: heading from the encoders) or stops (encoders stale) with an event.
 
+mod avoidance;
 mod config;
 mod magnets;
 
+pub use avoidance::{AvoidanceConfig, RangeSensors, MAX_RANGE_SENSORS};
 pub use config::{EstimatorConfig, EstimatorMode, NavigatorConfig};
 
 use crate::ekf::{Ekf, HeadingSource};
@@ -33,6 +35,7 @@ use crate::reference::{reference_at, ReferenceState};
 use crate::route::Route;
 use crate::tracker::{track, TrackingError};
 use crate::Stamp;
+use avoidance::{Avoider, Decision};
 use magnets::MagnetFixer;
 use nalgebra::{Matrix1, RowVector4, Vector1};
 
@@ -40,15 +43,14 @@ use nalgebra::{Matrix1, RowVector4, Vector1};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Reading {
     /// Cumulative encoder counts of the left and right wheel.
-    Encoders {
-        stamp: Stamp,
-        left_ticks: i64,
-        right_ticks: i64,
-    },
+    Encoders { stamp: Stamp, left_ticks: i64, right_ticks: i64 },
     /// Yaw rate, rad/s, counter-clockwise.
     Gyro { stamp: Stamp, yaw_rate_radps: f64 },
     /// The Hall bar's pattern: bit i set while sensor i sees a magnet.
     HallBar { stamp: Stamp, pattern: u32 },
+    /// A range sensor's reading, REP-117: metres, +Inf no echo, −Inf closer than the minimum,
+    /// NaN erroneous.
+    Range { stamp: Stamp, sensor: u8, range_m: f64 },
 }
 
 /// Where the navigator is in its run.
@@ -81,6 +83,7 @@ pub struct Counters {
     pub magnets_accepted: u32,
     pub magnets_rejected: u32,
     pub heading_fixes: u32,
+    pub dropped_range: u32,
 }
 
 #[derive(Clone, Copy, Debug, Default)]
@@ -108,6 +111,8 @@ pub struct Navigator<'a> {
     counters: Counters,
     /// Consecutive zero-velocity bias updates.
     still_samples: u32,
+    avoider: Option<Avoider>,
+    last_speed_mps: f64,
 }
 
 /// Zero-velocity updates after which the calibrated bias is reported.
@@ -143,6 +148,11 @@ impl<'a> Navigator<'a> {
             phase: Phase::Tracking,
             counters: Counters::default(),
             still_samples: 0,
+            avoider: config
+                .avoidance
+                .enabled
+                .then(|| Avoider::new(&config.avoidance, route.start_pose().position())),
+            last_speed_mps: 0.0,
         }
     }
 
@@ -161,15 +171,10 @@ impl<'a> Navigator<'a> {
     /// Takes one reading into the estimator.
     pub fn handle(&mut self, reading: Reading, events: &mut impl EventSink) {
         match reading {
-            Reading::Encoders {
-                stamp,
-                left_ticks,
-                right_ticks,
-            } => self.on_encoders(stamp, left_ticks, right_ticks, events),
-            Reading::Gyro {
-                stamp,
-                yaw_rate_radps,
-            } => self.on_gyro(stamp, yaw_rate_radps, events),
+            Reading::Encoders { stamp, left_ticks, right_ticks } => {
+                self.on_encoders(stamp, left_ticks, right_ticks, events)
+            }
+            Reading::Gyro { stamp, yaw_rate_radps } => self.on_gyro(stamp, yaw_rate_radps, events),
             Reading::HallBar { stamp, pattern } => {
                 let pose = self.ekf.pose();
                 self.fixer.on_pattern(
@@ -181,6 +186,13 @@ impl<'a> Navigator<'a> {
                     pattern,
                     events,
                 )
+            }
+            Reading::Range { stamp, sensor, range_m } => {
+                let pose = self.ekf.pose();
+                if let Some(avoider) = self.avoider.as_mut() {
+                    avoider.on_range(&self.config.avoidance, pose, stamp, sensor, range_m, events);
+                    self.counters.dropped_range = avoider.dropped;
+                }
             }
         }
     }
@@ -199,13 +211,7 @@ impl<'a> Navigator<'a> {
             Some(DropReason::NotUsedInMode) => {}
             Some(reason) => {
                 self.counters.dropped_gyro += 1;
-                events.emit(
-                    stamp,
-                    Event::ReadingDropped {
-                        sensor: Sensor::Gyro,
-                        reason,
-                    },
-                );
+                events.emit(stamp, Event::ReadingDropped { sensor: Sensor::Gyro, reason });
             }
             None => {
                 self.gyro.rate_sum_radps += rate;
@@ -218,49 +224,32 @@ impl<'a> Navigator<'a> {
     fn on_encoders(&mut self, stamp: Stamp, left: i64, right: i64, events: &mut impl EventSink) {
         let Some((last_stamp, last_left, last_right)) = self.last_encoders else {
             self.last_encoders = Some((stamp, left, right));
-            self.gyro = GyroWindow {
-                last_stamp: self.gyro.last_stamp,
-                ..GyroWindow::default()
-            };
+            self.gyro = GyroWindow { last_stamp: self.gyro.last_stamp, ..GyroWindow::default() };
             return;
         };
         if stamp <= last_stamp {
             self.counters.dropped_encoders += 1;
             events.emit(
                 stamp,
-                Event::ReadingDropped {
-                    sensor: Sensor::Encoders,
-                    reason: DropReason::OutOfOrder,
-                },
+                Event::ReadingDropped { sensor: Sensor::Encoders, reason: DropReason::OutOfOrder },
             );
             return;
         }
         self.last_encoders = Some((stamp, left, right));
         let dt_s = crate::seconds_between(last_stamp, stamp);
         let per_tick = self.config.travel_per_tick_m();
-        let (left_m, right_m) = (
-            (left - last_left) as f64 * per_tick,
-            (right - last_right) as f64 * per_tick,
-        );
+        let (left_m, right_m) =
+            ((left - last_left) as f64 * per_tick, (right - last_right) as f64 * per_tick);
         let window = core::mem::take(&mut self.gyro);
         self.gyro.last_stamp = window.last_stamp;
         let heading = if window.samples > 0 {
-            HeadingSource::Gyro {
-                mean_rate_radps: window.rate_sum_radps / window.samples as f64,
-            }
+            HeadingSource::Gyro { mean_rate_radps: window.rate_sum_radps / window.samples as f64 }
         } else {
             HeadingSource::Encoders
         };
         let e = &self.config.estimator;
         let before = self.ekf.pose();
-        self.ekf.predict(
-            &e.process,
-            self.config.drive.wheel_base_m,
-            left_m,
-            right_m,
-            heading,
-            dt_s,
-        );
+        self.ekf.predict(&e.process, self.config.drive.wheel_base_m, left_m, right_m, heading, dt_s);
         self.fixer.on_motion(before, self.ekf.pose());
         // Standing: no count moved, and the robot was commanded to stand (a slow creep can
         // leave the counts unchanged over one interval while it turns).
@@ -277,31 +266,17 @@ impl<'a> Navigator<'a> {
 
     /// Zero-velocity update: standing still, the gyro reads its own bias. Only the bias is
     /// corrected, so the estimate of a standing robot does not move.
-    fn calibrate_bias(
-        &mut self,
-        stamp: Stamp,
-        mean_rate: f64,
-        samples: u32,
-        events: &mut impl EventSink,
-    ) {
+    fn calibrate_bias(&mut self, stamp: Stamp, mean_rate: f64, samples: u32, events: &mut impl EventSink) {
         let std = self.config.estimator.process.gyro_rate_std_radps;
         let r = Matrix1::new(std * std / samples as f64);
         let h = RowVector4::new(0.0, 0.0, 0.0, 1.0);
         let innovation = Vector1::new(mean_rate - self.ekf.gyro_bias_radps());
         let gate = self.config.estimator.heading_gate_chi2;
-        let applied = self
-            .ekf
-            .update_masked(&innovation, &h, &r, gate, [false, false, false, true])
-            .is_ok();
+        let applied = self.ekf.update_masked(&innovation, &h, &r, gate, [false, false, false, true]).is_ok();
         // Reported once per standstill, after a second of it, not at every sample.
         self.still_samples = if applied { self.still_samples + 1 } else { 0 };
         if self.still_samples == STILL_SAMPLES_REPORTED {
-            events.emit(
-                stamp,
-                Event::GyroBiasCalibrated {
-                    bias_radps: self.ekf.gyro_bias_radps(),
-                },
-            );
+            events.emit(stamp, Event::GyroBiasCalibrated { bias_radps: self.ekf.gyro_bias_radps() });
         }
     }
 
@@ -309,26 +284,45 @@ impl<'a> Navigator<'a> {
     pub fn control(&mut self, now: Stamp, events: &mut impl EventSink) -> ControlStep {
         let start = *self.start.get_or_insert(now);
         self.check_freshness(now, events);
-        // The reference clock runs slower while degraded: it falls behind by the difference.
-        let clock_rate = if self.gyro_degraded {
-            self.config.degraded_speed_ratio
-        } else {
-            1.0
+        let pose = self.ekf.pose();
+        let decision = match self.avoider.as_mut() {
+            Some(avoider) if matches!(self.phase, Phase::Tracking | Phase::Settling) => avoider.decide(
+                &self.config.avoidance,
+                self.route,
+                now,
+                start,
+                pose,
+                self.last_speed_mps,
+                events,
+            ),
+            _ => Decision::Track { degraded: false },
         };
+        if let Decision::Rejoin = decision {
+            self.retime(now);
+            if self.phase == Phase::Settling {
+                self.phase = Phase::Tracking;
+            }
+        }
+        let degraded = self.gyro_degraded || matches!(decision, Decision::Track { degraded: true });
+        // The reference clock runs slower while degraded: it falls behind by the difference.
+        let clock_rate = if degraded { self.config.degraded_speed_ratio } else { 1.0 };
         if let Some(previous) = self.last_control.replace(now) {
             let lost = now.saturating_sub(previous) as f64 * (1.0 - clock_rate);
             self.reference_delay_us += lost as i64;
         }
         let t_s = (now as i64 - start as i64 - self.reference_delay_us) as f64 * 1e-6;
         let reference = reference_at(self.route, &self.profile, t_s);
-        let pose = self.ekf.pose();
-        let feedforward = Twist {
-            v_mps: reference.v_mps * clock_rate,
-            omega_radps: reference.omega_radps * clock_rate,
+        let feedforward =
+            Twist { v_mps: reference.v_mps * clock_rate, omega_radps: reference.omega_radps * clock_rate };
+        let (tracked, error) = track(&self.config.gains, pose, reference.pose, feedforward);
+        let twist = match decision {
+            Decision::Steer(twist) => twist,
+            Decision::Stop => Twist::default(),
+            Decision::Track { .. } | Decision::Rejoin => tracked,
         };
-        let (twist, error) = track(&self.config.gains, pose, reference.pose, feedforward);
         let twist = self.govern(now, pose, reference, twist, events);
         let twist = self.config.drive.limit_keeping_curvature(twist);
+        self.last_speed_mps = twist.v_mps;
         ControlStep {
             wheels: self.config.drive.wheels_from_twist(twist),
             twist,
@@ -338,10 +332,19 @@ impl<'a> Navigator<'a> {
         }
     }
 
+    /// The VFH+ state, when avoidance is enabled (its grid and last histograms).
+    pub fn vfh(&self) -> Option<&crate::vfh::Vfh> {
+        self.avoider.as_ref().map(|a| &a.vfh)
+    }
+
+    /// Whether the robot is steering around an obstacle (or waiting for a way through).
+    pub fn is_avoiding(&self) -> bool {
+        self.avoider.as_ref().is_some_and(|a| a.is_avoiding())
+    }
+
     fn check_freshness(&mut self, now: Stamp, events: &mut impl EventSink) {
         let limit = self.config.encoder_stale_after_us;
-        let fresh =
-            |last: Option<Stamp>, start: Stamp| now.saturating_sub(last.unwrap_or(start)) <= limit;
+        let fresh = |last: Option<Stamp>, start: Stamp| now.saturating_sub(last.unwrap_or(start)) <= limit;
         let start = self.start.unwrap_or(now);
         let encoders_fresh = fresh(self.last_encoders.map(|e| e.0), start);
         match self.phase {
@@ -352,38 +355,23 @@ impl<'a> Navigator<'a> {
             }
             Phase::Tracking | Phase::Settling if !encoders_fresh => {
                 self.phase = Phase::Stopped(StopReason::EncodersStale);
-                events.emit(
-                    now,
-                    Event::Stopped {
-                        reason: StopReason::EncodersStale,
-                    },
-                );
+                events.emit(now, Event::Stopped { reason: StopReason::EncodersStale });
             }
             _ => {}
         }
         if !self.ekf.pose().is_finite() && !matches!(self.phase, Phase::Stopped(_)) {
             self.phase = Phase::Stopped(StopReason::EstimateInvalid);
-            events.emit(
-                now,
-                Event::Stopped {
-                    reason: StopReason::EstimateInvalid,
-                },
-            );
+            events.emit(now, Event::Stopped { reason: StopReason::EstimateInvalid });
         }
         if self.config.estimator.mode.uses_gyro() {
             let gyro_limit = self.config.gyro_stale_after_us;
-            let gyro_fresh =
-                now.saturating_sub(self.gyro.last_stamp.unwrap_or(start)) <= gyro_limit;
+            let gyro_fresh = now.saturating_sub(self.gyro.last_stamp.unwrap_or(start)) <= gyro_limit;
             if gyro_fresh == self.gyro_degraded {
                 self.gyro_degraded = !gyro_fresh;
                 let reason = SlowReason::GyroStale;
                 events.emit(
                     now,
-                    if gyro_fresh {
-                        Event::Recovered { reason }
-                    } else {
-                        Event::Slowed { reason }
-                    },
+                    if gyro_fresh { Event::Recovered { reason } } else { Event::Slowed { reason } },
                 );
             }
         }
@@ -392,9 +380,7 @@ impl<'a> Navigator<'a> {
     /// Re-times the reference so that it reads, now, the arc length where the robot is.
     fn retime(&mut self, now: Stamp) {
         let start = self.start.unwrap_or(now);
-        let here = self
-            .route
-            .project(self.ekf.pose().position(), 0.0, self.route.length_m());
+        let here = self.route.project(self.ekf.pose().position(), 0.0, self.route.length_m());
         let elapsed_us = now as i64 - start as i64;
         self.reference_delay_us = elapsed_us - (self.profile.time_at(here.s_m) * 1e6) as i64;
     }
@@ -412,17 +398,32 @@ impl<'a> Navigator<'a> {
             self.phase = Phase::Settling;
             events.emit(now, Event::ReferenceFinished);
         }
-        if self.phase == Phase::Settling {
-            let goal = self.route.end_pose().position();
-            if pose.position().distance_to(goal) <= self.config.goal_tolerance_m {
-                self.phase = Phase::Arrived;
-                events.emit(now, Event::Arrived);
-            }
+        let goal = self.route.end_pose().position();
+        let distance = pose.position().distance_to(goal);
+        if self.phase == Phase::Settling && distance <= self.config.goal_tolerance_m {
+            self.phase = Phase::Arrived;
+            events.emit(now, Event::Arrived);
         }
         match self.phase {
             Phase::Arrived | Phase::Stopped(_) => Twist::default(),
+            // Beyond the tracker's reach (a lateral error at v_r = 0): close on the goal point.
+            Phase::Settling if distance > 2.0 * self.config.goal_tolerance_m => self.approach(pose, goal),
             _ => twist,
         }
+    }
+
+    /// The final approach to the goal point: turn toward it (or away, to back onto it when it
+    /// lies behind) and drive, v = k1·d·cos(e), ω = k3·e, e the heading error.
+    fn approach(&self, pose: Pose, goal: Point) -> Twist {
+        let (ahead, left) = pose.to_body(goal);
+        let distance = libm::hypot(ahead, left);
+        let backwards = ahead < 0.0;
+        let bearing = libm::atan2(left, ahead);
+        let error =
+            if backwards { crate::angle::wrap_angle(bearing + core::f64::consts::PI) } else { bearing };
+        let g = &self.config.gains;
+        let v = g.k1_per_s * distance * libm::cos(error) * if backwards { -1.0 } else { 1.0 };
+        Twist { v_mps: v, omega_radps: g.k3_per_s * error }
     }
 }
 

@@ -7,18 +7,10 @@ use crate::tracker::TrackerGains;
 
 fn config(mode: EstimatorMode) -> NavigatorConfig {
     NavigatorConfig {
-        drive: DiffDrive {
-            wheel_base_m: 0.47,
-            max_wheel_speed_mps: 1.0,
-            max_turn_rate_radps: 2.0,
-        },
+        drive: DiffDrive { wheel_base_m: 0.47, max_wheel_speed_mps: 1.0, max_turn_rate_radps: 2.0 },
         wheel_diameter_m: 0.15,
         encoder_ticks_per_rev: 4096,
-        bar: BarGeometry {
-            count: 16,
-            pitch_m: 0.01,
-            mount_forward_m: 0.0,
-        },
+        bar: BarGeometry { count: 16, pitch_m: 0.01, mount_forward_m: 0.0 },
         estimator: EstimatorConfig {
             mode,
             process: ProcessNoise {
@@ -38,24 +30,17 @@ fn config(mode: EstimatorMode) -> NavigatorConfig {
             heading_fix_max_turn_rad: 0.05,
             zero_velocity_bias: true,
         },
-        gains: TrackerGains {
-            k1_per_s: 1.0,
-            k2_per_m2: 25.0,
-            k3_per_s: 3.0,
-        },
+        gains: TrackerGains { k1_per_s: 1.0, k2_per_m2: 25.0, k3_per_s: 3.0 },
         goal_tolerance_m: 0.01,
         encoder_stale_after_us: 50_000,
         gyro_stale_after_us: 50_000,
         degraded_speed_ratio: 0.5,
+        avoidance: AvoidanceConfig::disabled(),
     }
 }
 
 fn straight() -> (Route, SpeedProfile) {
-    let route = Route::new(
-        Pose::new(0.0, 0.0, 0.0),
-        &[SegmentSpec::Line { length_m: 3.0 }],
-    )
-    .unwrap();
+    let route = Route::new(Pose::new(0.0, 0.0, 0.0), &[SegmentSpec::Line { length_m: 3.0 }]).unwrap();
     (route, SpeedProfile::new(3.0, 0.2, 0.15, 0.2).unwrap())
 }
 
@@ -84,40 +69,15 @@ fn a_nan_gyro_reading_is_dropped_and_changes_nothing() {
     let (route, profile) = straight();
     let mut nav = Navigator::new(config(EstimatorMode::EncoderImu), &route, profile, &[]);
     let mut log = Log::default();
-    nav.handle(
-        Reading::Encoders {
-            stamp: 0,
-            left_ticks: 0,
-            right_ticks: 0,
-        },
-        &mut log,
-    );
+    nav.handle(Reading::Encoders { stamp: 0, left_ticks: 0, right_ticks: 0 }, &mut log);
     let before = *nav.estimate();
-    nav.handle(
-        Reading::Gyro {
-            stamp: 10_000,
-            yaw_rate_radps: f64::NAN,
-        },
-        &mut log,
-    );
+    nav.handle(Reading::Gyro { stamp: 10_000, yaw_rate_radps: f64::NAN }, &mut log);
     assert_eq!(*nav.estimate(), before);
     assert_eq!(nav.counters().dropped_gyro, 1);
-    assert!(log.any(|e| matches!(
-        e,
-        Event::ReadingDropped {
-            sensor: Sensor::Gyro,
-            reason: DropReason::NonFinite
-        }
-    )));
+    assert!(log
+        .any(|e| matches!(e, Event::ReadingDropped { sensor: Sensor::Gyro, reason: DropReason::NonFinite })));
     // The interval closes on the encoders' heading, not on the NaN.
-    nav.handle(
-        Reading::Encoders {
-            stamp: 10_000,
-            left_ticks: 100,
-            right_ticks: 100,
-        },
-        &mut log,
-    );
+    nav.handle(Reading::Encoders { stamp: 10_000, left_ticks: 100, right_ticks: 100 }, &mut log);
     assert!(nav.estimate().pose().is_finite());
     let travel = 100.0 * core::f64::consts::PI * 0.15 / 4096.0;
     assert!((nav.estimate().pose().x_m - travel).abs() < 1e-12);
@@ -128,32 +88,15 @@ fn stale_encoders_stop_the_robot_and_say_why() {
     let (route, profile) = straight();
     let mut nav = Navigator::new(config(EstimatorMode::Encoder), &route, profile, &[]);
     let mut log = Log::default();
-    nav.handle(
-        Reading::Encoders {
-            stamp: 0,
-            left_ticks: 0,
-            right_ticks: 0,
-        },
-        &mut log,
-    );
+    nav.handle(Reading::Encoders { stamp: 0, left_ticks: 0, right_ticks: 0 }, &mut log);
     nav.control(0, &mut log);
-    nav.handle(
-        Reading::Encoders {
-            stamp: 40_000,
-            left_ticks: 0,
-            right_ticks: 0,
-        },
-        &mut log,
-    );
+    nav.handle(Reading::Encoders { stamp: 40_000, left_ticks: 0, right_ticks: 0 }, &mut log);
     let moving = nav.control(40_000, &mut log);
     assert!(moving.wheels.left_mps > 0.0 && moving.phase == Phase::Tracking);
     let stopped = nav.control(200_000, &mut log);
     assert_eq!(stopped.phase, Phase::Stopped(StopReason::EncodersStale));
     assert_eq!(stopped.wheels, WheelSpeeds::default());
-    assert!(log.any(|e| *e
-        == Event::Stopped {
-            reason: StopReason::EncodersStale
-        }));
+    assert!(log.any(|e| *e == Event::Stopped { reason: StopReason::EncodersStale }));
 }
 
 #[test]
@@ -161,38 +104,17 @@ fn a_crossing_far_from_every_mapped_magnet_is_rejected() {
     let (route, profile) = straight();
     // The only magnet is 0.4 m beside the route: a crossing on the route cannot be it.
     let magnets = [Point::new(1.0, 0.4)];
-    let mut nav = Navigator::new(
-        config(EstimatorMode::EncoderImuHall),
-        &route,
-        profile,
-        &magnets,
-    );
+    let mut nav = Navigator::new(config(EstimatorMode::EncoderImuHall), &route, profile, &magnets);
     let mut log = Log::default();
     let before = *nav.estimate();
-    nav.handle(
-        Reading::HallBar {
-            stamp: 0,
-            pattern: 0b1_1000_0000,
-        },
-        &mut log,
-    );
-    nav.handle(
-        Reading::HallBar {
-            stamp: 10_000,
-            pattern: 0,
-        },
-        &mut log,
-    );
+    nav.handle(Reading::HallBar { stamp: 0, pattern: 0b1_1000_0000 }, &mut log);
+    nav.handle(Reading::HallBar { stamp: 10_000, pattern: 0 }, &mut log);
     assert_eq!(nav.counters().crossings_detected, 1);
     assert_eq!(nav.counters().magnets_rejected, 1);
     assert_eq!(*nav.estimate(), before);
-    assert!(log.any(|e| matches!(
-        e,
-        Event::MagnetRejected {
-            reason: MagnetRejection::OutsideGate { .. },
-            ..
-        }
-    )));
+    assert!(
+        log.any(|e| matches!(e, Event::MagnetRejected { reason: MagnetRejection::OutsideGate { .. }, .. }))
+    );
 }
 
 #[test]
@@ -201,23 +123,12 @@ fn a_crossing_of_a_mapped_magnet_corrects_the_position() {
     // The robot believes it is at the origin; the bar sees the magnet at (0, 0) 10 mm to its
     // left, so the robot is 10 mm right of where it believes.
     let magnets = [Point::new(0.0, 0.0)];
-    let mut nav = Navigator::new(
-        config(EstimatorMode::EncoderImuHall),
-        &route,
-        profile,
-        &magnets,
-    );
+    let mut nav = Navigator::new(config(EstimatorMode::EncoderImuHall), &route, profile, &magnets);
     let mut log = Log::default();
     // Bits 8 and 9: centroid at (8.5 − 7.5)·0.01 = 10 mm left of the bar centre.
     let pattern = 0b11 << 8;
     nav.handle(Reading::HallBar { stamp: 0, pattern }, &mut log);
-    nav.handle(
-        Reading::HallBar {
-            stamp: 10_000,
-            pattern: 0,
-        },
-        &mut log,
-    );
+    nav.handle(Reading::HallBar { stamp: 10_000, pattern: 0 }, &mut log);
     assert_eq!(nav.counters().magnets_accepted, 1);
     let y = nav.estimate().pose().y_m;
     // K = P/(P + R) with P = 25e-6 and R = 9e-6 on the lateral axis: y moves by −0.01·K.

@@ -98,6 +98,29 @@ impl HistogramGrid {
         }
     }
 
+    /// Calls `f(cell, certainty)` for every cell whose certainty is at least `threshold` (≥ 1),
+    /// in storage order. Scans eight cells at a time, skipping empty ones.
+    pub fn for_each_at_least(&self, threshold: u8, mut f: impl FnMut((i32, i32), u8)) {
+        let n = self.n;
+        let low = (self.centre.0 - n / 2, self.centre.1 - n / 2);
+        let len = (n * n) as usize;
+        let cells = &self.cells[..len];
+        for (chunk_index, chunk) in cells.chunks(8).enumerate() {
+            if chunk.iter().all(|&c| c == 0) {
+                continue;
+            }
+            for (offset, &c) in chunk.iter().enumerate() {
+                if c >= threshold.max(1) {
+                    let k = (chunk_index * 8 + offset) as i32;
+                    let (si, sj) = (k / n, k % n);
+                    let i = low.0 + (si - low.0).rem_euclid(n);
+                    let j = low.1 + (sj - low.1).rem_euclid(n);
+                    f((i, j), c);
+                }
+            }
+        }
+    }
+
     /// Sets the certainty of world cell (i, j) (clamped to 15), e.g. to load a recorded grid.
     pub fn set(&mut self, cell: (i32, i32), certainty: u8) {
         if self.contains(cell) {
@@ -128,14 +151,16 @@ impl HistogramGrid {
         }
         self.centre = new;
         // Columns (i) that entered: those beyond the old edge in the direction of motion.
-        let entering_i = if di > 0 { (new.0 + h - di + 1)..=(new.0 + h) } else { (new.0 - h)..=(new.0 - h - di - 1) };
+        let entering_i =
+            if di > 0 { (new.0 + h - di + 1)..=(new.0 + h) } else { (new.0 - h)..=(new.0 - h - di - 1) };
         for i in entering_i {
             for j in (new.1 - h)..=(new.1 + h) {
                 let k = self.index((i, j));
                 self.cells[k] = 0;
             }
         }
-        let entering_j = if dj > 0 { (new.1 + h - dj + 1)..=(new.1 + h) } else { (new.1 - h)..=(new.1 - h - dj - 1) };
+        let entering_j =
+            if dj > 0 { (new.1 + h - dj + 1)..=(new.1 + h) } else { (new.1 - h)..=(new.1 - h - dj - 1) };
         for j in entering_j {
             for i in (new.0 - h)..=(new.0 + h) {
                 let k = self.index((i, j));

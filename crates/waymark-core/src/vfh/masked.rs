@@ -60,13 +60,14 @@ pub fn masked_histogram(
     let ((xr, yr), (xl, yl)) = turning_centres(heading_rad, turn_radius_m);
     let (mut right, mut left) = (-PI, PI);
     for cell in window.cells() {
-        if grid.get((robot_cell.0 + cell.di, robot_cell.1 + cell.dj)) < blocking_certainty {
+        if grid.get((robot_cell.0 + cell.di as i32, robot_cell.1 + cell.dj as i32)) < blocking_certainty {
             continue;
         }
+        let (dx, dy) = (cell.di as f64 * window.cell_m(), cell.dj as f64 * window.cell_m());
         let relative = wrap_angle(cell.beta_rad - heading_rad);
-        if relative < 0.0 && relative > right && blocks(cell.dx_m, cell.dy_m, xr, yr, turn_radius_m, r_m) {
+        if relative < 0.0 && relative > right && blocks(dx, dy, xr, yr, turn_radius_m, r_m) {
             right = relative;
-        } else if relative > 0.0 && relative < left && blocks(cell.dx_m, cell.dy_m, xl, yl, turn_radius_m, r_m) {
+        } else if relative > 0.0 && relative < left && blocks(dx, dy, xl, yl, turn_radius_m, r_m) {
             left = relative;
         }
     }

@@ -62,18 +62,31 @@ pub struct Vfh {
     binary: BinaryHistogram,
     masked: MaskedHistogram,
     previous: Option<usize>,
+    last: Option<Steering>,
 }
 
 impl Vfh {
     pub fn new(config: VfhConfig, at: Point) -> Self {
-        let window = WindowGeometry::new(config.window_cells, config.cell_m, config.sectors, config.enlargement_radius_m(), config.b_per_m2);
+        let window = WindowGeometry::new(
+            config.window_cells,
+            config.cell_m,
+            config.sectors,
+            config.enlargement_radius_m(),
+            config.b_per_m2,
+        );
         let n = window.sectors();
         Self {
             grid: HistogramGrid::new(config.grid_cells, config.cell_m, at),
             primary: PolarHistogram::zero(n),
             binary: BinaryHistogram::free(n),
-            masked: MaskedHistogram { blocked: [false; polar::MAX_SECTORS], sectors: n, right_limit_rad: 0.0, left_limit_rad: 0.0 },
+            masked: MaskedHistogram {
+                blocked: [false; polar::MAX_SECTORS],
+                sectors: n,
+                right_limit_rad: 0.0,
+                left_limit_rad: 0.0,
+            },
             previous: None,
+            last: None,
             window,
             config,
         }
@@ -99,6 +112,11 @@ impl Vfh {
         &self.masked
     }
 
+    /// The outcome of the last cycle, if any ran.
+    pub fn last_steering(&self) -> Option<Steering> {
+        self.last
+    }
+
     pub fn sectors(&self) -> usize {
         self.window.sectors()
     }
@@ -109,7 +127,14 @@ impl Vfh {
     }
 
     /// Takes one range reading from a sensor at `sensor`, the grid kept centred on `robot`.
-    pub fn integrate(&mut self, robot: Point, sensor: Pose, range: Range, min_range_m: f64, max_range_m: f64) {
+    pub fn integrate(
+        &mut self,
+        robot: Point,
+        sensor: Pose,
+        range: Range,
+        min_range_m: f64,
+        max_range_m: f64,
+    ) {
         self.grid.recentre(robot);
         self.grid.update(sensor, range, min_range_m, max_range_m);
     }
@@ -135,10 +160,18 @@ impl Vfh {
         let n = self.sectors();
         let target = sector_of(target_rad, n);
         let current = sector_of(pose.heading_rad, n);
-        let steering = select::select(self.masked.as_slice(), c.wide_opening_sectors, target, current, self.previous, &c.weights);
+        let steering = select::select(
+            self.masked.as_slice(),
+            c.wide_opening_sectors,
+            target,
+            current,
+            self.previous,
+            &c.weights,
+        );
         if let Steering::Direction { sector } = steering {
             self.previous = Some(sector);
         }
+        self.last = Some(steering);
         steering
     }
 }

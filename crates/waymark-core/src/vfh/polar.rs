@@ -16,20 +16,18 @@ use super::grid::HistogramGrid;
 use core::f64::consts::{FRAC_PI_2, PI};
 
 /// The largest active window side, in cells.
-pub const MAX_WINDOW_CELLS: usize = 65;
+pub const MAX_WINDOW_CELLS: usize = 41;
 /// The most sectors a histogram holds.
 pub const MAX_SECTORS: usize = 360;
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(super) struct WindowCell {
-    pub di: i32,
-    pub dj: i32,
-    pub dx_m: f64,
-    pub dy_m: f64,
+    pub di: i16,
+    pub dj: i16,
+    first_sector: i16,
+    sector_count: i16,
     pub beta_rad: f64,
     factor: f64,
-    first_sector: i32,
-    sector_count: i32,
 }
 
 /// The window's geometry, computed once for a configuration.
@@ -39,6 +37,7 @@ pub struct WindowGeometry {
     pub(super) count: usize,
     pub(super) sectors: usize,
     pub(super) sector_rad: f64,
+    pub(super) cell_m: f64,
 }
 
 /// Enlargement angle γ = asin(r/d), π/2 when d ≤ r (Eq. 23).
@@ -57,7 +56,13 @@ pub fn sector_of(angle_rad: f64, sectors: usize) -> usize {
 }
 
 impl WindowGeometry {
-    pub fn new(window_cells: usize, cell_m: f64, sectors: usize, robot_and_safety_m: f64, b_per_m2: f64) -> Self {
+    pub fn new(
+        window_cells: usize,
+        cell_m: f64,
+        sectors: usize,
+        robot_and_safety_m: f64,
+        b_per_m2: f64,
+    ) -> Self {
         let side = window_cells.clamp(1, MAX_WINDOW_CELLS) as i32;
         let sectors = sectors.clamp(1, MAX_SECTORS);
         let h = side / 2;
@@ -81,19 +86,17 @@ impl WindowGeometry {
                 let last = libm::floor((beta_rad + gamma) / sector_rad + 1e-9) as i32;
                 let sector_count = (last - first + 1).clamp(0, sectors as i32);
                 cells[count] = WindowCell {
-                    di,
-                    dj,
-                    dx_m,
-                    dy_m,
+                    di: di as i16,
+                    dj: dj as i16,
+                    first_sector: first as i16,
+                    sector_count: sector_count as i16,
                     beta_rad,
                     factor: a - b_per_m2 * d * d,
-                    first_sector: first,
-                    sector_count,
                 };
                 count += 1;
             }
         }
-        Self { cells, count, sectors, sector_rad }
+        Self { cells, count, sectors, sector_rad, cell_m }
     }
 
     pub fn sectors(&self) -> usize {
@@ -102,6 +105,10 @@ impl WindowGeometry {
 
     pub fn sector_rad(&self) -> f64 {
         self.sector_rad
+    }
+
+    pub fn cell_m(&self) -> f64 {
+        self.cell_m
     }
 
     pub(super) fn cells(&self) -> &[WindowCell] {
@@ -127,16 +134,21 @@ impl PolarHistogram {
 }
 
 /// H^p of the window around the robot's cell `robot_cell`.
-pub fn primary_histogram(grid: &HistogramGrid, robot_cell: (i32, i32), window: &WindowGeometry) -> PolarHistogram {
+pub fn primary_histogram(
+    grid: &HistogramGrid,
+    robot_cell: (i32, i32),
+    window: &WindowGeometry,
+) -> PolarHistogram {
     let n = window.sectors as i32;
     let mut h = PolarHistogram::zero(window.sectors);
     for cell in window.cells() {
-        let c = grid.get((robot_cell.0 + cell.di, robot_cell.1 + cell.dj));
+        let c = grid.get((robot_cell.0 + cell.di as i32, robot_cell.1 + cell.dj as i32));
         if c == 0 {
             continue;
         }
         let m = (c as f64) * (c as f64) * cell.factor;
-        for k in cell.first_sector..cell.first_sector + cell.sector_count {
+        let first = cell.first_sector as i32;
+        for k in first..first + cell.sector_count as i32 {
             h.values[k.rem_euclid(n) as usize] += m;
         }
     }

@@ -75,7 +75,14 @@ pub fn candidates(k_r: usize, width: usize, n: usize, s_max: usize, target: usiz
 }
 
 /// The steering direction of Eqs. 32-35.
-pub fn select(blocked: &[bool], s_max: usize, target: usize, current: usize, previous: Option<usize>, w: &CostWeights) -> Steering {
+pub fn select(
+    blocked: &[bool],
+    s_max: usize,
+    target: usize,
+    current: usize,
+    previous: Option<usize>,
+    w: &CostWeights,
+) -> Steering {
     let n = blocked.len();
     if n == 0 || blocked.iter().all(|b| *b) {
         return Steering::NoFreeDirection;

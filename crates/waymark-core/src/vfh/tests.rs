@@ -1,10 +1,10 @@
 //! VFH+ against values computed by hand and by a brute-force reference written here.
 
+use super::binary::BinaryHistogram;
 use super::grid::{HistogramGrid, Range};
 use super::masked::{masked_histogram, turning_centres};
 use super::polar::{enlargement_angle, primary_histogram, sector_of, WindowGeometry};
 use super::select::{candidates, openings, sector_distance, select, CostWeights, Steering};
-use super::binary::BinaryHistogram;
 use crate::angle::deg_to_rad;
 use crate::geometry::{Point, Pose};
 use core::f64::consts::{FRAC_PI_2, PI};
@@ -94,7 +94,12 @@ fn primary_histogram_matches_brute_force() {
     let fast = primary_histogram(&grid, robot, &window());
     let slow = brute_primary(&grid, robot);
     for k in 0..72 {
-        assert!((fast.values[k] - slow[k]).abs() < 1e-6 * slow[k].max(1.0), "sector {k}: {} vs {}", fast.values[k], slow[k]);
+        assert!(
+            (fast.values[k] - slow[k]).abs() < 1e-6 * slow[k].max(1.0),
+            "sector {k}: {} vs {}",
+            fast.values[k],
+            slow[k]
+        );
     }
 }
 
@@ -201,3 +206,21 @@ fn himm_updates_and_scrolling_keep_what_the_grid_holds() {
     assert_eq!(Range::from_reading(f64::NAN), None);
 }
 
+#[test]
+fn occupied_cells_are_found_in_world_coordinates_after_scrolling() {
+    let mut grid = HistogramGrid::new(21, 0.1, Point::new(0.05, 0.05));
+    grid.recentre(Point::new(-0.73, 0.42));
+    let c = grid.centre();
+    let cells = [(c.0 - 10, c.1 + 3), (c.0 + 10, c.1 - 10), (c.0, c.1)];
+    for (k, cell) in cells.iter().enumerate() {
+        grid.set(*cell, 4 + k as u8);
+    }
+    grid.set((c.0 + 1, c.1), 2);
+    let mut found = Vec::new();
+    grid.for_each_at_least(3, |cell, v| found.push((cell, v)));
+    found.sort();
+    let mut expected: Vec<((i32, i32), u8)> =
+        cells.iter().enumerate().map(|(k, c)| (*c, 4 + k as u8)).collect();
+    expected.sort();
+    assert_eq!(found, expected);
+}

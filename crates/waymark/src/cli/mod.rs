@@ -21,11 +21,7 @@ impl From<anyhow::Error> for Failure {
 }
 
 #[derive(Parser)]
-#[command(
-    name = "waymark",
-    version,
-    about = "Magnet-guided AGV navigation: simulate, compare and sweep"
-)]
+#[command(name = "waymark", version, about = "Magnet-guided AGV navigation: simulate, compare and sweep")]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -94,16 +90,9 @@ pub fn main() -> Result<(), Failure> {
 /// `extra` applied and every check passed.
 fn load(args: &CommonArgs, extra: Option<String>) -> Result<Prepared, Failure> {
     let mut overrides = Vec::new();
-    for text in args
-        .set
-        .iter()
-        .cloned()
-        .chain(args.seed.map(|s| format!("seed={s}")))
-        .chain(extra)
-    {
-        let o = Override::parse(&text).ok_or_else(|| {
-            Failure::BadInput(anyhow::anyhow!("--set {text}: expected KEY=VALUE"))
-        })?;
+    for text in args.set.iter().cloned().chain(args.seed.map(|s| format!("seed={s}"))).chain(extra) {
+        let o = Override::parse(&text)
+            .ok_or_else(|| Failure::BadInput(anyhow::anyhow!("--set {text}: expected KEY=VALUE")))?;
         overrides.push(o);
     }
     let scenario: Scenario = match &args.scenario {

@@ -7,30 +7,20 @@ use waymark::plots::{self, Scene, Series};
 use waymark::{output, runner, Prepared, RunOptions, RunOutput};
 use waymark_core::navigator::EstimatorMode;
 
-const ALL: RunOptions = RunOptions {
-    trajectory: true,
-    events: true,
-};
+const ALL: RunOptions = RunOptions { trajectory: true, events: true, histograms_at_us: None };
 
 pub fn run(prepared: Prepared, out: Option<PathBuf>) -> Result<(), Failure> {
     let dir = out_dir(out, &prepared);
     let result = runner::run(&prepared, ALL);
     write_run(&dir, &result)?;
-    let title = format!(
-        "{} ({}, seed {})",
-        prepared.scenario.name,
-        prepared.mode.name(),
-        prepared.scenario.seed
-    );
+    let title =
+        format!("{} ({}, seed {})", prepared.scenario.name, prepared.mode.name(), prepared.scenario.seed);
     plots::trajectory(
         &dir,
         "trajectory",
         &title,
         &scene(&prepared),
-        &[Series {
-            label: prepared.mode.name(),
-            rows: &result.trajectory,
-        }],
+        &[Series { label: prepared.mode.name(), rows: &result.trajectory }],
     )
     .map_err(anyhow::Error::from)?;
     plots::time_plots(&dir, &title, &result.trajectory).map_err(anyhow::Error::from)?;
@@ -52,25 +42,11 @@ pub fn compare(prepared: Prepared, out: Option<PathBuf>) -> Result<(), Failure> 
         write_run(&dir.join(mode.name()), r)?;
         print_line(r);
     }
-    let series: Vec<Series> = runs
-        .iter()
-        .map(|(m, r)| Series {
-            label: m.name(),
-            rows: &r.trajectory,
-        })
-        .collect();
-    let title = format!(
-        "{} (seed {}): three estimators",
-        prepared.scenario.name, prepared.scenario.seed
-    );
-    plots::trajectory(
-        &dir,
-        "compare_trajectory",
-        &title,
-        &scene(&prepared),
-        &series,
-    )
-    .map_err(anyhow::Error::from)?;
+    let series: Vec<Series> =
+        runs.iter().map(|(m, r)| Series { label: m.name(), rows: &r.trajectory }).collect();
+    let title = format!("{} (seed {}): three estimators", prepared.scenario.name, prepared.scenario.seed);
+    plots::trajectory(&dir, "compare_trajectory", &title, &scene(&prepared), &series)
+        .map_err(anyhow::Error::from)?;
     plots::compare_errors(&dir, &title, &series).map_err(anyhow::Error::from)?;
     say(&format!("wrote {}", dir.display()));
     Ok(())
@@ -85,11 +61,7 @@ fn scene(prepared: &Prepared) -> Scene<'_> {
         .zip(&prepared.magnets)
         .map(|(m, p)| (m.name.clone(), *p))
         .collect();
-    Scene {
-        route: &prepared.route,
-        magnets,
-        obstacles: Vec::new(),
-    }
+    Scene { route: &prepared.route, magnets, obstacles: Vec::new() }
 }
 
 fn write_run(dir: &Path, result: &RunOutput) -> anyhow::Result<()> {

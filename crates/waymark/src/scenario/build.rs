@@ -8,12 +8,16 @@ use waymark_core::ekf::ProcessNoise;
 use waymark_core::geometry::{Point, Pose};
 use waymark_core::hall::BarGeometry;
 use waymark_core::kinematics::DiffDrive;
+use waymark_core::navigator::{AvoidanceConfig, RangeSensors, MAX_RANGE_SENSORS};
 use waymark_core::navigator::{EstimatorConfig, EstimatorMode, NavigatorConfig};
 use waymark_core::profile::{ProfileError, SpeedProfile};
 use waymark_core::route::{Route, RouteError, SegmentSpec, MAX_SEGMENTS};
 use waymark_core::tracker::TrackerGains;
+use waymark_core::vfh::{CostWeights, VfhConfig};
 use waymark_sim::hall_bar::HallBarModel;
 use waymark_sim::imu::GyroModel;
+use waymark_sim::sonar::SonarModel;
+use waymark_sim::world::{Obstacle, World};
 use waymark_sim::MotorModel;
 
 pub fn build_route(r: &RouteSpec) -> Result<Route, String> {
@@ -22,10 +26,7 @@ pub fn build_route(r: &RouteSpec) -> Result<Route, String> {
         .iter()
         .map(|s| match (s.line_m, s.arc_radius_m, s.turn_deg) {
             (Some(length_m), _, _) => SegmentSpec::Line { length_m },
-            (_, Some(radius_m), Some(turn)) => SegmentSpec::Arc {
-                radius_m,
-                turn_rad: deg_to_rad(turn),
-            },
+            (_, Some(radius_m), Some(turn)) => SegmentSpec::Arc { radius_m, turn_rad: deg_to_rad(turn) },
             _ => SegmentSpec::Line { length_m: 0.0 },
         })
         .collect();
@@ -67,7 +68,70 @@ pub struct Prepared {
     pub motors: MotorModel,
     pub gyro: GyroModel,
     pub hall: HallBarModel,
+    pub sonar: SonarModel,
+    pub world: World,
     pub dt_us: u64,
+}
+
+fn avoidance_config(s: &Scenario) -> AvoidanceConfig {
+    let a = &s.avoidance;
+    let u = &s.sensors.ultrasonic;
+    let mut angles_rad = [0.0; MAX_RANGE_SENSORS];
+    for (slot, deg) in angles_rad.iter_mut().zip(&u.angles_deg) {
+        *slot = deg_to_rad(*deg);
+    }
+    AvoidanceConfig {
+        enabled: a.enabled,
+        vfh: VfhConfig {
+            grid_cells: a.grid_cells as usize,
+            cell_m: a.cell_m,
+            window_cells: a.window_cells as usize,
+            sectors: (360.0 / a.sector_deg).round() as usize,
+            wide_opening_sectors: a.wide_opening_sectors as usize,
+            weights: CostWeights {
+                target: a.weights.target,
+                current: a.weights.current,
+                previous: a.weights.previous,
+            },
+            robot_radius_m: s.robot.radius_m,
+            safety_distance_m: a.safety_distance_m,
+            threshold_low: a.threshold_low,
+            threshold_high: a.threshold_high,
+            blocking_certainty: a.blocking_certainty as u8,
+            b_per_m2: 1.0,
+            max_turn_rate_radps: deg_to_rad(s.robot.max_turn_rate_dps),
+        },
+        sensors: RangeSensors {
+            count: u.angles_deg.len().min(MAX_RANGE_SENSORS),
+            angles_rad,
+            mount_radius_m: u.mount_radius_m,
+            min_range_m: u.min_range_m,
+            max_range_m: u.max_range_m,
+        },
+        trigger_distance_m: a.trigger_distance_m,
+        lookahead_m: a.lookahead_m,
+        slow_clearance_m: a.slow_clearance_m,
+        min_speed_mps: a.min_speed_mps,
+        cruise_speed_mps: s.route.cruise_speed_mps,
+        heading_gain_per_s: a.heading_gain_per_s,
+        stale_after_us: (a.sonar_stale_after_s * 1e6) as u64,
+        max_faulty_sensors: a.max_faulty_sensors as usize,
+    }
+}
+
+fn obstacles(s: &Scenario) -> Vec<Obstacle> {
+    s.obstacles
+        .iter()
+        .filter_map(|o| match (o.circle, o.box_) {
+            (Some(c), _) => Some(Obstacle::Circle { centre: Point::new(c.x_m, c.y_m), radius_m: c.radius_m }),
+            (_, Some(b)) => Some(Obstacle::Box {
+                pose: Pose::new(b.x_m, b.y_m, deg_to_rad(b.heading_deg)),
+                width_m: b.width_m,
+                depth_m: b.depth_m,
+            }),
+            _ => None,
+        })
+        .collect()
 }
 
 impl Prepared {
@@ -79,8 +143,8 @@ impl Prepared {
         let s = &scenario;
         let mode = EstimatorMode::from_name(&s.estimator.mode).ok_or("unknown estimator mode")?;
         let e = &s.estimator;
-        let travel_per_tick = core::f64::consts::PI * s.robot.wheel_diameter_m
-            / s.sensors.encoders.ticks_per_rev as f64;
+        let travel_per_tick =
+            core::f64::consts::PI * s.robot.wheel_diameter_m / s.sensors.encoders.ticks_per_rev as f64;
         let encoder_period_s = 1.0 / s.sensors.encoders.rate_hz;
         let estimator = EstimatorConfig {
             mode,
@@ -110,11 +174,7 @@ impl Prepared {
             },
             wheel_diameter_m: s.robot.wheel_diameter_m,
             encoder_ticks_per_rev: s.sensors.encoders.ticks_per_rev,
-            bar: BarGeometry {
-                count: h.count as u8,
-                pitch_m: h.pitch_m,
-                mount_forward_m: h.mount_forward_m,
-            },
+            bar: BarGeometry { count: h.count as u8, pitch_m: h.pitch_m, mount_forward_m: h.mount_forward_m },
             estimator,
             gains: TrackerGains {
                 k1_per_s: s.controller.k1,
@@ -125,7 +185,22 @@ impl Prepared {
             encoder_stale_after_us: (e.encoder_stale_after_s.max(encoder_period_s) * 1e6) as u64,
             gyro_stale_after_us: (e.gyro_stale_after_s * 1e6) as u64,
             degraded_speed_ratio: e.degraded_speed_ratio,
+            avoidance: avoidance_config(s),
         };
+        let u = &s.sensors.ultrasonic;
+        let sonar = SonarModel {
+            angles_rad: u.angles_deg.iter().map(|d| deg_to_rad(*d)).collect(),
+            mount_radius_m: u.mount_radius_m,
+            min_range_m: u.min_range_m,
+            max_range_m: u.max_range_m,
+            beam_width_rad: deg_to_rad(u.beam_width_deg),
+            rate_hz: u.rate_hz,
+            noise_std_m: u.noise_std_m,
+            nan_probability: u.nan_probability,
+            dropout_probability: u.dropout_probability,
+            phantom_probability: u.phantom_probability,
+        };
+        let world = World::new(obstacles(s));
         let enc = &s.sensors.encoders;
         let motors = MotorModel {
             wheel_base_m: s.robot.wheel_base_m,
@@ -149,12 +224,7 @@ impl Prepared {
             mount_forward_m: h.mount_forward_m,
             field_radius_m: h.field_radius_m,
         };
-        let magnets = s
-            .map
-            .magnets
-            .iter()
-            .map(|m| Point::new(m.x_m, m.y_m))
-            .collect();
+        let magnets = s.map.magnets.iter().map(|m| Point::new(m.x_m, m.y_m)).collect();
         let dt_us = (s.dt_s * 1e6).round() as u64;
         Ok(Self {
             mode,
@@ -165,6 +235,8 @@ impl Prepared {
             motors,
             gyro,
             hall,
+            sonar,
+            world,
             dt_us,
             scenario,
         })

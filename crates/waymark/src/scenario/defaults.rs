@@ -29,9 +29,7 @@ impl Default for UltrasonicSpec {
     fn default() -> Self {
         Self {
             count: 12,
-            angles_deg: vec![
-                -82.5, -67.5, -52.5, -37.5, -22.5, -7.5, 7.5, 22.5, 37.5, 52.5, 67.5, 82.5,
-            ],
+            angles_deg: vec![-82.5, -67.5, -52.5, -37.5, -22.5, -7.5, 7.5, 22.5, 37.5, 52.5, 67.5, 82.5],
             mount_radius_m: 0.30,
             min_range_m: 0.3,
             max_range_m: 4.0,
@@ -72,21 +70,13 @@ impl Default for EstimatorSpec {
 
 impl Default for ControllerSpec {
     fn default() -> Self {
-        Self {
-            k1: 1.0,
-            k2: 25.0,
-            k3: 3.0,
-        }
+        Self { k1: 1.0, k2: 25.0, k3: 3.0 }
     }
 }
 
 impl Default for WeightsSpec {
     fn default() -> Self {
-        Self {
-            target: 5.0,
-            current: 2.0,
-            previous: 2.0,
-        }
+        Self { target: 5.0, current: 2.0, previous: 2.0 }
     }
 }
 
@@ -104,12 +94,13 @@ impl Default for AvoidanceSpec {
             threshold_low: 2000.0,
             threshold_high: 4000.0,
             blocking_certainty: 3,
-            lookahead_m: 1.5,
-            trigger_distance_m: 1.0,
-            slow_clearance_m: 0.6,
+            lookahead_m: 1.0,
+            trigger_distance_m: 0.8,
+            slow_clearance_m: 0.3,
             min_speed_mps: 0.05,
             sonar_stale_after_s: 0.5,
             max_faulty_sensors: 4,
+            heading_gain_per_s: 2.0,
         }
     }
 }

@@ -27,16 +27,8 @@ pub struct ScenarioError {
 
 impl fmt::Display for ScenarioError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let key = if self.key.is_empty() {
-            String::new()
-        } else {
-            format!(" `{}`:", self.key)
-        };
-        write!(
-            f,
-            "{}:{}:{}:{} {}",
-            self.file, self.line, self.column, key, self.expected
-        )
+        let key = if self.key.is_empty() { String::new() } else { format!(" `{}`:", self.key) };
+        write!(f, "{}:{}:{}:{} {}", self.file, self.line, self.column, key, self.expected)
     }
 }
 
@@ -52,10 +44,7 @@ impl Override {
     pub fn parse(text: &str) -> Option<Self> {
         let (key, value) = text.split_once('=')?;
         let key = key.trim();
-        (!key.is_empty()).then(|| Self {
-            key: key.to_string(),
-            value: value.trim().to_string(),
-        })
+        (!key.is_empty()).then(|| Self { key: key.to_string(), value: value.trim().to_string() })
     }
 }
 
@@ -76,36 +65,24 @@ pub fn load_file(path: &Path, overrides: &[Override]) -> Result<Scenario, Scenar
 pub fn load_str(text: &str, file: &str, overrides: &[Override]) -> Result<Scenario, ScenarioError> {
     let at = |text: &str, key: &str, span: Option<std::ops::Range<usize>>, expected: String| {
         let (line, column) = span.map_or((1, 1), |s| line_column(text, s.start));
-        ScenarioError {
-            file: file.to_string(),
-            line,
-            column,
-            key: key.to_string(),
-            expected,
-        }
+        ScenarioError { file: file.to_string(), line, column, key: key.to_string(), expected }
     };
-    let text = apply_overrides(text, overrides)
-        .map_err(|(key, span, expected)| at(text, &key, span, expected))?;
+    let text =
+        apply_overrides(text, overrides).map_err(|(key, span, expected)| at(text, &key, span, expected))?;
     let doc = ImDocument::parse(text.clone())
         .map_err(|e| at(&text, "", e.span(), format!("valid TOML: {}", e.message())))?;
     if let Some((key, span)) = non_finite(&doc) {
-        return Err(at(
-            &text,
-            &key,
-            Some(span),
-            "a finite number (NaN and ±inf are refused)".into(),
-        ));
+        return Err(at(&text, &key, Some(span), "a finite number (NaN and ±inf are refused)".into()));
     }
-    let scenario: Scenario = serde_path_to_error::deserialize(toml::Deserializer::new(&text))
-        .map_err(|e| {
+    let scenario: Scenario =
+        serde_path_to_error::deserialize(toml::Deserializer::new(&text)).map_err(|e| {
             let key = e.path().to_string().trim_start_matches('.').to_string();
             let key = if key == "?" { String::new() } else { key };
             let inner = e.into_inner();
             let span = inner.span().or_else(|| span_of(&doc, &key));
             at(&text, &key, span, inner.message().trim().to_string())
         })?;
-    validate(&scenario)
-        .map_err(|(key, expected)| at(&text, &key, span_of(&doc, &key), expected))?;
+    validate(&scenario).map_err(|(key, expected)| at(&text, &key, span_of(&doc, &key), expected))?;
     Ok(scenario)
 }
 
@@ -116,45 +93,28 @@ fn apply_overrides(text: &str, overrides: &[Override]) -> Result<String, Overrid
         return Ok(text.to_string());
     }
     let mut doc: DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| {
-        (
-            String::new(),
-            e.span(),
-            format!("valid TOML: {}", e.message()),
-        )
+        (String::new(), e.span(), format!("valid TOML: {}", e.message()))
     })?;
     for o in overrides {
         let value = parse_value(&o.value);
         let parts: Vec<&str> = o.key.split('.').collect();
-        let (leaf, parents) = parts
-            .split_last()
-            .ok_or_else(|| (o.key.clone(), None, "--set KEY=VALUE".to_string()))?;
+        let (leaf, parents) =
+            parts.split_last().ok_or_else(|| (o.key.clone(), None, "--set KEY=VALUE".to_string()))?;
         let mut item: &mut Item = doc.as_item_mut();
         for part in parents {
-            let table = item.as_table_like_mut().ok_or_else(|| {
-                (
-                    o.key.clone(),
-                    None,
-                    format!("--set {}: `{part}` inside a table", o.key),
-                )
-            })?;
+            let table = item
+                .as_table_like_mut()
+                .ok_or_else(|| (o.key.clone(), None, format!("--set {}: `{part}` inside a table", o.key)))?;
             if table.get(part).is_none() {
                 table.insert(part, Item::Table(toml_edit::Table::new()));
             }
-            item = table.get_mut(part).ok_or_else(|| {
-                (
-                    o.key.clone(),
-                    None,
-                    format!("--set {}: a table at `{part}`", o.key),
-                )
-            })?;
+            item = table
+                .get_mut(part)
+                .ok_or_else(|| (o.key.clone(), None, format!("--set {}: a table at `{part}`", o.key)))?;
         }
-        let table = item.as_table_like_mut().ok_or_else(|| {
-            (
-                o.key.clone(),
-                None,
-                format!("--set {}: a table holding `{leaf}`", o.key),
-            )
-        })?;
+        let table = item
+            .as_table_like_mut()
+            .ok_or_else(|| (o.key.clone(), None, format!("--set {}: a table holding `{leaf}`", o.key)))?;
         table.insert(leaf, Item::Value(value));
     }
     Ok(doc.to_string())

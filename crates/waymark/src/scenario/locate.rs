@@ -76,8 +76,7 @@ pub fn span_of(doc: &ImDocument<String>, path: &str) -> Option<Range<usize>> {
 /// 1-based line and column of byte `offset` in `text` (past any blanks a span starts with).
 pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
     let offset = offset.min(text.len());
-    let offset =
-        offset + text[offset..].len() - text[offset..].trim_start_matches([' ', '\t']).len();
+    let offset = offset + text[offset..].len() - text[offset..].trim_start_matches([' ', '\t']).len();
     let before = &text[..offset];
     let line = before.matches('\n').count() + 1;
     let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
@@ -89,26 +88,21 @@ pub fn non_finite(doc: &ImDocument<String>) -> Option<(String, Range<usize>)> {
     fn walk_value(v: &Value, path: String) -> Option<(String, Range<usize>)> {
         match v {
             Value::Float(f) if !f.value().is_finite() => Some((path, f.span().unwrap_or(0..0))),
-            Value::Array(a) => a
-                .iter()
-                .enumerate()
-                .find_map(|(i, v)| walk_value(v, format!("{path}[{i}]"))),
+            Value::Array(a) => a.iter().enumerate().find_map(|(i, v)| walk_value(v, format!("{path}[{i}]"))),
             Value::InlineTable(t) => t.iter().find_map(|(k, v)| walk_value(v, join(&path, k))),
             _ => None,
         }
     }
     fn walk_table(t: &Table, path: &str) -> Option<(String, Range<usize>)> {
-        t.iter()
-            .find_map(|(k, item)| walk_item(item, join(path, k)))
+        t.iter().find_map(|(k, item)| walk_item(item, join(path, k)))
     }
     fn walk_item(item: &Item, path: String) -> Option<(String, Range<usize>)> {
         match item {
             Item::Value(v) => walk_value(v, path),
             Item::Table(t) => walk_table(t, &path),
-            Item::ArrayOfTables(a) => a
-                .iter()
-                .enumerate()
-                .find_map(|(i, t)| walk_table(t, &format!("{path}[{i}]"))),
+            Item::ArrayOfTables(a) => {
+                a.iter().enumerate().find_map(|(i, t)| walk_table(t, &format!("{path}[{i}]")))
+            }
             Item::None => None,
         }
     }

@@ -39,10 +39,7 @@ pub fn validate(s: &Scenario) -> Check {
     positive("dt_s", s.dt_s)?;
     positive("max_time_s", s.max_time_s)?;
     if s.dt_s < 1e-6 || (s.dt_s * 1e6 - (s.dt_s * 1e6).round()).abs() > 1e-6 {
-        return fail(
-            "dt_s",
-            format!("a whole number of microseconds, found {}", s.dt_s),
-        );
+        return fail("dt_s", format!("a whole number of microseconds, found {}", s.dt_s));
     }
     robot(s)?;
     route(s)?;
@@ -90,12 +87,8 @@ fn route(s: &Scenario) -> Check {
                     return fail(key("turn_deg"), "a turn ≠ 0 (positive = left)");
                 }
             }
-            (None, Some(_), None) => {
-                return fail(key("turn_deg"), "`turn_deg` with `arc_radius_m`")
-            }
-            (None, None, Some(_)) => {
-                return fail(key("arc_radius_m"), "`arc_radius_m` with `turn_deg`")
-            }
+            (None, Some(_), None) => return fail(key("turn_deg"), "`turn_deg` with `arc_radius_m`"),
+            (None, None, Some(_)) => return fail(key("arc_radius_m"), "`arc_radius_m` with `turn_deg`"),
             _ => {
                 return fail(
                     format!("route.segments[{i}]"),
@@ -125,9 +118,7 @@ fn route(s: &Scenario) -> Check {
             ),
         );
     }
-    build_profile(r, built.length_m())
-        .map(|_| ())
-        .map_err(|(key, e)| (key.to_string(), e))
+    build_profile(r, built.length_m()).map(|_| ()).map_err(|(key, e)| (key.to_string(), e))
 }
 
 fn sensors(s: &Scenario) -> Check {
@@ -139,26 +130,17 @@ fn sensors(s: &Scenario) -> Check {
     non_negative("sensors.encoders.slip_std", e.slip_std)?;
     for (i, d) in e.diameter_error.iter().enumerate() {
         if *d <= -1.0 {
-            return fail(
-                format!("sensors.encoders.diameter_error[{i}]"),
-                "a ratio > −1",
-            );
+            return fail(format!("sensors.encoders.diameter_error[{i}]"), "a ratio > −1");
         }
     }
     let imu = &s.sensors.imu;
     positive("sensors.imu.rate_hz", imu.rate_hz)?;
     non_negative("sensors.imu.gyro_noise_std_dps", imu.gyro_noise_std_dps)?;
-    non_negative(
-        "sensors.imu.gyro_bias_walk_dps_per_sqrt_s",
-        imu.gyro_bias_walk_dps_per_sqrt_s,
-    )?;
+    non_negative("sensors.imu.gyro_bias_walk_dps_per_sqrt_s", imu.gyro_bias_walk_dps_per_sqrt_s)?;
     let h = &s.sensors.hall_bar;
     positive("sensors.hall_bar.rate_hz", h.rate_hz)?;
     if h.count == 0 || h.count > 32 {
-        return fail(
-            "sensors.hall_bar.count",
-            format!("a count in 1..=32, found {}", h.count),
-        );
+        return fail("sensors.hall_bar.count", format!("a count in 1..=32, found {}", h.count));
     }
     positive("sensors.hall_bar.pitch_m", h.pitch_m)?;
     positive("sensors.hall_bar.field_radius_m", h.field_radius_m)?;
@@ -169,33 +151,20 @@ fn sensors(s: &Scenario) -> Check {
     if u.count as usize != u.angles_deg.len() {
         return fail(
             "sensors.ultrasonic.count",
-            format!(
-                "the number of angles_deg ({}), found {}",
-                u.angles_deg.len(),
-                u.count
-            ),
+            format!("the number of angles_deg ({}), found {}", u.angles_deg.len(), u.count),
         );
     }
     positive("sensors.ultrasonic.mount_radius_m", u.mount_radius_m)?;
     positive("sensors.ultrasonic.min_range_m", u.min_range_m)?;
     if u.max_range_m <= u.min_range_m {
-        return fail(
-            "sensors.ultrasonic.max_range_m",
-            format!("a range > min_range_m = {}", u.min_range_m),
-        );
+        return fail("sensors.ultrasonic.max_range_m", format!("a range > min_range_m = {}", u.min_range_m));
     }
     positive("sensors.ultrasonic.beam_width_deg", u.beam_width_deg)?;
     positive("sensors.ultrasonic.rate_hz", u.rate_hz)?;
     non_negative("sensors.ultrasonic.noise_std_m", u.noise_std_m)?;
     probability("sensors.ultrasonic.nan_probability", u.nan_probability)?;
-    probability(
-        "sensors.ultrasonic.dropout_probability",
-        u.dropout_probability,
-    )?;
-    probability(
-        "sensors.ultrasonic.phantom_probability",
-        u.phantom_probability,
-    )
+    probability("sensors.ultrasonic.dropout_probability", u.dropout_probability)?;
+    probability("sensors.ultrasonic.phantom_probability", u.phantom_probability)
 }
 
 fn estimator(s: &Scenario) -> Check {
@@ -203,19 +172,13 @@ fn estimator(s: &Scenario) -> Check {
     if EstimatorMode::from_name(&e.mode).is_none() {
         return fail(
             "estimator.mode",
-            format!(
-                "one of \"encoder\", \"encoder+imu\", \"encoder+imu+hall\", found \"{}\"",
-                e.mode
-            ),
+            format!("one of \"encoder\", \"encoder+imu\", \"encoder+imu+hall\", found \"{}\"", e.mode),
         );
     }
     for (key, v) in [
         ("wheel_travel_std_ratio", e.wheel_travel_std_ratio),
         ("gyro_rate_std_dps", e.gyro_rate_std_dps),
-        (
-            "gyro_bias_walk_dps_per_sqrt_s",
-            e.gyro_bias_walk_dps_per_sqrt_s,
-        ),
+        ("gyro_bias_walk_dps_per_sqrt_s", e.gyro_bias_walk_dps_per_sqrt_s),
         ("initial_position_std_m", e.initial_position_std_m),
         ("initial_heading_std_deg", e.initial_heading_std_deg),
         ("initial_gyro_bias_std_dps", e.initial_gyro_bias_std_dps),
@@ -245,10 +208,7 @@ fn estimator(s: &Scenario) -> Check {
 fn avoidance(s: &Scenario) -> Check {
     let a = &s.avoidance;
     if a.grid_cells == 0 || a.grid_cells % 2 == 0 || a.grid_cells > 255 {
-        return fail(
-            "avoidance.grid_cells",
-            format!("an odd count in 1..=255, found {}", a.grid_cells),
-        );
+        return fail("avoidance.grid_cells", format!("an odd count in 1..=255, found {}", a.grid_cells));
     }
     if a.window_cells == 0 || a.window_cells % 2 == 0 || a.window_cells > a.grid_cells {
         return fail(
@@ -259,13 +219,10 @@ fn avoidance(s: &Scenario) -> Check {
     positive("avoidance.cell_m", a.cell_m)?;
     positive("avoidance.sector_deg", a.sector_deg)?;
     let sectors = 360.0 / a.sector_deg;
-    if (sectors - sectors.round()).abs() > 1e-9 || sectors.round() > 720.0 {
+    if (sectors - sectors.round()).abs() > 1e-9 || sectors.round() > 360.0 {
         return fail(
             "avoidance.sector_deg",
-            format!(
-                "a sector that divides 360 into at most 720, found {}",
-                a.sector_deg
-            ),
+            format!("a sector that divides 360 into at most 360, found {}", a.sector_deg),
         );
     }
     if a.wide_opening_sectors == 0 {
@@ -289,7 +246,18 @@ fn avoidance(s: &Scenario) -> Check {
     positive("avoidance.trigger_distance_m", a.trigger_distance_m)?;
     positive("avoidance.slow_clearance_m", a.slow_clearance_m)?;
     positive("avoidance.min_speed_mps", a.min_speed_mps)?;
-    positive("avoidance.sonar_stale_after_s", a.sonar_stale_after_s)
+    positive("avoidance.sonar_stale_after_s", a.sonar_stale_after_s)?;
+    positive("avoidance.heading_gain_per_s", a.heading_gain_per_s)?;
+    if a.grid_cells > 129 {
+        return fail("avoidance.grid_cells", format!("at most 129 cells, found {}", a.grid_cells));
+    }
+    if a.window_cells > 41 {
+        return fail("avoidance.window_cells", format!("at most 41 cells, found {}", a.window_cells));
+    }
+    if s.sensors.ultrasonic.count > 32 {
+        return fail("sensors.ultrasonic.count", "at most 32 sensors");
+    }
+    Ok(())
 }
 
 fn obstacles(s: &Scenario) -> Check {
@@ -301,12 +269,7 @@ fn obstacles(s: &Scenario) -> Check {
                 positive(&key("box.width_m"), b.width_m)?;
                 positive(&key("box.depth_m"), b.depth_m)?;
             }
-            _ => {
-                return fail(
-                    format!("obstacles[{i}]"),
-                    "exactly one of `circle` or `box`",
-                )
-            }
+            _ => return fail(format!("obstacles[{i}]"), "exactly one of `circle` or `box`"),
         }
     }
     Ok(())
