@@ -72,20 +72,50 @@ pub enum SlowReason {
 /// One event of the navigator.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Event {
-    ReadingDropped { sensor: Sensor, reason: DropReason },
-    MagnetAccepted { magnet: u16, offset_m: f64, mahalanobis2: f64 },
-    MagnetRejected { offset_m: f64, reason: MagnetRejection },
-    HeadingFixed { from: u16, to: u16, heading_rad: f64 },
-    HeadingFixSkipped { from: u16, to: u16, reason: HeadingFixSkip },
-    GyroBiasCalibrated { bias_radps: f64 },
+    ReadingDropped {
+        sensor: Sensor,
+        reason: DropReason,
+    },
+    MagnetAccepted {
+        magnet: u16,
+        offset_m: f64,
+        mahalanobis2: f64,
+    },
+    MagnetRejected {
+        offset_m: f64,
+        reason: MagnetRejection,
+    },
+    HeadingFixed {
+        from: u16,
+        to: u16,
+        heading_rad: f64,
+    },
+    HeadingFixSkipped {
+        from: u16,
+        to: u16,
+        reason: HeadingFixSkip,
+    },
+    GyroBiasCalibrated {
+        bias_radps: f64,
+    },
     ReferenceFinished,
     Arrived,
-    Slowed { reason: SlowReason },
-    Recovered { reason: SlowReason },
-    Stopped { reason: StopReason },
+    Slowed {
+        reason: SlowReason,
+    },
+    Recovered {
+        reason: SlowReason,
+    },
+    Stopped {
+        reason: StopReason,
+    },
     Resumed,
     AvoidanceEntered,
     AvoidanceLeft,
+    /// No way forward for a while: backing up a little to look again.
+    BackingUp,
+    /// No way forward for a while: turning on the spot to look again.
+    LookingRound,
 }
 
 /// Where the navigator puts its events.

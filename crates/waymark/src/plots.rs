@@ -307,3 +307,95 @@ pub fn compare_errors(dir: &Path, title: &str, series: &[Series]) -> Result<(), 
         &[("|truth − reference| (m)", tracking), ("|estimate − truth| (m)", estimation)],
     )
 }
+
+/// The outline of an obstacle, for the trajectory plot.
+pub fn outline(o: &waymark_sim::world::Obstacle) -> Outline {
+    match o.corners() {
+        Some(corners) => corners.iter().map(|p| (p.x_m, p.y_m)).collect(),
+        None => {
+            let (c, r) = (o.centre(), o.bounding_radius_m());
+            (0..48)
+                .map(|k| k as f64 * std::f64::consts::TAU / 48.0)
+                .map(|a| (c.x_m + r * a.cos(), c.y_m + r * a.sin()))
+                .collect()
+        }
+    }
+}
+
+struct HistogramFigure<'a> {
+    title: String,
+    snapshot: &'a crate::HistogramSnapshot,
+}
+
+/// The paper's Fig. 9: primary, binary and masked polar histograms with the chosen direction.
+pub fn histograms(dir: &Path, snapshot: &crate::HistogramSnapshot) -> Result<(), PlotError> {
+    let state = if snapshot.avoiding { "avoiding" } else { "following the route" };
+    let title = format!("VFH+ histograms at t = {:.2} s ({state})", snapshot.t_s);
+    both(dir, "histograms", &HistogramFigure { title, snapshot })
+}
+
+impl Figure for HistogramFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
+        let s = self.snapshot;
+        let root = root.titled(&self.title, ("sans-serif", 24))?;
+        let areas = root.split_evenly((3, 1));
+        let top = s.primary.iter().copied().fold(s.threshold_high * 1.2, f64::max);
+        let as_value = |b: &bool| if *b { 1.0 } else { 0.0 };
+        let panels: [(&str, Vec<f64>, f64); 3] = [
+            ("primary H^p", s.primary.clone(), top),
+            ("binary H^b", s.binary.iter().map(as_value).collect(), 1.2),
+            ("masked H^m", s.masked.iter().map(as_value).collect(), 1.2),
+        ];
+        for (area, (name, values, y_max)) in areas.iter().zip(panels) {
+            let mut chart = ChartBuilder::on(area)
+                .margin(10)
+                .x_label_area_size(35)
+                .y_label_area_size(70)
+                .build_cartesian_2d(0.0..360.0, 0.0..y_max)?;
+            chart
+                .configure_mesh()
+                .x_desc("direction (deg, world frame)")
+                .y_desc(name)
+                .label_style(("sans-serif", 14))
+                .draw()?;
+            chart.draw_series(values.iter().enumerate().map(|(k, v)| {
+                let x0 = k as f64 * s.sector_deg;
+                Rectangle::new([(x0, 0.0), (x0 + s.sector_deg * 0.9, *v)], PALETTE[1].mix(0.7).filled())
+            }))?;
+            if name.starts_with("primary") {
+                for (t, label) in [(s.threshold_low, "τ_low"), (s.threshold_high, "τ_high")] {
+                    chart
+                        .draw_series(LineSeries::new([(0.0, t), (360.0, t)], PALETTE[3].stroke_width(2)))?
+                        .label(label)
+                        .legend(|(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 20, y)], PALETTE[3].stroke_width(2))
+                        });
+                }
+            }
+            let wrap = |d: f64| d.rem_euclid(360.0);
+            chart
+                .draw_series(LineSeries::new(
+                    [(wrap(s.heading_deg), 0.0), (wrap(s.heading_deg), y_max)],
+                    BLACK.stroke_width(2),
+                ))?
+                .label("heading")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+            if let Some(chosen) = s.chosen_deg {
+                chart
+                    .draw_series(LineSeries::new(
+                        [(wrap(chosen), 0.0), (wrap(chosen), y_max)],
+                        PALETTE[0].stroke_width(3),
+                    ))?
+                    .label("chosen direction")
+                    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], PALETTE[0].stroke_width(3)));
+            }
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 14))
+                .draw()?;
+        }
+        Ok(())
+    }
+}

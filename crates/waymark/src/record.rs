@@ -154,6 +154,8 @@ impl Recorder {
             Event::Resumed => json!({"event": "resumed"}),
             Event::AvoidanceEntered => json!({"event": "avoidance_entered"}),
             Event::AvoidanceLeft => json!({"event": "avoidance_left"}),
+            Event::BackingUp => json!({"event": "backing_up"}),
+            Event::LookingRound => json!({"event": "looking_round"}),
         };
         let mut out = json!({ "t_s": t_s });
         if let (Some(o), Value::Object(b)) = (out.as_object_mut(), body) {

@@ -78,7 +78,10 @@ fn same_seed_same_bytes() {
 
 #[test]
 fn trajectory_rows_are_consistent_with_the_summary() {
-    let out = run(&lab(1, EstimatorMode::EncoderImuHall), RunOptions { trajectory: true, events: true, histograms_at_us: None });
+    let out = run(
+        &lab(1, EstimatorMode::EncoderImuHall),
+        RunOptions { trajectory: true, events: true, histograms_at_us: None },
+    );
     let rows = &out.trajectory;
     // One row a tick from t = 0 to the end of the run, 10 ms apart.
     assert_eq!(rows.len() as f64, (out.summary.sim_time_s / 0.01).round() + 1.0);

@@ -14,8 +14,14 @@
 //!   distance from the footprint to the nearest certain cell.
 //! - Avoidance is left when the robot has passed the blocked point and the corridor ahead is
 //!   free; the navigator then re-times the reference from where the robot is.
-//! - No free direction: the robot stops and waits, and says so; it resumes when a direction
-//!   opens.
+//! - No free direction, or only one more than `max_detour_rad` from the target's (a dead end:
+//!   the way round would leave the route behind): the robot stops and waits, and says so; it
+//!   resumes when a direction opens.
+//! - Waiting `WAIT_BEFORE_BACKING_US` with no way forward, the robot recovers as Nav2 does:
+//!   first it turns on the spot for `SPIN_US` (safe for a round footprint; the sonars look
+//!   again and clear what they no longer see), at most `MAX_SPINS` times; then it backs up
+//!   `BACK_UP_M` slowly if the grid shows nothing behind it, at most `MAX_BACK_UPS` times per
+//!   obstacle; after that it waits where it is, stopped.
 //! - A sensor whose last good reading is older than `stale_after_us`, or whose last reading was
 //!   NaN, is faulty: one or more slow the robot down, more than `max_faulty_sensors` stop it.
 
@@ -57,6 +63,9 @@ pub struct AvoidanceConfig {
     pub heading_gain_per_s: f64,
     pub stale_after_us: u64,
     pub max_faulty_sensors: usize,
+    /// A free direction further than this from the target's is no way through: the robot
+    /// stops and waits rather than wander away from its route (a dead end), rad.
+    pub max_detour_rad: f64,
 }
 
 impl AvoidanceConfig {
@@ -94,16 +103,39 @@ impl AvoidanceConfig {
             heading_gain_per_s: 2.0,
             stale_after_us: 500_000,
             max_faulty_sensors: 4,
+            max_detour_rad: 110f64.to_radians(),
         }
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) enum Mode {
     Following,
     Avoiding,
-    Waiting,
+    /// No way forward since the stamp.
+    Waiting {
+        since: Stamp,
+    },
+    /// Backing away from where it got stuck, from that position.
+    BackingUp {
+        from: Point,
+    },
+    /// Turning on the spot (safe for a round footprint) so the sonars look again, until then.
+    Spinning {
+        until: Stamp,
+        omega_radps: f64,
+    },
 }
+
+/// Seconds of waiting before backing up, how far, how fast, and how many times per obstacle.
+const WAIT_BEFORE_BACKING_US: u64 = 3_000_000;
+const BACK_UP_M: f64 = 0.3;
+const BACK_UP_MPS: f64 = 0.05;
+const MAX_BACK_UPS: u32 = 3;
+/// How long a look-round spin lasts and how fast it turns.
+const SPIN_US: u64 = 2_500_000;
+const SPIN_RADPS: f64 = 0.6;
+const MAX_SPINS: u32 = 3;
 
 /// What avoidance decided for this tick.
 pub(super) enum Decision {
@@ -128,6 +160,8 @@ pub(super) struct Avoider {
     target_s_m: f64,
     degraded: bool,
     faulty_stop: bool,
+    back_ups: u32,
+    spins: u32,
     pub dropped: u32,
 }
 
@@ -144,6 +178,8 @@ impl Avoider {
             target_s_m: 0.0,
             degraded: false,
             faulty_stop: false,
+            back_ups: 0,
+            spins: 0,
             dropped: 0,
         }
     }
@@ -236,6 +272,55 @@ impl Avoider {
         first
     }
 
+    /// No certain cell within r of the segment from `a` to `b`.
+    fn segment_clear(&self, config: &AvoidanceConfig, a: Point, b: Point) -> bool {
+        let grid = self.vfh.grid();
+        let reach = config.vfh.enlargement_radius_m();
+        let (ex, ey) = (b.x_m - a.x_m, b.y_m - a.y_m);
+        let len2 = (ex * ex + ey * ey).max(1e-12);
+        let mut clear = true;
+        grid.for_each_at_least(config.vfh.blocking_certainty, |cell, _| {
+            let c = grid.cell_centre(cell);
+            let t = (((c.x_m - a.x_m) * ex + (c.y_m - a.y_m) * ey) / len2).clamp(0.0, 1.0);
+            if libm::hypot(c.x_m - a.x_m - t * ex, c.y_m - a.y_m - t * ey) < reach {
+                clear = false;
+            }
+        });
+        clear
+    }
+
+    /// No certain cell within r + the back-up distance behind the robot (its rear half-plane).
+    fn rear_clear(&self, config: &AvoidanceConfig, pose: Pose) -> bool {
+        let grid = self.vfh.grid();
+        let reach = config.vfh.enlargement_radius_m() + BACK_UP_M;
+        let mut clear = true;
+        grid.for_each_at_least(config.vfh.blocking_certainty, |cell, _| {
+            let (ahead, left) = pose.to_body(grid.cell_centre(cell));
+            if ahead < 0.0 && libm::hypot(ahead, left) < reach {
+                clear = false;
+            }
+        });
+        clear
+    }
+
+    /// Backing up straight, slowly, until `BACK_UP_M` from where it got stuck; then it tries
+    /// again to find a way round.
+    fn back_up(
+        &mut self,
+        config: &AvoidanceConfig,
+        now: Stamp,
+        pose: Pose,
+        from: Point,
+        events: &mut impl EventSink,
+    ) -> Decision {
+        if pose.position().distance_to(from) >= BACK_UP_M || !self.rear_clear(config, pose) {
+            self.mode = Mode::Avoiding;
+            events.emit(now, Event::Resumed);
+            return Decision::Stop;
+        }
+        Decision::Steer(Twist { v_mps: -BACK_UP_MPS, omega_radps: 0.0 })
+    }
+
     /// Distance from the footprint to the nearest certain cell, m (∞ if none).
     fn clearance(&self, config: &AvoidanceConfig, robot: Point) -> f64 {
         let grid = self.vfh.grid();
@@ -296,16 +381,35 @@ impl Avoider {
             self.mode = Mode::Avoiding;
             events.emit(now, Event::AvoidanceEntered);
         }
+        if let Mode::BackingUp { from } = self.mode {
+            return self.back_up(config, now, pose, from, events);
+        }
+        if let Mode::Spinning { until, omega_radps } = self.mode {
+            if now < until {
+                return Decision::Steer(Twist { v_mps: 0.0, omega_radps });
+            }
+            self.mode = Mode::Avoiding;
+        }
+        if projection.s_m >= route.length_m() - 0.05 {
+            // At the end of the route there is nothing left to go round.
+            self.mode = Mode::Following;
+            events.emit(now, Event::AvoidanceLeft);
+            return Decision::Rejoin;
+        }
         if due {
             self.last_check = Some(now);
             let passed = projection.s_m > self.blocked_s_m;
             let ahead =
                 self.first_blocked(config, route, projection.s_m, projection.s_m + config.trigger_distance_m);
+            // Rejoining heads for the route half a look-ahead on: that way must be free too.
+            let rejoin_at = route.pose_at(projection.s_m + 0.5 * config.lookahead_m).position();
             if let Some(s) = ahead {
                 self.blocked_s_m = self.blocked_s_m.max(s);
                 self.target_s_m = self.free_target(config, route);
-            } else if passed {
+            } else if passed && self.segment_clear(config, pose.position(), rejoin_at) {
                 self.mode = Mode::Following;
+                self.back_ups = 0;
+                self.spins = 0;
                 events.emit(now, Event::AvoidanceLeft);
                 return Decision::Rejoin;
             }
@@ -334,16 +438,43 @@ impl Avoider {
     ) -> Decision {
         let target = route.pose_at(self.target_s_m).position();
         let target_rad = libm::atan2(target.y_m - pose.y_m, target.x_m - pose.x_m);
-        match self.vfh.cycle(pose, speed_mps, target_rad) {
-            Steering::NoFreeDirection => {
-                if self.mode != Mode::Waiting {
-                    self.mode = Mode::Waiting;
-                    events.emit(now, Event::Stopped { reason: StopReason::Blocked });
-                }
-                Decision::Stop
+        let steering = match self.vfh.cycle(pose, speed_mps, target_rad) {
+            Steering::Direction { sector }
+                if libm::fabs(wrap_angle(self.vfh.sector_heading(sector) - target_rad))
+                    > config.max_detour_rad =>
+            {
+                Steering::NoFreeDirection
             }
+            other => other,
+        };
+        match steering {
+            Steering::NoFreeDirection => match self.mode {
+                Mode::Waiting { since } if now.saturating_sub(since) >= WAIT_BEFORE_BACKING_US => {
+                    if self.spins < MAX_SPINS {
+                        // Turn toward the target, or away on alternate tries if facing it already.
+                        self.spins += 1;
+                        let error = wrap_angle(target_rad - pose.heading_rad);
+                        let toward = if libm::fabs(error) > 0.2 { error } else { 1.0 };
+                        let sign = if self.spins % 2 == 0 { -1.0 } else { 1.0 };
+                        let omega_radps = libm::copysign(SPIN_RADPS, toward) * sign;
+                        self.mode = Mode::Spinning { until: now + SPIN_US, omega_radps };
+                        events.emit(now, Event::LookingRound);
+                    } else if self.back_ups < MAX_BACK_UPS && self.rear_clear(config, pose) {
+                        self.back_ups += 1;
+                        self.mode = Mode::BackingUp { from: pose.position() };
+                        events.emit(now, Event::BackingUp);
+                    }
+                    Decision::Stop
+                }
+                Mode::Waiting { .. } => Decision::Stop,
+                _ => {
+                    self.mode = Mode::Waiting { since: now };
+                    events.emit(now, Event::Stopped { reason: StopReason::Blocked });
+                    Decision::Stop
+                }
+            },
             Steering::Direction { sector } => {
-                if self.mode == Mode::Waiting {
+                if let Mode::Waiting { .. } = self.mode {
                     self.mode = Mode::Avoiding;
                     events.emit(now, Event::Resumed);
                 }

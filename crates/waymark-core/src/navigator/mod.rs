@@ -113,6 +113,8 @@ pub struct Navigator<'a> {
     still_samples: u32,
     avoider: Option<Avoider>,
     last_speed_mps: f64,
+    /// The last command was to stand still (arrived, stopped, or waiting for a way through).
+    commanded_still: bool,
 }
 
 /// Zero-velocity updates after which the calibrated bias is reported.
@@ -153,6 +155,7 @@ impl<'a> Navigator<'a> {
                 .enabled
                 .then(|| Avoider::new(&config.avoidance, route.start_pose().position())),
             last_speed_mps: 0.0,
+            commanded_still: false,
         }
     }
 
@@ -253,9 +256,7 @@ impl<'a> Navigator<'a> {
         self.fixer.on_motion(before, self.ekf.pose());
         // Standing: no count moved, and the robot was commanded to stand (a slow creep can
         // leave the counts unchanged over one interval while it turns).
-        let standing = left == last_left
-            && right == last_right
-            && matches!(self.phase, Phase::Arrived | Phase::Stopped(_));
+        let standing = left == last_left && right == last_right && self.commanded_still;
         match heading {
             HeadingSource::Gyro { mean_rate_radps } if e.zero_velocity_bias && standing => {
                 self.calibrate_bias(stamp, mean_rate_radps, window.samples, events)
@@ -304,8 +305,13 @@ impl<'a> Navigator<'a> {
             }
         }
         let degraded = self.gyro_degraded || matches!(decision, Decision::Track { degraded: true });
-        // The reference clock runs slower while degraded: it falls behind by the difference.
-        let clock_rate = if degraded { self.config.degraded_speed_ratio } else { 1.0 };
+        // The reference clock runs slower while degraded, and waits while the robot steers round
+        // an obstacle (it is re-timed on rejoining): it falls behind by the difference.
+        let clock_rate = match decision {
+            Decision::Steer(_) | Decision::Stop => 0.0,
+            _ if degraded => self.config.degraded_speed_ratio,
+            _ => 1.0,
+        };
         if let Some(previous) = self.last_control.replace(now) {
             let lost = now.saturating_sub(previous) as f64 * (1.0 - clock_rate);
             self.reference_delay_us += lost as i64;
@@ -320,9 +326,11 @@ impl<'a> Navigator<'a> {
             Decision::Stop => Twist::default(),
             Decision::Track { .. } | Decision::Rejoin => tracked,
         };
-        let twist = self.govern(now, pose, reference, twist, events);
+        let tracking = matches!(decision, Decision::Track { .. } | Decision::Rejoin);
+        let twist = self.govern(now, pose, reference, twist, tracking, events);
         let twist = self.config.drive.limit_keeping_curvature(twist);
         self.last_speed_mps = twist.v_mps;
+        self.commanded_still = twist == Twist::default();
         ControlStep {
             wheels: self.config.drive.wheels_from_twist(twist),
             twist,
@@ -392,6 +400,7 @@ impl<'a> Navigator<'a> {
         pose: Pose,
         reference: ReferenceState,
         twist: Twist,
+        tracking: bool,
         events: &mut impl EventSink,
     ) -> Twist {
         if self.phase == Phase::Tracking && reference.finished {
@@ -407,7 +416,9 @@ impl<'a> Navigator<'a> {
         match self.phase {
             Phase::Arrived | Phase::Stopped(_) => Twist::default(),
             // Beyond the tracker's reach (a lateral error at v_r = 0): close on the goal point.
-            Phase::Settling if distance > 2.0 * self.config.goal_tolerance_m => self.approach(pose, goal),
+            Phase::Settling if tracking && distance > 2.0 * self.config.goal_tolerance_m => {
+                self.approach(pose, goal)
+            }
             _ => twist,
         }
     }

@@ -57,6 +57,9 @@ struct RunArgs {
     /// Estimator mode: encoder, encoder+imu or encoder+imu+hall.
     #[arg(long)]
     estimator: Option<String>,
+    /// Plot the VFH+ histograms (primary, binary, masked) at this time, s (the paper's Fig. 9).
+    #[arg(long, value_name = "T")]
+    histograms_at: Option<f64>,
 }
 
 pub fn main() -> Result<(), Failure> {
@@ -77,7 +80,7 @@ pub fn main() -> Result<(), Failure> {
         Command::Run(args) => {
             let extra = args.estimator.map(|m| format!("estimator.mode=\"{m}\""));
             let scenario = load(&args.common, extra)?;
-            run::run(scenario, args.common.out)
+            run::run(scenario, args.common.out, args.histograms_at)
         }
         Command::Compare(args) => {
             let scenario = load(&args, None)?;

@@ -9,9 +9,10 @@ use waymark_core::navigator::EstimatorMode;
 
 const ALL: RunOptions = RunOptions { trajectory: true, events: true, histograms_at_us: None };
 
-pub fn run(prepared: Prepared, out: Option<PathBuf>) -> Result<(), Failure> {
+pub fn run(prepared: Prepared, out: Option<PathBuf>, histograms_at_s: Option<f64>) -> Result<(), Failure> {
     let dir = out_dir(out, &prepared);
-    let result = runner::run(&prepared, ALL);
+    let histograms_at_us = histograms_at_s.map(|t| (t * 1e6).round() as u64);
+    let result = runner::run(&prepared, RunOptions { histograms_at_us, ..ALL });
     write_run(&dir, &result)?;
     let title =
         format!("{} ({}, seed {})", prepared.scenario.name, prepared.mode.name(), prepared.scenario.seed);
@@ -24,6 +25,13 @@ pub fn run(prepared: Prepared, out: Option<PathBuf>) -> Result<(), Failure> {
     )
     .map_err(anyhow::Error::from)?;
     plots::time_plots(&dir, &title, &result.trajectory).map_err(anyhow::Error::from)?;
+    match (&result.histograms, histograms_at_s) {
+        (Some(snapshot), _) => plots::histograms(&dir, snapshot).map_err(anyhow::Error::from)?,
+        (None, Some(t)) => {
+            say(&format!("no VFH+ histograms at t = {t} s: avoidance is off, or the run ended before"))
+        }
+        (None, None) => {}
+    }
     print_line(&result);
     say(&format!("wrote {}", dir.display()));
     Ok(())
@@ -61,7 +69,8 @@ fn scene(prepared: &Prepared) -> Scene<'_> {
         .zip(&prepared.magnets)
         .map(|(m, p)| (m.name.clone(), *p))
         .collect();
-    Scene { route: &prepared.route, magnets, obstacles: Vec::new() }
+    let obstacles = prepared.world.obstacles().iter().map(plots::outline).collect();
+    Scene { route: &prepared.route, magnets, obstacles }
 }
 
 fn write_run(dir: &Path, result: &RunOutput) -> anyhow::Result<()> {

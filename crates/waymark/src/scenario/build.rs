@@ -116,6 +116,7 @@ fn avoidance_config(s: &Scenario) -> AvoidanceConfig {
         heading_gain_per_s: a.heading_gain_per_s,
         stale_after_us: (a.sonar_stale_after_s * 1e6) as u64,
         max_faulty_sensors: a.max_faulty_sensors as usize,
+        max_detour_rad: deg_to_rad(a.max_detour_deg),
     }
 }
 

@@ -92,15 +92,16 @@ impl Default for AvoidanceSpec {
             weights: WeightsSpec::default(),
             safety_distance_m: 0.1,
             threshold_low: 2000.0,
-            threshold_high: 4000.0,
+            threshold_high: 7000.0,
             blocking_certainty: 3,
             lookahead_m: 1.0,
-            trigger_distance_m: 0.8,
+            trigger_distance_m: 0.6,
             slow_clearance_m: 0.3,
             min_speed_mps: 0.05,
             sonar_stale_after_s: 0.5,
             max_faulty_sensors: 4,
             heading_gain_per_s: 2.0,
+            max_detour_deg: 110.0,
         }
     }
 }

@@ -230,6 +230,7 @@ pub struct AvoidanceSpec {
     pub sonar_stale_after_s: f64,
     pub max_faulty_sensors: u32,
     pub heading_gain_per_s: f64,
+    pub max_detour_deg: f64,
 }
 
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]

@@ -248,6 +248,7 @@ fn avoidance(s: &Scenario) -> Check {
     positive("avoidance.min_speed_mps", a.min_speed_mps)?;
     positive("avoidance.sonar_stale_after_s", a.sonar_stale_after_s)?;
     positive("avoidance.heading_gain_per_s", a.heading_gain_per_s)?;
+    positive("avoidance.max_detour_deg", a.max_detour_deg)?;
     if a.grid_cells > 129 {
         return fail("avoidance.grid_cells", format!("at most 129 cells, found {}", a.grid_cells));
     }
