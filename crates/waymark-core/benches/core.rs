@@ -60,5 +60,40 @@ fn tracker(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, ekf, tracker);
+/// The paper's VFH+ parameters (81 × 81 grid, 33 × 33 window, 72 sectors) on the grid
+/// recorded from the paper-obstacles run while the robot passes the box.
+fn vfh(c: &mut Criterion) {
+    use waymark_core::geometry::Point;
+    use waymark_core::vfh::{CostWeights, Vfh, VfhConfig};
+    let fixture = include_str!("fixtures/paper-obstacles-grid.txt");
+    let mut lines = fixture.lines();
+    let header: Vec<f64> =
+        lines.next().unwrap_or_default().split_whitespace().filter_map(|v| v.parse().ok()).collect();
+    let pose = Pose::new(header[0], header[1], header[2]);
+    let config = VfhConfig {
+        grid_cells: 81,
+        cell_m: 0.1,
+        window_cells: 33,
+        sectors: 72,
+        wide_opening_sectors: 16,
+        weights: CostWeights { target: 5.0, current: 2.0, previous: 2.0 },
+        robot_radius_m: 0.3,
+        safety_distance_m: 0.1,
+        threshold_low: 2000.0,
+        threshold_high: 7000.0,
+        blocking_certainty: 3,
+        b_per_m2: 1.0,
+        max_turn_rate_radps: 120f64.to_radians(),
+    };
+    let mut vfh = Vfh::new(config, Point::new(pose.x_m, pose.y_m));
+    for line in lines {
+        let v: Vec<i32> = line.split_whitespace().filter_map(|v| v.parse().ok()).collect();
+        vfh.grid_mut().set((v[0], v[1]), v[2] as u8);
+    }
+    c.bench_function("vfh+ cycle (81x81 grid, 33x33 window, 72 sectors, recorded grid)", |b| {
+        b.iter(|| vfh.cycle(black_box(pose), black_box(header[3]), black_box(0.3)))
+    });
+}
+
+criterion_group!(benches, ekf, tracker, vfh);
 criterion_main!(benches);

@@ -17,5 +17,19 @@ fn closed_loop(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, closed_loop);
+/// Budget (issue #3): one closed-loop tick with 12 sonars, VFH+ and obstacles ≥ 250,000 ticks/s.
+fn closed_loop_obstacles(c: &mut Criterion) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper-obstacles.toml");
+    let scenario = waymark::load_file(&path, &[]).expect("fixture loads");
+    let prepared = Prepared::new(scenario).expect("fixture builds");
+    let ticks = (run(&prepared, RunOptions::default()).summary.sim_time_s / 0.01).round() as u64 + 1;
+    let mut group = c.benchmark_group("closed loop");
+    group.throughput(Throughput::Elements(ticks));
+    group.bench_function(format!("paper-obstacles run, {ticks} ticks, sonars + VFH+"), |b| {
+        b.iter(|| run(&prepared, RunOptions::default()))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, closed_loop, closed_loop_obstacles);
 criterion_main!(benches);

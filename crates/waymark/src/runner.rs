@@ -44,6 +44,12 @@ pub struct HistogramSnapshot {
     pub chosen_deg: Option<f64>,
     pub heading_deg: f64,
     pub avoiding: bool,
+    /// The estimated pose and commanded speed the cycle used.
+    pub x_m: f64,
+    pub y_m: f64,
+    pub speed_mps: f64,
+    /// Every non-empty grid cell: world cell index (i, j) and certainty.
+    pub grid: Vec<(i32, i32, u8)>,
 }
 
 /// A finished run.
@@ -193,5 +199,14 @@ fn snapshot(navigator: &Navigator, now: Stamp) -> Option<HistogramSnapshot> {
         },
         heading_deg: deg(navigator.estimate().pose().heading_rad),
         avoiding: navigator.is_avoiding(),
+        x_m: navigator.estimate().pose().x_m,
+        y_m: navigator.estimate().pose().y_m,
+        speed_mps: navigator.last_speed_mps(),
+        grid: {
+            let mut cells = Vec::new();
+            vfh.grid().for_each_at_least(1, |(i, j), c| cells.push((i, j, c)));
+            cells.sort_unstable();
+            cells
+        },
     })
 }

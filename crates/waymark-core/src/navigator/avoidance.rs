@@ -242,23 +242,30 @@ impl Avoider {
             .count()
     }
 
+    /// Calls `f(cell centre)` for every cell of certainty ≥ `blocking_certainty` within a square
+    /// of half-side `reach_m` around `p` (only that part of the grid is read).
+    fn certain_cells_near(&self, config: &AvoidanceConfig, p: Point, reach_m: f64, mut f: impl FnMut(Point)) {
+        let grid = self.vfh.grid();
+        let centre = grid.cell_of(p);
+        let half = libm::ceil(reach_m / grid.cell_m()) as i32;
+        let certainty = config.vfh.blocking_certainty;
+        grid.for_each_in_window(centre, half, |di, dj, c| {
+            if c >= certainty {
+                f(grid.cell_centre((centre.0 + di, centre.1 + dj)));
+            }
+        });
+    }
+
     /// The first arc length in [from, to] whose corridor point is blocked.
     fn first_blocked(&self, config: &AvoidanceConfig, route: &Route, from: f64, to: f64) -> Option<f64> {
         let radius = config.vfh.enlargement_radius_m();
-        let certainty = config.vfh.blocking_certainty;
-        let grid = self.vfh.grid();
-        let half_cell = 0.5 * grid.cell_m();
-        // Cells farther from the corridor's ends' midpoint than half its length plus its width
-        // cannot touch it: skip them before projecting.
+        let half_cell = 0.5 * self.vfh.grid().cell_m();
+        // Only cells near the corridor can touch it: a square around the middle of its ends.
         let (a, b) = (route.pose_at(from).position(), route.pose_at(to).position());
         let middle = Point::new(0.5 * (a.x_m + b.x_m), 0.5 * (a.y_m + b.y_m));
         let reach = 0.5 * (to - from) + radius + 2.0 * half_cell;
         let mut first: Option<f64> = None;
-        grid.for_each_at_least(certainty, |cell, _| {
-            let centre = grid.cell_centre(cell);
-            if centre.distance_to(middle) > reach {
-                return;
-            }
+        self.certain_cells_near(config, middle, reach, |centre| {
             let projection = route.project(centre, from, to);
             // A cell whose nearest corridor point is the corridor's start lies behind it.
             let behind = to > from && projection.s_m <= from;
@@ -274,13 +281,12 @@ impl Avoider {
 
     /// No certain cell within r of the segment from `a` to `b`.
     fn segment_clear(&self, config: &AvoidanceConfig, a: Point, b: Point) -> bool {
-        let grid = self.vfh.grid();
         let reach = config.vfh.enlargement_radius_m();
         let (ex, ey) = (b.x_m - a.x_m, b.y_m - a.y_m);
         let len2 = (ex * ex + ey * ey).max(1e-12);
+        let middle = Point::new(a.x_m + 0.5 * ex, a.y_m + 0.5 * ey);
         let mut clear = true;
-        grid.for_each_at_least(config.vfh.blocking_certainty, |cell, _| {
-            let c = grid.cell_centre(cell);
+        self.certain_cells_near(config, middle, 0.5 * libm::sqrt(len2) + reach, |c| {
             let t = (((c.x_m - a.x_m) * ex + (c.y_m - a.y_m) * ey) / len2).clamp(0.0, 1.0);
             if libm::hypot(c.x_m - a.x_m - t * ex, c.y_m - a.y_m - t * ey) < reach {
                 clear = false;
@@ -291,11 +297,10 @@ impl Avoider {
 
     /// No certain cell within r + the back-up distance behind the robot (its rear half-plane).
     fn rear_clear(&self, config: &AvoidanceConfig, pose: Pose) -> bool {
-        let grid = self.vfh.grid();
         let reach = config.vfh.enlargement_radius_m() + BACK_UP_M;
         let mut clear = true;
-        grid.for_each_at_least(config.vfh.blocking_certainty, |cell, _| {
-            let (ahead, left) = pose.to_body(grid.cell_centre(cell));
+        self.certain_cells_near(config, pose.position(), reach, |c| {
+            let (ahead, left) = pose.to_body(c);
             if ahead < 0.0 && libm::hypot(ahead, left) < reach {
                 clear = false;
             }
@@ -321,13 +326,12 @@ impl Avoider {
         Decision::Steer(Twist { v_mps: -BACK_UP_MPS, omega_radps: 0.0 })
     }
 
-    /// Distance from the footprint to the nearest certain cell, m (∞ if none).
+    /// Distance from the footprint to the nearest certain cell, m, looked for only as far as it
+    /// matters (the slow-down distance); `slow_clearance_m` if none is nearer.
     fn clearance(&self, config: &AvoidanceConfig, robot: Point) -> f64 {
-        let grid = self.vfh.grid();
-        let mut nearest = f64::INFINITY;
-        grid.for_each_at_least(config.vfh.blocking_certainty, |cell, _| {
-            nearest = nearest.min(grid.cell_centre(cell).distance_to(robot));
-        });
+        let reach = config.slow_clearance_m + config.vfh.robot_radius_m;
+        let mut nearest = reach;
+        self.certain_cells_near(config, robot, reach, |c| nearest = nearest.min(c.distance_to(robot)));
         nearest - config.vfh.robot_radius_m
     }
 

@@ -345,6 +345,11 @@ impl<'a> Navigator<'a> {
         self.avoider.as_ref().map(|a| &a.vfh)
     }
 
+    /// The forward speed of the last command, m/s.
+    pub fn last_speed_mps(&self) -> f64 {
+        self.last_speed_mps
+    }
+
     /// Whether the robot is steering around an obstacle (or waiting for a way through).
     pub fn is_avoiding(&self) -> bool {
         self.avoider.as_ref().is_some_and(|a| a.is_avoiding())

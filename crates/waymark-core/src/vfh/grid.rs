@@ -14,6 +14,16 @@
 
 use crate::geometry::{Point, Pose};
 
+/// ⌊x⌋ as an integer, without a call into `libm` (this runs for every cell a ray crosses).
+fn floor_to_i32(x: f64) -> i32 {
+    let truncated = x as i32;
+    if (truncated as f64) > x {
+        truncated - 1
+    } else {
+        truncated
+    }
+}
+
 /// The largest grid side, in cells.
 pub const MAX_GRID_CELLS: usize = 129;
 
@@ -72,7 +82,7 @@ impl HistogramGrid {
 
     /// The world cell holding `p`.
     pub fn cell_of(&self, p: Point) -> (i32, i32) {
-        (libm::floor(p.x_m / self.cell_m) as i32, libm::floor(p.y_m / self.cell_m) as i32)
+        (floor_to_i32(p.x_m / self.cell_m), floor_to_i32(p.y_m / self.cell_m))
     }
 
     /// The centre of world cell (i, j).
@@ -95,6 +105,44 @@ impl HistogramGrid {
             self.cells[self.index(cell)]
         } else {
             0
+        }
+    }
+
+    /// Calls `f(di, dj, certainty)` for every non-empty cell within `half` cells of `centre`
+    /// (a square window), row by row over the storage, skipping eight empty cells at a time.
+    pub fn for_each_in_window(&self, centre: (i32, i32), half: i32, mut f: impl FnMut(i32, i32, u8)) {
+        let n = self.n;
+        let h = n / 2;
+        // The part of the window inside the grid, in world cells.
+        let (i0, i1) = ((centre.0 - half).max(self.centre.0 - h), (centre.0 + half).min(self.centre.0 + h));
+        let (j0, j1) = ((centre.1 - half).max(self.centre.1 - h), (centre.1 + half).min(self.centre.1 + h));
+        if i0 > i1 || j0 > j1 {
+            return;
+        }
+        for i in i0..=i1 {
+            let row = (i.rem_euclid(n) * n) as usize;
+            // Columns j0..=j1 are contiguous in storage but for one wrap.
+            let first = j0.rem_euclid(n);
+            let count = j1 - j0 + 1;
+            let head = count.min(n - first);
+            for (start, len, j_start) in [(first, head, j0), (0, count - head, j0 + head)] {
+                let cells = &self.cells[row + start as usize..row + (start + len) as usize];
+                for (chunk_index, chunk) in cells.chunks(8).enumerate() {
+                    let empty = match <[u8; 8]>::try_from(chunk) {
+                        Ok(eight) => u64::from_ne_bytes(eight) == 0,
+                        Err(_) => chunk.iter().all(|&c| c == 0),
+                    };
+                    if empty {
+                        continue;
+                    }
+                    for (offset, &c) in chunk.iter().enumerate() {
+                        if c > 0 {
+                            let j = j_start + (chunk_index * 8 + offset) as i32;
+                            f(i - centre.0, j - centre.1, c);
+                        }
+                    }
+                }
+            }
         }
     }
 
@@ -177,16 +225,17 @@ impl HistogramGrid {
             Range::TooClose => (0.0, Some(min_range_m)),
         };
         let hit_cell = hit.map(|r| self.cell_of(sensor.transform_point(r, 0.0)));
+        let (sin, cos) = libm::sincos(sensor.heading_rad);
         let step = 0.5 * self.cell_m;
+        let steps = libm::ceil(clear_to / step) as u32;
         let mut last = None;
-        let mut t = 0.0;
-        while t < clear_to {
-            let cell = self.cell_of(sensor.transform_point(t, 0.0));
+        for k in 0..steps {
+            let t = k as f64 * step;
+            let cell = self.cell_of(Point::new(sensor.x_m + t * cos, sensor.y_m + t * sin));
             if Some(cell) != last && Some(cell) != hit_cell {
                 self.add(cell, -1);
             }
             last = Some(cell);
-            t += step;
         }
         if let Some(cell) = hit_cell {
             self.add(cell, 3);

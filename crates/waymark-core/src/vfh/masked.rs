@@ -13,8 +13,7 @@
 //! through θ.
 
 use super::binary::BinaryHistogram;
-use super::grid::HistogramGrid;
-use super::polar::{WindowGeometry, MAX_SECTORS};
+use super::polar::{WindowCells, WindowGeometry, MAX_SECTORS};
 use crate::angle::wrap_angle;
 use core::f64::consts::PI;
 
@@ -49,8 +48,7 @@ pub fn turning_centres(heading_rad: f64, turn_radius_m: f64) -> ((f64, f64), (f6
 #[allow(clippy::too_many_arguments)]
 pub fn masked_histogram(
     binary: &BinaryHistogram,
-    grid: &HistogramGrid,
-    robot_cell: (i32, i32),
+    cells: &WindowCells,
     window: &WindowGeometry,
     heading_rad: f64,
     turn_radius_m: f64,
@@ -59,8 +57,8 @@ pub fn masked_histogram(
 ) -> MaskedHistogram {
     let ((xr, yr), (xl, yl)) = turning_centres(heading_rad, turn_radius_m);
     let (mut right, mut left) = (-PI, PI);
-    for cell in window.cells() {
-        if grid.get((robot_cell.0 + cell.di as i32, robot_cell.1 + cell.dj as i32)) < blocking_certainty {
+    for (cell, c) in cells.iter(window) {
+        if c < blocking_certainty {
             continue;
         }
         let (dx, dy) = (cell.di as f64 * window.cell_m(), cell.dj as f64 * window.cell_m());
@@ -74,7 +72,14 @@ pub fn masked_histogram(
     let n = binary.sectors;
     let mut blocked = [true; MAX_SECTORS];
     for (k, b) in blocked.iter_mut().enumerate().take(n) {
-        let relative = wrap_angle(k as f64 * window.sector_rad - heading_rad);
+        // kα ∈ [0, 2π) and θ ∈ (−π, π]: one or two turns bring the difference into (−π, π].
+        let mut relative = k as f64 * window.sector_rad - heading_rad;
+        if relative > PI {
+            relative -= 2.0 * PI;
+        }
+        if relative <= -PI {
+            relative += 2.0 * PI;
+        }
         *b = binary.blocked[k] || relative < right || relative > left;
     }
     MaskedHistogram { blocked, sectors: n, right_limit_rad: right, left_limit_rad: left }

@@ -23,7 +23,7 @@ use crate::geometry::{Point, Pose};
 use binary::BinaryHistogram;
 use grid::{HistogramGrid, Range};
 use masked::{masked_histogram, MaskedHistogram};
-use polar::{primary_histogram, sector_of, PolarHistogram, WindowGeometry};
+use polar::{primary_from, sector_of, PolarHistogram, WindowCells, WindowGeometry};
 
 /// VFH+ parameters (defaults in `docs/scenarios.md`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -61,6 +61,8 @@ pub struct Vfh {
     primary: PolarHistogram,
     binary: BinaryHistogram,
     masked: MaskedHistogram,
+    /// The window's non-empty cells of the current cycle (a buffer reused across cycles).
+    cells: WindowCells,
     previous: Option<usize>,
     last: Option<Steering>,
 }
@@ -85,6 +87,7 @@ impl Vfh {
                 right_limit_rad: 0.0,
                 left_limit_rad: 0.0,
             },
+            cells: WindowCells::empty(),
             previous: None,
             last: None,
             window,
@@ -98,6 +101,11 @@ impl Vfh {
 
     pub fn grid(&self) -> &HistogramGrid {
         &self.grid
+    }
+
+    /// The grid, to load a recorded one (benchmarks, replays).
+    pub fn grid_mut(&mut self) -> &mut HistogramGrid {
+        &mut self.grid
     }
 
     pub fn primary(&self) -> &PolarHistogram {
@@ -144,13 +152,13 @@ impl Vfh {
         let c = self.config;
         self.grid.recentre(pose.position());
         let robot_cell = self.grid.cell_of(pose.position());
-        self.primary = primary_histogram(&self.grid, robot_cell, &self.window);
+        self.cells.fill(&self.grid, robot_cell, &self.window);
+        self.primary = primary_from(&self.cells, &self.window);
         self.binary.update(&self.primary, c.threshold_low, c.threshold_high);
         let turn_radius = libm::fabs(speed_mps) / c.max_turn_rate_radps;
         self.masked = masked_histogram(
             &self.binary,
-            &self.grid,
-            robot_cell,
+            &self.cells,
             &self.window,
             pose.heading_rad,
             turn_radius,

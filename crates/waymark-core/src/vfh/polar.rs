@@ -38,6 +38,7 @@ pub struct WindowGeometry {
     pub(super) sectors: usize,
     pub(super) sector_rad: f64,
     pub(super) cell_m: f64,
+    pub(super) half: i32,
 }
 
 /// Enlargement angle γ = asin(r/d), π/2 when d ≤ r (Eq. 23).
@@ -96,7 +97,7 @@ impl WindowGeometry {
                 count += 1;
             }
         }
-        Self { cells, count, sectors, sector_rad, cell_m }
+        Self { cells, count, sectors, sector_rad, cell_m, half: h }
     }
 
     pub fn sectors(&self) -> usize {
@@ -111,8 +112,20 @@ impl WindowGeometry {
         self.cell_m
     }
 
-    pub(super) fn cells(&self) -> &[WindowCell] {
-        &self.cells[..self.count]
+    /// The index of the window cell at offset (di, dj) from the robot's cell, if inside it.
+    fn index(&self, di: i32, dj: i32) -> Option<usize> {
+        let h = self.half;
+        if di.abs() > h || dj.abs() > h || (di == 0 && dj == 0) {
+            return None;
+        }
+        // Cells are stored row by row (di, then dj), skipping the centre.
+        let side = 2 * h + 1;
+        let index = (di + h) * side + (dj + h);
+        Some(if index > h * side + h { index - 1 } else { index } as usize)
+    }
+
+    pub(super) fn half(&self) -> i32 {
+        self.half
     }
 }
 
@@ -133,23 +146,69 @@ impl PolarHistogram {
     }
 }
 
+/// The non-empty cells of the active window, read from the grid once per cycle and shared by
+/// the primary and the masked histogram.
+#[derive(Clone, Debug)]
+pub struct WindowCells {
+    cells: [(u16, u8); MAX_WINDOW_CELLS * MAX_WINDOW_CELLS],
+    count: usize,
+}
+
+impl WindowCells {
+    /// The window's non-empty cells around the robot's cell.
+    pub fn read(grid: &HistogramGrid, robot_cell: (i32, i32), window: &WindowGeometry) -> Self {
+        let mut out = Self::empty();
+        out.fill(grid, robot_cell, window);
+        out
+    }
+
+    pub fn empty() -> Self {
+        Self { cells: [(0, 0); MAX_WINDOW_CELLS * MAX_WINDOW_CELLS], count: 0 }
+    }
+
+    /// Reads the window's non-empty cells again, reusing this buffer.
+    pub fn fill(&mut self, grid: &HistogramGrid, robot_cell: (i32, i32), window: &WindowGeometry) {
+        self.count = 0;
+        grid.for_each_in_window(robot_cell, window.half, |di, dj, c| {
+            if let Some(index) = window.index(di, dj) {
+                self.cells[self.count] = (index as u16, c);
+                self.count += 1;
+            }
+        });
+    }
+
+    /// Each non-empty cell's geometry and certainty.
+    pub(super) fn iter<'w>(
+        &'w self,
+        window: &'w WindowGeometry,
+    ) -> impl Iterator<Item = (&'w WindowCell, u8)> + 'w {
+        self.cells[..self.count].iter().map(move |&(index, c)| (&window.cells[index as usize], c))
+    }
+}
+
 /// H^p of the window around the robot's cell `robot_cell`.
 pub fn primary_histogram(
     grid: &HistogramGrid,
     robot_cell: (i32, i32),
     window: &WindowGeometry,
 ) -> PolarHistogram {
+    primary_from(&WindowCells::read(grid, robot_cell, window), window)
+}
+
+/// H^p from the window's non-empty cells.
+pub fn primary_from(cells: &WindowCells, window: &WindowGeometry) -> PolarHistogram {
     let n = window.sectors as i32;
     let mut h = PolarHistogram::zero(window.sectors);
-    for cell in window.cells() {
-        let c = grid.get((robot_cell.0 + cell.di as i32, robot_cell.1 + cell.dj as i32));
-        if c == 0 {
-            continue;
-        }
+    for (cell, c) in cells.iter(window) {
         let m = (c as f64) * (c as f64) * cell.factor;
-        let first = cell.first_sector as i32;
-        for k in first..first + cell.sector_count as i32 {
-            h.values[k.rem_euclid(n) as usize] += m;
+        // The sectors first..first + count, modulo n: one division, then a wrap at most once.
+        let mut k = (cell.first_sector as i32).rem_euclid(n) as usize;
+        for _ in 0..cell.sector_count {
+            h.values[k] += m;
+            k += 1;
+            if k == window.sectors {
+                k = 0;
+            }
         }
     }
     h

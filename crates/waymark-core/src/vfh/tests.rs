@@ -3,7 +3,7 @@
 use super::binary::BinaryHistogram;
 use super::grid::{HistogramGrid, Range};
 use super::masked::{masked_histogram, turning_centres};
-use super::polar::{enlargement_angle, primary_histogram, sector_of, WindowGeometry};
+use super::polar::{enlargement_angle, primary_histogram, sector_of, WindowCells, WindowGeometry};
 use super::select::{candidates, openings, sector_distance, select, CostWeights, Steering};
 use crate::angle::deg_to_rad;
 use crate::geometry::{Point, Pose};
@@ -116,19 +116,43 @@ fn turning_circles_block_each_side_per_the_corrected_equations() {
     // (1.5, 1.5): 1.58 m from the left centre > 1.4: does not block.
     grid.set((robot.0 + 15, robot.1 + 15), 15);
     let free = BinaryHistogram::free(72);
-    let m = masked_histogram(&free, &grid, robot, &window(), 0.0, 1.0, R_ENLARGE, 3);
+    let m = masked_histogram(
+        &free,
+        &WindowCells::read(&grid, robot, &window()),
+        &window(),
+        0.0,
+        1.0,
+        R_ENLARGE,
+        3,
+    );
     assert!((m.right_limit_rad + PI / 4.0).abs() < 1e-12);
     assert_eq!(m.left_limit_rad, PI);
     // Sectors right of −45° are masked; −45° itself and everything to the left stay free.
     assert!(m.blocked[62] && !m.blocked[63] && !m.blocked[0] && !m.blocked[30]);
     // (0.3, 0.6): 0.5 m from the left centre: blocks left at atan2(0.6, 0.3).
     grid.set((robot.0 + 3, robot.1 + 6), 15);
-    let m = masked_histogram(&free, &grid, robot, &window(), 0.0, 1.0, R_ENLARGE, 3);
+    let m = masked_histogram(
+        &free,
+        &WindowCells::read(&grid, robot, &window()),
+        &window(),
+        0.0,
+        1.0,
+        R_ENLARGE,
+        3,
+    );
     assert!((m.left_limit_rad - 0.6f64.atan2(0.3)).abs() < 1e-12);
     // Below the blocking certainty a cell blocks nothing.
     let mut faint = HistogramGrid::new(81, 0.1, at);
     faint.set((robot.0 + 5, robot.1 - 5), 2);
-    let m = masked_histogram(&free, &faint, robot, &window(), 0.0, 1.0, R_ENLARGE, 3);
+    let m = masked_histogram(
+        &free,
+        &WindowCells::read(&faint, robot, &window()),
+        &window(),
+        0.0,
+        1.0,
+        R_ENLARGE,
+        3,
+    );
     assert_eq!((m.right_limit_rad, m.left_limit_rad), (-PI, PI));
 }
 

@@ -1,0 +1,81 @@
+//! The obstacle suite (`scenarios/suite/`, issue #3) and the paper's obstacle run (Sect. 4.2).
+
+use rayon::prelude::*;
+use std::path::PathBuf;
+use waymark::{run, Prepared, RunOptions, RunOutput};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn run_file(path: &PathBuf) -> RunOutput {
+    let scenario = waymark::load_file(path, &[]).unwrap_or_else(|e| panic!("{e}"));
+    run(
+        &Prepared::new(scenario).unwrap(),
+        RunOptions { trajectory: false, events: true, histograms_at_us: None },
+    )
+}
+
+#[test]
+fn the_paper_obstacle_run_reaches_the_goal_with_room_to_spare() {
+    let out = run_file(&root().join("scenarios/paper-obstacles.toml"));
+    let s = &out.summary;
+    assert!(s.reached_goal && !s.collided, "{s:?}");
+    let clearance = s.min_clearance_m.unwrap();
+    assert!(clearance >= 0.05, "min clearance {clearance}");
+    assert!(s.final_position_error_m <= 0.020, "final error {}", s.final_position_error_m);
+    assert!(out.events.iter().any(|e| e.json["event"] == "avoidance_entered"));
+    assert!(out.events.iter().any(|e| e.json["event"] == "avoidance_left"));
+}
+
+#[test]
+fn every_suite_world_is_collision_free_and_every_passable_one_reaches_its_goal() {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(root().join("scenarios/suite"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 50, "the suite holds {} worlds", files.len());
+    let kinds = ["on-route", "beside", "clutter", "corridor", "dead-end", "faults"];
+    for kind in kinds {
+        assert!(
+            files.iter().any(|f| f.file_name().unwrap().to_string_lossy().starts_with(kind)),
+            "no {kind} world"
+        );
+    }
+    let results: Vec<(String, RunOutput)> = files
+        .par_iter()
+        .map(|f| (f.file_stem().unwrap().to_string_lossy().into_owned(), run_file(f)))
+        .collect();
+    let mut failures = Vec::new();
+    for (name, out) in &results {
+        let s = &out.summary;
+        if s.collided {
+            failures.push(format!("{name}: collided"));
+        } else if name.starts_with("dead-end") {
+            // No way through: the robot must stop short of the wall and say why.
+            let blocked =
+                out.events.iter().any(|e| e.json["event"] == "stopped" && e.json["reason"] == "Blocked");
+            if s.arrived || !blocked || s.min_clearance_m.unwrap_or(0.0) <= 0.0 {
+                failures.push(format!("{name}: did not stop safely ({s:?})"));
+            }
+        } else if !s.reached_goal {
+            failures.push(format!("{name}: missed the goal by {} m", s.final_position_error_m));
+        }
+        if name.starts_with("faults") {
+            // NaN readings are dropped and said so, never used.
+            let path = root().join("scenarios/suite").join(format!("{name}.toml"));
+            let nan = waymark::load_file(&path, &[]).unwrap().sensors.ultrasonic.nan_probability;
+            let dropped = out
+                .events
+                .iter()
+                .filter(|e| e.json["event"] == "reading_dropped" && e.json["sensor"] == "Range")
+                .count();
+            if nan > 0.0 && dropped == 0 {
+                failures.push(format!("{name}: NaN readings were not reported dropped"));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
