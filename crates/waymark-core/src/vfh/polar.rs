@@ -124,9 +124,6 @@ impl WindowGeometry {
         Some(if index > h * side + h { index - 1 } else { index } as usize)
     }
 
-    pub(super) fn half(&self) -> i32 {
-        self.half
-    }
 }
 
 /// A polar histogram: one value a sector.
