@@ -140,7 +140,17 @@ impl Sonars {
         let sensor = self.sensor_pose(robot, i);
         let half = 0.5 * self.model.beam_width_rad;
         let mut best: Option<f64> = None;
-        world.near(sensor.position(), self.model.max_range_m, |o| {
+        // Only the buckets under the cone's bounding box: its apex and the ends of its edges
+        // and axis at the maximum range.
+        let reach = self.model.max_range_m;
+        let ends = [0.0, -half, half]
+            .map(|a| Pose::new(sensor.x_m, sensor.y_m, sensor.heading_rad + a).transform_point(reach, 0.0));
+        let (mut low, mut high) = (sensor.position(), sensor.position());
+        for c in ends {
+            low = Point::new(low.x_m.min(c.x_m), low.y_m.min(c.y_m));
+            high = Point::new(high.x_m.max(c.x_m), high.y_m.max(c.y_m));
+        }
+        world.within(low, high, |o| {
             if let Some(r) = cone_range(o, sensor, half) {
                 best = Some(best.map_or(r, |b: f64| b.min(r)));
             }

@@ -113,18 +113,25 @@ impl World {
     }
 
     /// Calls `f` once for each obstacle whose bounding circle may come within `reach_m` of `p`.
-    pub fn near(&self, p: Point, reach_m: f64, mut f: impl FnMut(&Obstacle)) {
+    pub fn near(&self, p: Point, reach_m: f64, f: impl FnMut(&Obstacle)) {
+        let low = Point::new(p.x_m - reach_m, p.y_m - reach_m);
+        let high = Point::new(p.x_m + reach_m, p.y_m + reach_m);
+        self.within(low, high, f);
+    }
+
+    /// Calls `f` for each obstacle whose bounding circle may reach into the axis-aligned box
+    /// from `low` to `high` (its corners).
+    pub fn within(&self, low: Point, high: Point, mut f: impl FnMut(&Obstacle)) {
         if self.obstacles.is_empty() {
             return;
         }
         let to_index = |v: f64, o: f64, n: usize| (((v - o) / BUCKET_M).floor().max(0.0) as usize).min(n - 1);
         let (ox, oy) = self.origin;
-        if p.x_m + reach_m < ox || p.y_m + reach_m < oy {
+        if high.x_m < ox || high.y_m < oy {
             return;
         }
-        let (i0, i1) =
-            (to_index(p.x_m - reach_m, ox, self.columns), to_index(p.x_m + reach_m, ox, self.columns));
-        let (j0, j1) = (to_index(p.y_m - reach_m, oy, self.rows), to_index(p.y_m + reach_m, oy, self.rows));
+        let (i0, i1) = (to_index(low.x_m, ox, self.columns), to_index(high.x_m, ox, self.columns));
+        let (j0, j1) = (to_index(low.y_m, oy, self.rows), to_index(high.y_m, oy, self.rows));
         let mut seen_last = u32::MAX;
         for j in j0..=j1 {
             for i in i0..=i1 {

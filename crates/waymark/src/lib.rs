@@ -12,6 +12,7 @@ pub mod plots;
 pub mod record;
 pub mod runner;
 pub mod scenario;
+pub mod sweep;
 
 pub use metrics::Summary;
 pub use runner::{run, HistogramSnapshot, RunOptions, RunOutput};

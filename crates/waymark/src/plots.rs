@@ -38,7 +38,8 @@ pub struct Scene<'a> {
     pub obstacles: Vec<Outline>,
 }
 
-fn register_font() {
+/// Registers the bundled font with plotters (done by every plot; call it before drawing your own).
+pub fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
@@ -388,6 +389,78 @@ impl Figure for HistogramFigure<'_> {
                     ))?
                     .label("chosen direction")
                     .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], PALETTE[0].stroke_width(3)));
+            }
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 14))
+                .draw()?;
+        }
+        Ok(())
+    }
+}
+
+/// The distributions of a sweep: the empirical CDF of the final error and of the cross-track
+/// RMSE, one curve per combination (the paper's three configurations side by side).
+pub fn sweep_distributions(
+    dir: &Path,
+    name: &str,
+    curves: &[(String, Vec<f64>, Vec<f64>)],
+) -> Result<(), PlotError> {
+    let cdf = |values: &[f64]| -> Vec<(f64, f64)> {
+        let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+        v.sort_by(f64::total_cmp);
+        let n = v.len() as f64;
+        v.iter().enumerate().map(|(i, x)| (*x, (i as f64 + 1.0) / n)).collect()
+    };
+    let finals = curves.iter().map(|(label, f, _)| (label.clone(), cdf(f))).collect();
+    let cross = curves.iter().map(|(label, _, c)| (label.clone(), cdf(c))).collect();
+    both(
+        dir,
+        "distribution",
+        &CdfFigure {
+            title: format!("{name}: distribution over runs"),
+            panels: vec![("final position error (m)", finals), ("cross-track RMSE (m)", cross)],
+        },
+    )
+}
+
+struct CdfFigure {
+    title: String,
+    panels: Vec<(&'static str, Vec<Curve>)>,
+}
+
+impl Figure for CdfFigure {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
+        let root = root.titled(&self.title, ("sans-serif", 24))?;
+        let areas = root.split_evenly((self.panels.len(), 1));
+        for (area, (x_desc, curves)) in areas.iter().zip(&self.panels) {
+            let ((x0, x1), _) = bounds(curves.iter().flat_map(|(_, c)| c.iter().copied()), 0.0);
+            let x0 = x0.max(1e-5);
+            let x1 = x1.max(x0 * 10.0);
+            let mut chart = ChartBuilder::on(area)
+                .margin(12)
+                .x_label_area_size(35)
+                .y_label_area_size(60)
+                .build_cartesian_2d((x0..x1).log_scale(), 0.0..1.0)?;
+            chart
+                .configure_mesh()
+                .x_desc(*x_desc)
+                .y_desc("fraction of runs ≤")
+                .label_style(("sans-serif", 14))
+                .draw()?;
+            for (i, (label, curve)) in curves.iter().enumerate() {
+                let colour = PALETTE[i % PALETTE.len()];
+                chart
+                    .draw_series(LineSeries::new(
+                        curve.iter().map(|&(x, y)| (x.max(x0), y)),
+                        colour.stroke_width(2),
+                    ))?
+                    .label(label.clone())
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+                    });
             }
             chart
                 .configure_series_labels()

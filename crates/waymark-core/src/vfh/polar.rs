@@ -123,7 +123,6 @@ impl WindowGeometry {
         let index = (di + h) * side + (dj + h);
         Some(if index > h * side + h { index - 1 } else { index } as usize)
     }
-
 }
 
 /// A polar histogram: one value a sector.

@@ -1,6 +1,7 @@
 //! Parsing the command line and running its commands.
 
 mod run;
+mod sweep;
 
 use anyhow::Context as _;
 use clap::{Args, Parser, Subcommand};
@@ -33,6 +34,8 @@ enum Command {
     Run(RunArgs),
     /// The same run once per estimator mode, same seed, with overlaid plots.
     Compare(CommonArgs),
+    /// Monte Carlo over seeds, on all cores, with a progress bar on a terminal.
+    Sweep(sweep::SweepArgs),
 }
 
 #[derive(Args)]
@@ -86,6 +89,7 @@ pub fn main() -> Result<(), Failure> {
             let scenario = load(&args, None)?;
             run::compare(scenario, args.out)
         }
+        Command::Sweep(args) => sweep::sweep(args),
     }
 }
 

@@ -97,7 +97,7 @@ fn print_line(result: &RunOutput) {
 }
 
 /// One line to stdout; a closed pipe (`waymark compare | head -1`) is not an error.
-fn say(line: &str) {
+pub(super) fn say(line: &str) {
     use std::io::Write as _;
     let _ = writeln!(std::io::stdout(), "{line}");
 }
