@@ -3,7 +3,8 @@
 //! Inputs: range readings with the sensor's world pose (m, rad). Output: a square grid of
 //! `cells` × `cells` certainty values 0..=15 at `cell_m`, kept centred on the robot.
 //!
-//! Update per reading (HIMM): along the acoustic axis, −1 on every cell before the echo and +3
+//! Update per reading (HIMM): along the acoustic axis (every cell it crosses, by Amanatides &
+//! Woo's traversal), −1 on every cell before the echo and +3
 //! on the cell at the measured range, clamped to 0..=15. +Inf (no echo) clears along the axis
 //! to `max_range_m`; −Inf (closer than `min_range_m`) adds +3 at `min_range_m` on the axis (the
 //! nearest place the sensor can vouch for). NaN never reaches the grid.
@@ -217,6 +218,42 @@ impl HistogramGrid {
         }
     }
 
+    /// Calls `f` once for every cell the ray from `from` along its heading crosses before
+    /// `length_m` (Amanatides & Woo's traversal: each cell once, in order, none skipped).
+    fn for_each_cell_on_ray(&mut self, from: Pose, length_m: f64, f: &mut impl FnMut(&mut Self, (i32, i32))) {
+        if length_m <= 0.0 {
+            return;
+        }
+        let (sin, cos) = libm::sincos(from.heading_rad);
+        let (mut i, mut j) = self.cell_of(from.position());
+        let cell = self.cell_m;
+        let axis = |origin: f64, index: i32, d: f64| -> (i32, f64, f64) {
+            if d > 0.0 {
+                (1, ((index + 1) as f64 * cell - origin) / d, cell / d)
+            } else if d < 0.0 {
+                (-1, (index as f64 * cell - origin) / d, -cell / d)
+            } else {
+                (0, f64::INFINITY, f64::INFINITY)
+            }
+        };
+        let (step_i, mut next_x, delta_x) = axis(from.x_m, i, cos);
+        let (step_j, mut next_y, delta_y) = axis(from.y_m, j, sin);
+        loop {
+            f(self, (i, j));
+            let t = next_x.min(next_y);
+            if t >= length_m {
+                return;
+            }
+            if next_x < next_y {
+                next_x += delta_x;
+                i += step_i;
+            } else {
+                next_y += delta_y;
+                j += step_j;
+            }
+        }
+    }
+
     /// The HIMM update of one reading from a sensor at `sensor` (position and acoustic axis).
     pub fn update(&mut self, sensor: Pose, range: Range, min_range_m: f64, max_range_m: f64) {
         let (clear_to, hit) = match range {
@@ -225,18 +262,12 @@ impl HistogramGrid {
             Range::TooClose => (0.0, Some(min_range_m)),
         };
         let hit_cell = hit.map(|r| self.cell_of(sensor.transform_point(r, 0.0)));
-        let (sin, cos) = libm::sincos(sensor.heading_rad);
-        let step = 0.5 * self.cell_m;
-        let steps = libm::ceil(clear_to / step) as u32;
-        let mut last = None;
-        for k in 0..steps {
-            let t = k as f64 * step;
-            let cell = self.cell_of(Point::new(sensor.x_m + t * cos, sensor.y_m + t * sin));
-            if Some(cell) != last && Some(cell) != hit_cell {
-                self.add(cell, -1);
+        let mut before = |grid: &mut Self, cell| {
+            if Some(cell) != hit_cell {
+                grid.add(cell, -1);
             }
-            last = Some(cell);
-        }
+        };
+        self.for_each_cell_on_ray(sensor, clear_to, &mut before);
         if let Some(cell) = hit_cell {
             self.add(cell, 3);
         }

@@ -248,3 +248,36 @@ fn occupied_cells_are_found_in_world_coordinates_after_scrolling() {
     expected.sort();
     assert_eq!(found, expected);
 }
+
+#[test]
+fn rays_clear_exactly_the_cells_they_cross() {
+    // Brute force: sample the ray finely and collect the cells it passes through.
+    for (k, heading) in [0.3f64, 1.2, 2.9, -0.7, -2.2, 0.0, FRAC_PI_2].into_iter().enumerate() {
+        let origin = Point::new(0.013 + 0.01 * k as f64, -0.027);
+        let mut grid = HistogramGrid::new(81, 0.1, origin);
+        let sensor = Pose::new(origin.x_m, origin.y_m, heading);
+        let mut expected = Vec::new();
+        for n in 0..=25_000 {
+            let t = n as f64 * 1e-4;
+            let p = sensor.transform_point(t.min(2.4999), 0.0);
+            let c = grid.cell_of(p);
+            if !expected.contains(&c) {
+                expected.push(c);
+            }
+        }
+        for c in &expected {
+            grid.set(*c, 5);
+        }
+        grid.update(sensor, Range::NoEcho, 0.3, 2.5);
+        let mut lowered = Vec::new();
+        grid.for_each_at_least(1, |cell, v| {
+            if v == 4 {
+                lowered.push(cell)
+            }
+        });
+        let mut untouched = 0;
+        grid.for_each_at_least(5, |_, _| untouched += 1);
+        assert_eq!(untouched, 0, "heading {heading}: a crossed cell was not cleared");
+        assert_eq!(lowered.len(), expected.len(), "heading {heading}");
+    }
+}
