@@ -17,7 +17,8 @@
 //!
 //! Update (Eq. 10 made robust): innovation ν = z − h(x), S = H P Hᵀ + R, Mahalanobis gate
 //! ν ᵀ S⁻¹ ν ≤ χ², K = P Hᵀ S⁻¹, x ← x + K ν, and the Joseph form
-//! P ← (I − K H) P (I − K H)ᵀ + K R Kᵀ, symmetrised. A non-finite input leaves the state as it was.
+//! P ← (I − K H) P (I − K H)ᵀ + K R Kᵀ, computed expanded as P − KHP − (KHP)ᵀ + K S Kᵀ and
+//! symmetrised. A non-finite input leaves the state as it was.
 
 use crate::angle::{sinc, sinc_derivative, wrap_angle};
 use crate::geometry::Pose;
@@ -233,8 +234,11 @@ impl Ekf {
         let correction = k * innovation;
         self.state += correction;
         self.state[2] = wrap_angle(self.state[2]);
-        let i_kh = Covariance::identity() - k * h;
-        let joseph = i_kh * p * i_kh.transpose() + k * r * k.transpose();
+        // The Joseph form (I − KH)P(I − KH)ᵀ + KRKᵀ, expanded: P − K(HP) − (HP)ᵀKᵀ + K S Kᵀ.
+        // The same matrix for any K (also the masked one), from M×4 products only.
+        let hp = h * p;
+        let khp = k * hp;
+        let joseph = p - khp - khp.transpose() + k * s * k.transpose();
         self.covariance = symmetrised(&joseph);
         Ok(UpdateOutcome { mahalanobis2 })
     }

@@ -157,3 +157,22 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn expanded_joseph_equals_the_factored_form_for_any_gain() {
+    // For a gain that is not optimal (a masked one), both forms must still agree.
+    let mut ekf = filter();
+    ekf.covariance[(0, 2)] = 2e-5;
+    ekf.covariance[(2, 0)] = 2e-5;
+    let p = ekf.covariance;
+    let h = SMatrix::<f64, 2, 4>::new(-1.0, 0.0, 0.3, 0.0, 0.0, -1.0, -0.1, 0.0);
+    let r = Matrix2::from_diagonal(&Vector2::new(9e-6, 4e-6));
+    ekf.update_masked(&Vector2::new(1e-3, -2e-3), &h, &r, 1e9, [true, false, true, false]).unwrap();
+    let s = h * p * h.transpose() + r;
+    let mut k = p * h.transpose() * s.try_inverse().unwrap();
+    k.row_mut(1).fill(0.0);
+    k.row_mut(3).fill(0.0);
+    let i_kh = Covariance::identity() - k * h;
+    let factored = i_kh * p * i_kh.transpose() + k * r * k.transpose();
+    assert!((ekf.covariance - factored).abs().max() < 1e-15);
+}
