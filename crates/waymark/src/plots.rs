@@ -210,24 +210,35 @@ impl Figure for PanelsFigure<'_> {
                 .y_label_area_size(70)
                 .build_cartesian_2d(t0..t1.max(t0 + 1e-3), (y0 - pad)..(y1 + pad))?;
             chart.configure_mesh().x_desc("t (s)").y_desc(*y_desc).label_style(("sans-serif", 14)).draw()?;
-            for (i, (label, curve)) in curves.iter().enumerate() {
-                let colour = PALETTE[i % PALETTE.len()];
-                chart
-                    .draw_series(LineSeries::new(curve.iter().copied(), colour.stroke_width(2)))?
-                    .label(label.clone())
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-                    });
-            }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 14))
-                .draw()?;
+            labelled_lines(&mut chart, curves)?;
         }
         Ok(())
     }
+}
+
+/// One line a curve, in the palette's colours, with a legend.
+fn labelled_lines<'a, DB, X, Y>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    curves: &[Curve],
+) -> DrawResult<DB>
+where
+    DB: DrawingBackend + 'a,
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    for (i, (label, curve)) in curves.iter().enumerate() {
+        let colour = PALETTE[i % PALETTE.len()];
+        chart
+            .draw_series(LineSeries::new(curve.iter().copied(), colour.stroke_width(2)))?
+            .label(label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
 }
 
 fn curve(rows: &[TrajectoryRow], f: impl Fn(&TrajectoryRow) -> f64) -> Vec<(f64, f64)> {
@@ -450,24 +461,11 @@ impl Figure for CdfFigure {
                 .y_desc("fraction of runs ≤")
                 .label_style(("sans-serif", 14))
                 .draw()?;
-            for (i, (label, curve)) in curves.iter().enumerate() {
-                let colour = PALETTE[i % PALETTE.len()];
-                chart
-                    .draw_series(LineSeries::new(
-                        curve.iter().map(|&(x, y)| (x.max(x0), y)),
-                        colour.stroke_width(2),
-                    ))?
-                    .label(label.clone())
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-                    });
-            }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 14))
-                .draw()?;
+            let clamped: Vec<Curve> = curves
+                .iter()
+                .map(|(l, c)| (l.clone(), c.iter().map(|&(x, y)| (x.max(x0), y)).collect()))
+                .collect();
+            labelled_lines(&mut chart, &clamped)?;
         }
         Ok(())
     }

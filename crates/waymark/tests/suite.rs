@@ -8,7 +8,7 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-fn run_file(path: &PathBuf) -> RunOutput {
+fn run_file(path: &std::path::Path) -> RunOutput {
     let scenario = waymark::load_file(path, &[]).unwrap_or_else(|e| panic!("{e}"));
     run(
         &Prepared::new(scenario).unwrap(),

@@ -58,6 +58,7 @@ fn measurement_zero_on_magnet_and_pose_inverts_it() {
 }
 
 #[test]
+#[allow(clippy::needless_range_loop)] // two arrays compared index by index
 fn measurement_jacobian_matches_finite_differences() {
     let magnet = Point::new(1.0, 0.2);
     let pose = Pose::new(0.9, 0.15, 0.3);

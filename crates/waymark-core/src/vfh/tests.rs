@@ -84,6 +84,7 @@ fn brute_primary(grid: &HistogramGrid, robot: (i32, i32)) -> Vec<f64> {
 }
 
 #[test]
+#[allow(clippy::needless_range_loop)] // two arrays compared index by index
 fn primary_histogram_matches_brute_force() {
     let mut grid = HistogramGrid::new(81, 0.1, Point::new(1.03, -0.47));
     let robot = grid.cell_of(Point::new(1.03, -0.47));
