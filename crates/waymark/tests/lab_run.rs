@@ -31,7 +31,10 @@ fn every_mode_arrives_and_the_hall_mode_meets_its_figures() {
     assert_eq!((s.magnets.crossed, s.magnets.detected, s.magnets.accepted), (8, 8, 8));
     // The profile lasts 4/3 + (L − 0.4/3 − 0.2)/0.2 + 2 s; arrival needs it finished and the
     // robot standing for 0.5 s (which may begin while the reference creeps below 0.01 m/s).
-    let duration = 4.0 / 3.0 + (s.route_length_m - 0.04 / 0.3 - 0.2) / 0.2 + 2.0;
+    // Before it the robot stands to calibrate its gyro (`estimator.start_standstill_s`).
+    let standstill = lab(1, EstimatorMode::EncoderImuHall).navigator.start_standstill_us as f64 * 1e-6;
+    assert_eq!(standstill, 2.0);
+    let duration = standstill + 4.0 / 3.0 + (s.route_length_m - 0.04 / 0.3 - 0.2) / 0.2 + 2.0;
     assert!(s.sim_time_s >= duration && s.sim_time_s < duration + 2.0, "t {}", s.sim_time_s);
 }
 

@@ -4,7 +4,7 @@
 //! the route and the tracker's command. Output: the twist to drive, and events.
 //!
 //! - Every finite or ±Inf reading updates the grid at the sensor's estimated pose; NaN is
-//!   dropped, counted and marks its sensor faulty until its next good reading.
+//!   dropped and counted.
 //! - Every `CHECK_PERIOD_US` the route's corridor (half-width r = robot radius + safety distance)
 //!   from the robot's progress s to s + `trigger_distance_m` is checked against the grid cells of
 //!   certainty ≥ `blocking_certainty`. While it is free, the tracker drives as before.
@@ -22,8 +22,9 @@
 //!   again and clear what they no longer see), at most `MAX_SPINS` times; then it backs up
 //!   `BACK_UP_M` slowly if the grid shows nothing behind it, at most `MAX_BACK_UPS` times per
 //!   obstacle; after that it waits where it is, stopped.
-//! - A sensor whose last good reading is older than `stale_after_us`, or whose last reading was
-//!   NaN, is faulty: one or more slow the robot down, more than `max_faulty_sensors` stop it.
+//! - A NaN reading is dropped, counted and reported. A sensor with no good reading for
+//!   `stale_after_us` (silent, or NaN all that time) is faulty: one or more slow the robot
+//!   down, more than `max_faulty_sensors` stop it.
 
 use crate::angle::wrap_angle;
 use crate::events::{DropReason, Event, EventSink, Sensor, SlowReason, StopReason};
@@ -153,7 +154,6 @@ pub(super) struct Avoider {
     pub vfh: Vfh,
     mode: Mode,
     last_good: [Option<Stamp>; MAX_RANGE_SENSORS],
-    nan_last: [bool; MAX_RANGE_SENSORS],
     progress_s_m: f64,
     blocked_s_m: f64,
     last_check: Option<Stamp>,
@@ -171,7 +171,6 @@ impl Avoider {
             vfh: Vfh::new(config.vfh, at),
             mode: Mode::Following,
             last_good: [None; MAX_RANGE_SENSORS],
-            nan_last: [false; MAX_RANGE_SENSORS],
             progress_s_m: 0.0,
             blocked_s_m: 0.0,
             last_check: None,
@@ -215,14 +214,10 @@ impl Avoider {
         };
         if let Some(reason) = reason {
             self.dropped += 1;
-            if i < MAX_RANGE_SENSORS && reason == DropReason::NonFinite {
-                self.nan_last[i] = true;
-            }
             return events.emit(stamp, Event::ReadingDropped { sensor: Sensor::Range, reason });
         }
         let Some(range) = reading else { return };
         self.last_good[i] = Some(stamp);
-        self.nan_last[i] = false;
         let s = &config.sensors;
         self.vfh.integrate(
             robot.position(),
@@ -235,10 +230,7 @@ impl Avoider {
 
     fn faulty_sensors(&self, config: &AvoidanceConfig, now: Stamp, start: Stamp) -> usize {
         (0..config.sensors.count)
-            .filter(|&i| {
-                self.nan_last[i]
-                    || now.saturating_sub(self.last_good[i].unwrap_or(start)) > config.stale_after_us
-            })
+            .filter(|&i| now.saturating_sub(self.last_good[i].unwrap_or(start)) > config.stale_after_us)
             .count()
     }
 

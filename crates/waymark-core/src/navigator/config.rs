@@ -88,6 +88,9 @@ pub struct NavigatorConfig {
     pub degraded_speed_ratio: f64,
     /// Obstacle avoidance with VFH+ and the range sensors.
     pub avoidance: AvoidanceConfig,
+    /// The robot stands this long before the reference starts, so that the zero-velocity
+    /// update calibrates the gyro bias (as AGVs do at power-on), µs.
+    pub start_standstill_us: u64,
 }
 
 impl NavigatorConfig {

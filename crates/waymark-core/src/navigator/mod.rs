@@ -115,7 +115,13 @@ pub struct Navigator<'a> {
     last_speed_mps: f64,
     /// The last command was to stand still (arrived, stopped, or waiting for a way through).
     commanded_still: bool,
+    /// Consecutive encoder intervals with no count moved while commanded to stand.
+    still_intervals: u32,
 }
+
+/// Encoder intervals with no count moved, while commanded still, before the robot counts as
+/// standing (heading held, gyro bias calibrated).
+const STILL_INTERVALS_BEFORE_STANDING: u32 = 10;
 
 /// Zero-velocity updates after which the calibrated bias is reported.
 const STILL_SAMPLES_REPORTED: u32 = 100;
@@ -141,7 +147,8 @@ impl<'a> Navigator<'a> {
             profile,
             ekf,
             start: None,
-            reference_delay_us: 0,
+            // The reference waits while the robot stands to calibrate its gyro at the start.
+            reference_delay_us: config.start_standstill_us as i64,
             last_control: None,
             last_encoders: None,
             gyro: GyroWindow::default(),
@@ -156,6 +163,7 @@ impl<'a> Navigator<'a> {
                 .then(|| Avoider::new(&config.avoidance, route.start_pose().position())),
             last_speed_mps: 0.0,
             commanded_still: false,
+            still_intervals: 0,
         }
     }
 
@@ -245,21 +253,27 @@ impl<'a> Navigator<'a> {
             ((left - last_left) as f64 * per_tick, (right - last_right) as f64 * per_tick);
         let window = core::mem::take(&mut self.gyro);
         self.gyro.last_stamp = window.last_stamp;
-        let heading = if window.samples > 0 {
-            HeadingSource::Gyro { mean_rate_radps: window.rate_sum_radps / window.samples as f64 }
-        } else {
-            HeadingSource::Encoders
+        // Standing: no count moved, and the robot was commanded to stand (a slow creep can
+        // leave the counts unchanged over one interval while it turns).
+        let still = left == last_left && right == last_right && self.commanded_still;
+        self.still_intervals = if still { self.still_intervals.saturating_add(1) } else { 0 };
+        // Only after a while: a robot braking from a slow turn can show no count for a few
+        // intervals while it still turns.
+        let standing = self.still_intervals >= STILL_INTERVALS_BEFORE_STANDING;
+        let gyro_rate = (window.samples > 0).then(|| window.rate_sum_radps / window.samples as f64);
+        // A standing robot does not turn: its heading holds (zero angular rate), and what the
+        // gyro reads is its bias.
+        let heading = match gyro_rate {
+            Some(mean_rate_radps) if !standing => HeadingSource::Gyro { mean_rate_radps },
+            _ => HeadingSource::Encoders,
         };
         let e = &self.config.estimator;
         let before = self.ekf.pose();
         self.ekf.predict(&e.process, self.config.drive.wheel_base_m, left_m, right_m, heading, dt_s);
         self.fixer.on_motion(before, self.ekf.pose());
-        // Standing: no count moved, and the robot was commanded to stand (a slow creep can
-        // leave the counts unchanged over one interval while it turns).
-        let standing = left == last_left && right == last_right && self.commanded_still;
-        match heading {
-            HeadingSource::Gyro { mean_rate_radps } if e.zero_velocity_bias && standing => {
-                self.calibrate_bias(stamp, mean_rate_radps, window.samples, events)
+        match gyro_rate {
+            Some(rate) if e.zero_velocity_bias && standing => {
+                self.calibrate_bias(stamp, rate, window.samples, events)
             }
             _ => self.still_samples = 0,
         }
@@ -287,15 +301,21 @@ impl<'a> Navigator<'a> {
         self.check_freshness(now, events);
         let pose = self.ekf.pose();
         let decision = match self.avoider.as_mut() {
-            Some(avoider) if matches!(self.phase, Phase::Tracking | Phase::Settling) => avoider.decide(
-                &self.config.avoidance,
-                self.route,
-                now,
-                start,
-                pose,
-                self.last_speed_mps,
-                events,
-            ),
+            // Not while standing to calibrate at the start: the reference has not begun.
+            Some(avoider)
+                if matches!(self.phase, Phase::Tracking | Phase::Settling)
+                    && now.saturating_sub(start) >= self.config.start_standstill_us =>
+            {
+                avoider.decide(
+                    &self.config.avoidance,
+                    self.route,
+                    now,
+                    start,
+                    pose,
+                    self.last_speed_mps,
+                    events,
+                )
+            }
             _ => Decision::Track { degraded: false },
         };
         if let Decision::Rejoin = decision {
@@ -321,7 +341,9 @@ impl<'a> Navigator<'a> {
         let feedforward =
             Twist { v_mps: reference.v_mps * clock_rate, omega_radps: reference.omega_radps * clock_rate };
         let (tracked, error) = track(&self.config.gains, pose, reference.pose, feedforward);
+        let standing_to_calibrate = now.saturating_sub(start) < self.config.start_standstill_us;
         let twist = match decision {
+            _ if standing_to_calibrate => Twist::default(),
             Decision::Steer(twist) => twist,
             Decision::Stop => Twist::default(),
             Decision::Track { .. } | Decision::Rejoin => tracked,

@@ -36,6 +36,7 @@ fn config(mode: EstimatorMode) -> NavigatorConfig {
         gyro_stale_after_us: 50_000,
         degraded_speed_ratio: 0.5,
         avoidance: AvoidanceConfig::disabled(),
+        start_standstill_us: 0,
     }
 }
 
@@ -133,4 +134,32 @@ fn a_crossing_of_a_mapped_magnet_corrects_the_position() {
     let y = nav.estimate().pose().y_m;
     // K = P/(P + R) with P = 25e-6 and R = 9e-6 on the lateral axis: y moves by −0.01·K.
     assert!((y - (-0.01 * 25.0 / 34.0)).abs() < 1e-9, "y {y}");
+}
+
+#[test]
+fn standing_at_the_start_calibrates_the_gyro_bias_and_holds_the_heading() {
+    let (route, profile) = straight();
+    let mut config = config(EstimatorMode::EncoderImu);
+    config.start_standstill_us = 2_000_000;
+    let mut nav = Navigator::new(config, &route, profile, &[]);
+    let mut log = Log::default();
+    // A gyro that reads a constant 0.0008 rad/s (its bias) while the wheels stand still.
+    for k in 0..200u64 {
+        let stamp = k * 10_000;
+        nav.handle(Reading::Gyro { stamp, yaw_rate_radps: 0.0008 }, &mut log);
+        nav.handle(Reading::Encoders { stamp, left_ticks: 0, right_ticks: 0 }, &mut log);
+        let step = nav.control(stamp, &mut log);
+        assert_eq!(step.wheels, WheelSpeeds::default(), "the robot stands during the calibration");
+    }
+    // n zero-velocity updates of R = (0.002 rad/s)² on a prior P₀ = (0.001 rad/s)² move the
+    // bias to z·nP₀/(nP₀ + R) = z·n/(n + 4). Of the 199 intervals, the first 9 come before the
+    // robot counts as standing and the 10th is the first update: n = 190, give or take the
+    // bias random walk's small share of P.
+    let bias = nav.estimate().gyro_bias_radps();
+    let closed_form = 0.0008 * 190.0 / 194.0;
+    assert!((bias - closed_form).abs() < 2e-6, "bias {bias} vs {closed_form}");
+    // Standing, the heading does not integrate the gyro (before the 10 intervals after which
+    // the robot counts as standing, it integrates at most 0.0008 rad/s for 0.1 s).
+    assert!(nav.estimate().pose().heading_rad.abs() <= 0.0008 * 0.11);
+    assert!(log.any(|e| matches!(e, Event::GyroBiasCalibrated { .. })));
 }

@@ -187,6 +187,7 @@ impl Prepared {
             gyro_stale_after_us: (e.gyro_stale_after_s * 1e6) as u64,
             degraded_speed_ratio: e.degraded_speed_ratio,
             avoidance: avoidance_config(s),
+            start_standstill_us: (e.start_standstill_s * 1e6).round() as u64,
         };
         let u = &s.sensors.ultrasonic;
         let sonar = SonarModel {

@@ -64,6 +64,7 @@ impl Default for EstimatorSpec {
             encoder_stale_after_s: 0.05,
             gyro_stale_after_s: 0.05,
             degraded_speed_ratio: 0.5,
+            start_standstill_s: 2.0,
         }
     }
 }

@@ -191,6 +191,7 @@ pub struct EstimatorSpec {
     pub encoder_stale_after_s: f64,
     pub gyro_stale_after_s: f64,
     pub degraded_speed_ratio: f64,
+    pub start_standstill_s: f64,
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]

@@ -183,6 +183,7 @@ fn estimator(s: &Scenario) -> Check {
         ("initial_heading_std_deg", e.initial_heading_std_deg),
         ("initial_gyro_bias_std_dps", e.initial_gyro_bias_std_dps),
         ("heading_fix_std_floor_deg", e.heading_fix_std_floor_deg),
+        ("start_standstill_s", e.start_standstill_s),
     ] {
         non_negative(&format!("estimator.{key}"), v)?;
     }
