@@ -14,35 +14,25 @@ const NOISE: ProcessNoise = ProcessNoise {
     gyro_bias_walk_radps_per_sqrt_s: 8.7e-5,
 };
 
+/// One prediction with the gyro's heading, as the navigator makes it every 10 ms.
+fn predict(filter: &mut Ekf) -> bool {
+    let heading = HeadingSource::Gyro { mean_rate_radps: black_box(0.01) };
+    filter.predict(&NOISE, 0.47, black_box(0.002), black_box(0.0021), heading, 0.01)
+}
+
 fn ekf(c: &mut Criterion) {
     let h = SMatrix::<f64, 2, 4>::new(-1.0, 0.0, 0.0, 0.0, 0.0, -1.0, -0.0, 0.0);
     let r = Matrix2::from_diagonal(&Vector2::new(9e-6, 9e-6));
     c.bench_function("ekf predict (gyro) + 2-D update", |b| {
         let mut filter = Ekf::new(Pose::new(0.0, 0.0, 0.1), 0.005, 0.01, 0.001);
         b.iter(|| {
-            filter.predict(
-                &NOISE,
-                0.47,
-                black_box(0.002),
-                black_box(0.0021),
-                HeadingSource::Gyro { mean_rate_radps: black_box(0.01) },
-                0.01,
-            );
+            predict(&mut filter);
             let _ = black_box(filter.update(&black_box(Vector2::new(1e-4, -2e-4)), &h, &r, 1e9));
         })
     });
     c.bench_function("ekf predict (gyro)", |b| {
         let mut filter = Ekf::new(Pose::new(0.0, 0.0, 0.1), 0.005, 0.01, 0.001);
-        b.iter(|| {
-            filter.predict(
-                &NOISE,
-                0.47,
-                black_box(0.002),
-                black_box(0.0021),
-                HeadingSource::Gyro { mean_rate_radps: black_box(0.01) },
-                0.01,
-            )
-        })
+        b.iter(|| predict(&mut filter))
     });
 }
 
