@@ -116,44 +116,24 @@ fn turning_circles_block_each_side_per_the_corrected_equations() {
     grid.set((robot.0 + 5, robot.1 - 5), 15);
     // (1.5, 1.5): 1.58 m from the left centre > 1.4: does not block.
     grid.set((robot.0 + 15, robot.1 + 15), 15);
+    // Heading 0, R = 1 m, r = 0.4, blocking certainty 3, every sector free in the binary histogram.
     let free = BinaryHistogram::free(72);
-    let m = masked_histogram(
-        &free,
-        &WindowCells::read(&grid, robot, &window()),
-        &window(),
-        0.0,
-        1.0,
-        R_ENLARGE,
-        3,
-    );
+    let mask = |g: &HistogramGrid| {
+        masked_histogram(&free, &WindowCells::read(g, robot, &window()), &window(), 0.0, 1.0, R_ENLARGE, 3)
+    };
+    let m = mask(&grid);
     assert!((m.right_limit_rad + PI / 4.0).abs() < 1e-12);
     assert_eq!(m.left_limit_rad, PI);
     // Sectors right of −45° are masked; −45° itself and everything to the left stay free.
     assert!(m.blocked[62] && !m.blocked[63] && !m.blocked[0] && !m.blocked[30]);
     // (0.3, 0.6): 0.5 m from the left centre: blocks left at atan2(0.6, 0.3).
     grid.set((robot.0 + 3, robot.1 + 6), 15);
-    let m = masked_histogram(
-        &free,
-        &WindowCells::read(&grid, robot, &window()),
-        &window(),
-        0.0,
-        1.0,
-        R_ENLARGE,
-        3,
-    );
+    let m = mask(&grid);
     assert!((m.left_limit_rad - 0.6f64.atan2(0.3)).abs() < 1e-12);
     // Below the blocking certainty a cell blocks nothing.
     let mut faint = HistogramGrid::new(81, 0.1, at);
     faint.set((robot.0 + 5, robot.1 - 5), 2);
-    let m = masked_histogram(
-        &free,
-        &WindowCells::read(&faint, robot, &window()),
-        &window(),
-        0.0,
-        1.0,
-        R_ENLARGE,
-        3,
-    );
+    let m = mask(&faint);
     assert_eq!((m.right_limit_rad, m.left_limit_rad), (-PI, PI));
 }
 
