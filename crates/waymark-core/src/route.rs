@@ -153,6 +153,11 @@ impl Route {
         &self.segments[..self.count]
     }
 
+    /// Each segment's length (m) and curvature (1/m, positive = left), in order.
+    pub fn spans(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.segments().iter().map(|seg| (seg.length_m, seg.curvature_1pm))
+    }
+
     fn segment_at(&self, s_m: f64) -> &Segment {
         let segments = self.segments();
         let index = segments.iter().rposition(|seg| seg.start_s_m <= s_m).unwrap_or(0);

@@ -42,7 +42,16 @@ fn config(mode: EstimatorMode) -> NavigatorConfig {
 
 fn straight() -> (Route, SpeedProfile) {
     let route = Route::new(Pose::new(0.0, 0.0, 0.0), &[SegmentSpec::Line { length_m: 3.0 }]).unwrap();
-    (route, SpeedProfile::new(3.0, 0.2, 0.15, 0.2).unwrap())
+    let spec = crate::profile::ProfileSpec {
+        cruise_mps: 0.2,
+        accel_mps2: 0.15,
+        decel_distance_m: 0.2,
+        max_wheel_speed_mps: 1.0,
+        wheel_base_m: 0.47,
+        max_turn_rate_radps: 2.0,
+    };
+    let profile = SpeedProfile::new(&route, &spec).unwrap();
+    (route, profile)
 }
 
 extern crate std;

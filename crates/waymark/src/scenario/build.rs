@@ -10,7 +10,7 @@ use waymark_core::hall::BarGeometry;
 use waymark_core::kinematics::DiffDrive;
 use waymark_core::navigator::{AvoidanceConfig, RangeSensors, MAX_RANGE_SENSORS};
 use waymark_core::navigator::{EstimatorConfig, EstimatorMode, NavigatorConfig};
-use waymark_core::profile::{ProfileError, SpeedProfile};
+use waymark_core::profile::{ProfileError, ProfileSpec, SpeedProfile};
 use waymark_core::route::{Route, RouteError, SegmentSpec, MAX_SEGMENTS};
 use waymark_core::tracker::TrackerGains;
 use waymark_core::vfh::{CostWeights, VfhConfig};
@@ -40,19 +40,23 @@ pub fn build_route(r: &RouteSpec) -> Result<Route, String> {
     })
 }
 
-pub fn build_profile(r: &RouteSpec, length_m: f64) -> Result<SpeedProfile, (&'static str, String)> {
-    SpeedProfile::new(length_m, r.cruise_speed_mps, r.accel_mps2, r.decel_distance_m).map_err(|e| match e {
-        ProfileError::NotPositive => ("route.cruise_speed_mps", "speeds, accelerations and distances > 0".to_string()),
-        ProfileError::BrakingAboveAccel { braking_mps2, accel_mps2 } => (
-            "route.decel_distance_m",
-            format!(
-                "a braking rate v²/(2·decel_distance_m) = {braking_mps2:.4} m/s² no greater than accel_mps2 = {accel_mps2}"
-            ),
-        ),
-        ProfileError::TooShort { needed_m, length_m } => (
-            "route.segments",
-            format!("a route long enough to reach cruise speed before braking: needs {needed_m:.4} m, is {length_m:.4} m"),
-        ),
+pub fn build_profile(s: &Scenario, route: &Route) -> Result<SpeedProfile, (&'static str, String)> {
+    let r = &s.route;
+    let spec = ProfileSpec {
+        cruise_mps: r.cruise_speed_mps,
+        accel_mps2: r.accel_mps2,
+        decel_distance_m: r.decel_distance_m,
+        max_wheel_speed_mps: s.robot.max_speed_mps,
+        wheel_base_m: s.robot.wheel_base_m,
+        max_turn_rate_radps: deg_to_rad(s.robot.max_turn_rate_dps),
+    };
+    SpeedProfile::new(route, &spec).map_err(|e| {
+        let key = match e {
+            ProfileError::NotPositive => "route.cruise_speed_mps",
+            ProfileError::BrakingAboveAccel { .. } => "route.decel_distance_m",
+            ProfileError::TooShort { .. } => "route.segments",
+        };
+        (key, e.to_string())
     })
 }
 
@@ -140,7 +144,7 @@ impl Prepared {
     pub fn new(scenario: Scenario) -> Result<Self, String> {
         super::validate::validate(&scenario).map_err(|(k, e)| format!("`{k}`: {e}"))?;
         let route = build_route(&scenario.route)?;
-        let profile = build_profile(&scenario.route, route.length_m()).map_err(|(_, e)| e)?;
+        let profile = build_profile(&scenario, &route).map_err(|(_, e)| e)?;
         let s = &scenario;
         let mode = EstimatorMode::from_name(&s.estimator.mode).ok_or("unknown estimator mode")?;
         let e = &s.estimator;

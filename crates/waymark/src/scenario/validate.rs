@@ -118,7 +118,7 @@ fn route(s: &Scenario) -> Check {
             ),
         );
     }
-    build_profile(r, built.length_m()).map(|_| ()).map_err(|(key, e)| (key.to_string(), e))
+    build_profile(s, &built).map(|_| ()).map_err(|(key, e)| (key.to_string(), e))
 }
 
 fn sensors(s: &Scenario) -> Check {
