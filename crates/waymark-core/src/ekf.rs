@@ -55,12 +55,26 @@ pub struct ProcessNoise {
 pub enum UpdateRejection {
     /// ν ᵀ S⁻¹ ν exceeded the gate.
     OutsideGate {
+        /// νᵀ S⁻¹ ν.
         mahalanobis2: f64,
     },
+    /// A non-finite innovation, Jacobian or noise.
     NonFinite,
     /// S could not be inverted.
     Singular,
 }
+
+impl core::fmt::Display for UpdateRejection {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::OutsideGate { mahalanobis2 } => write!(f, "outside the gate (d² = {mahalanobis2:.3})"),
+            Self::NonFinite => write!(f, "a non-finite innovation, Jacobian or noise"),
+            Self::Singular => write!(f, "a singular innovation covariance"),
+        }
+    }
+}
+
+impl core::error::Error for UpdateRejection {}
 
 /// What an applied update did.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -212,36 +226,70 @@ impl Ekf {
         gate_chi2: f64,
         correct: [bool; 4],
     ) -> Result<UpdateOutcome, UpdateRejection> {
+        let scored = self.score(innovation, h, r)?;
+        if scored.mahalanobis2 > gate_chi2 {
+            return Err(UpdateRejection::OutsideGate { mahalanobis2: scored.mahalanobis2 });
+        }
+        Ok(self.apply(&scored, correct))
+    }
+
+    /// S = H P Hᵀ + R, S⁻¹ and the Mahalanobis distance² of an innovation, without changing the
+    /// filter: what association compares, and what [`Self::apply`] then uses as it is.
+    pub fn score<const M: usize>(
+        &self,
+        innovation: &SVector<f64, M>,
+        h: &SMatrix<f64, M, 4>,
+        r: &SMatrix<f64, M, M>,
+    ) -> Result<Scored<M>, UpdateRejection> {
         if innovation.iter().chain(h.iter()).chain(r.iter()).any(|v| !v.is_finite()) {
             return Err(UpdateRejection::NonFinite);
         }
-        let p = &self.covariance;
-        let s = h * p * h.transpose() + r;
+        let s = h * self.covariance * h.transpose() + r;
         let s_inv = s.try_inverse().ok_or(UpdateRejection::Singular)?;
         let mahalanobis2 = (innovation.transpose() * s_inv * innovation)[(0, 0)];
         if !mahalanobis2.is_finite() {
             return Err(UpdateRejection::Singular);
         }
-        if mahalanobis2 > gate_chi2 {
-            return Err(UpdateRejection::OutsideGate { mahalanobis2 });
-        }
-        let mut k = p * h.transpose() * s_inv;
+        Ok(Scored { innovation: *innovation, h: *h, s, s_inv, mahalanobis2 })
+    }
+
+    /// Applies a scored measurement (no gate: the caller has judged it), correcting the
+    /// components where `correct` is true.
+    pub fn apply<const M: usize>(&mut self, scored: &Scored<M>, correct: [bool; 4]) -> UpdateOutcome {
+        let p = self.covariance;
+        let h = &scored.h;
+        let mut k = p * h.transpose() * scored.s_inv;
         for (row, keep) in correct.iter().enumerate() {
             if !keep {
                 k.row_mut(row).fill(0.0);
             }
         }
-        let correction = k * innovation;
+        let correction = k * scored.innovation;
         self.state += correction;
         self.state[2] = wrap_angle(self.state[2]);
         // The Joseph form (I − KH)P(I − KH)ᵀ + KRKᵀ, expanded: P − K(HP) − (HP)ᵀKᵀ + K S Kᵀ.
         // The same matrix for any K (also the masked one), from M×4 products only.
         let hp = h * p;
         let khp = k * hp;
-        let joseph = p - khp - khp.transpose() + k * s * k.transpose();
+        let joseph = p - khp - khp.transpose() + k * scored.s * k.transpose();
         self.covariance = symmetrised(&joseph);
-        Ok(UpdateOutcome { mahalanobis2 })
+        UpdateOutcome { mahalanobis2: scored.mahalanobis2 }
     }
+}
+
+/// A measurement scored against the filter: innovation ν, Jacobian H, S, S⁻¹ and νᵀS⁻¹ν.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Scored<const M: usize> {
+    /// ν = z − h(x).
+    pub innovation: SVector<f64, M>,
+    /// H = ∂h/∂x.
+    pub h: SMatrix<f64, M, 4>,
+    /// S = H P Hᵀ + R.
+    pub s: SMatrix<f64, M, M>,
+    /// S⁻¹.
+    pub s_inv: SMatrix<f64, M, M>,
+    /// νᵀ S⁻¹ ν.
+    pub mahalanobis2: f64,
 }
 
 /// F P Fᵀ for an F that is the identity but for its last two columns (the θ and b

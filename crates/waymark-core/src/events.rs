@@ -23,6 +23,8 @@ pub enum DropReason {
     Gap,
     /// The reading is of no use in this estimator mode (e.g. the gyro in `encoder`).
     NotUsedInMode,
+    /// A range reading from a sensor index beyond the configured count.
+    UnknownSensor,
 }
 
 /// Why a magnet crossing was not used.
@@ -98,6 +100,8 @@ pub enum Event {
     GyroBiasCalibrated {
         bias_radps: f64,
     },
+    /// The start standstill is over: the reference has begun.
+    Started,
     ReferenceFinished,
     Arrived,
     Slowed {
@@ -109,13 +113,18 @@ pub enum Event {
     Stopped {
         reason: StopReason,
     },
-    Resumed,
+    /// Moving again after the stop for `from`.
+    Resumed {
+        from: StopReason,
+    },
     AvoidanceEntered,
     AvoidanceLeft,
     /// No way forward for a while: backing up a little to look again.
     BackingUp,
     /// No way forward for a while: turning on the spot to look again.
     LookingRound,
+    /// A look-round spin or a back-up has ended: looking for a way again.
+    RecoveryDone,
 }
 
 /// Where the navigator puts its events.

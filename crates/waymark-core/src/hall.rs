@@ -36,6 +36,13 @@ pub struct BarGeometry {
     pub mount_forward_m: f64,
 }
 
+impl Default for BarGeometry {
+    /// The paper's bar: 16 sensors at 10 mm, centred on the axle.
+    fn default() -> Self {
+        Self { count: 16, pitch_m: 0.010, mount_forward_m: 0.0 }
+    }
+}
+
 /// Why a pattern gives no offset.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PatternError {

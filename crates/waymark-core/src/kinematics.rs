@@ -41,6 +41,13 @@ pub struct DiffDrive {
     pub max_turn_rate_radps: f64,
 }
 
+impl Default for DiffDrive {
+    /// The paper's robot: 0.47 m wheel base, 1 m/s wheels, 120 °/s.
+    fn default() -> Self {
+        Self { wheel_base_m: 0.47, max_wheel_speed_mps: 1.0, max_turn_rate_radps: 120f64.to_radians() }
+    }
+}
+
 impl DiffDrive {
     pub fn wheels_from_twist(&self, twist: Twist) -> WheelSpeeds {
         let half = 0.5 * twist.omega_radps * self.wheel_base_m;

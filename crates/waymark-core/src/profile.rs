@@ -106,7 +106,8 @@ struct Piece {
 impl Piece {
     fn at(&self, tau_s: f64) -> ProfileState {
         let tau = tau_s.clamp(0.0, self.duration_s);
-        let travelled = (self.start_v_mps * tau + 0.5 * self.accel_mps2 * tau * tau).clamp(0.0, self.length_m);
+        let travelled =
+            (self.start_v_mps * tau + 0.5 * self.accel_mps2 * tau * tau).clamp(0.0, self.length_m);
         let v_mps = (self.start_v_mps + self.accel_mps2 * tau).max(0.0);
         ProfileState { s_m: self.start_s_m + travelled, v_mps, accel_mps2: self.accel_mps2 }
     }

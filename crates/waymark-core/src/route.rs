@@ -30,15 +30,33 @@ pub enum SegmentSpec {
 /// Why a route cannot be built.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum RouteError {
+    /// No segment at all.
     NoSegments,
+    /// More than [`MAX_SEGMENTS`].
     TooManySegments {
+        /// How many were given.
         count: usize,
     },
     /// Segment `index` has a length or radius that is not > 0, or a zero or non-finite turn.
     BadSegment {
+        /// The segment's index.
         index: usize,
     },
 }
+
+impl core::fmt::Display for RouteError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::NoSegments => write!(f, "at least one segment"),
+            Self::TooManySegments { count } => write!(f, "at most {MAX_SEGMENTS} segments, found {count}"),
+            Self::BadSegment { index } => {
+                write!(f, "segment {index} with a length or radius > 0 and a turn ≠ 0")
+            }
+        }
+    }
+}
+
+impl core::error::Error for RouteError {}
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct Segment {

@@ -12,6 +12,13 @@
 //! - Lyapunov function (ERRATA 15): V = k2 (e1² + e2²)/2 + e3²/2, whose derivative along the
 //!   error dynamics is V̇ = −k1 k2 e1² − k3 e3² ≤ 0 (ERRATA 19: only semi-definite).
 //!
+//! - Damping at speed (Kanayama's linearisation about e = 0): e2'' + k3 e2' + k2 v_r² e2 = 0, so
+//!   the lateral loop's natural frequency is ω_n = |v_r|√k2 and its damping ζ = k3/(2ω_n). With
+//!   fixed gains ζ falls as the speed rises (k2 = 25, k3 = 3: ζ = 1.5 at 0.2 m/s, 0.3 at 1 m/s,
+//!   where the robot oscillates). [`TrackerGains::damped`] raises k3 to 2ζ_min·|v_r|√k2 where the
+//!   fixed k3 gives less than ζ_min (Kanayama et al. choose k3 = 2√k2 per unit speed for critical
+//!   damping); at the paper's speeds the gains are unchanged.
+//!
 //! While v_r = 0 (before the start and after the stop), the e2 term vanishes: the tracker still
 //! drives e1 and e3 to zero (v = k1 e1, ω = ω_r + k3 e3) but cannot remove a lateral error, as a
 //! differential drive cannot move sideways. The navigator therefore judges arrival by its goal
@@ -25,9 +32,28 @@ use crate::kinematics::Twist;
 /// The gains of Eq. 20.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrackerGains {
+    /// k1: along-track gain, 1/s.
     pub k1_per_s: f64,
+    /// k2: lateral gain, 1/m².
     pub k2_per_m2: f64,
+    /// k3: heading gain, 1/s.
     pub k3_per_s: f64,
+}
+
+impl Default for TrackerGains {
+    /// The fixture's gains (the paper gives none): k1 = 1, k2 = 25, k3 = 3.
+    fn default() -> Self {
+        Self { k1_per_s: 1.0, k2_per_m2: 25.0, k3_per_s: 3.0 }
+    }
+}
+
+impl TrackerGains {
+    /// The gains with k3 raised, if needed, so that the lateral loop's damping at speed `v_r_mps`
+    /// is at least `min_damping_ratio` (module docs).
+    pub fn damped(self, v_r_mps: f64, min_damping_ratio: f64) -> Self {
+        let needed = 2.0 * min_damping_ratio * libm::fabs(v_r_mps) * libm::sqrt(self.k2_per_m2);
+        Self { k3_per_s: self.k3_per_s.max(needed), ..self }
+    }
 }
 
 /// Tracking errors in the robot's frame (Eq. 11): ahead, left (m) and heading (rad).
@@ -131,6 +157,44 @@ mod tests {
         assert!((with_lateral.omega_radps - without.omega_radps).abs() < 1e-12);
         assert!((with_lateral.omega_radps - 3.0 * -0.1).abs() < 1e-12);
         assert!((with_lateral.v_mps - 0.05 * libm::sin(0.1)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn damping_raises_k3_only_at_speed() {
+        // ζ = k3/(2|v|√k2): 1.5 at 0.2 m/s (kept), 0.3 at 1 m/s (raised to 0.7: k3 = 7).
+        assert_eq!(GAINS.damped(0.2, 0.7), GAINS);
+        let fast = GAINS.damped(-1.0, 0.7);
+        assert!((fast.k3_per_s - 7.0).abs() < 1e-12 && fast.k2_per_m2 == 25.0);
+    }
+
+    /// The linearised lateral loop at v_r = 1 m/s settles without overshooting far when damped.
+    #[test]
+    fn converges_at_speed_on_an_arc_when_damped() {
+        // Reference: r = 1 m circle at 1 m/s (ω_r = 1 rad/s); robot starts 5 cm outside it.
+        let dt = 0.001;
+        for (gains, bound) in [(GAINS.damped(1.0, 0.7), 0.2), (GAINS, 0.5)] {
+            let mut pose = Pose::new(0.0, -0.05, 0.0);
+            let mut worst_after_overshoot: f64 = 0.0;
+            let mut crossed = false;
+            for k in 0..8000 {
+                let t = k as f64 * dt;
+                let reference = Pose::new(libm::sin(t), 1.0 - libm::cos(t), t);
+                let (cmd, e) = track(&gains, pose, reference, Twist { v_mps: 1.0, omega_radps: 1.0 });
+                if e.lateral_m < 0.0 {
+                    crossed = true;
+                }
+                if crossed {
+                    worst_after_overshoot = worst_after_overshoot.max(-e.lateral_m);
+                }
+                pose = integrate_arc(pose, cmd.v_mps * dt, cmd.omega_radps * dt);
+            }
+            let reference = Pose::new(libm::sin(8.0), 1.0 - libm::cos(8.0), 8.0);
+            let e = TrackingError::between(pose, reference);
+            assert!(libm::hypot(e.along_m, e.lateral_m) < 1e-4, "residual {e:?}");
+            // Overshoot past the reference, as a share of the 5 cm start: ζ = 0.7 gives 4.6 %
+            // for a second-order loop, ζ = 0.3 gives 37 %.
+            assert!(worst_after_overshoot < bound * 0.05, "overshoot {worst_after_overshoot} with {gains:?}");
+        }
     }
 
     #[test]

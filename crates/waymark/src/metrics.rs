@@ -25,6 +25,8 @@ pub struct ErrorStats {
 pub struct EstimationStats {
     pub rmse_m: f64,
     pub max_m: f64,
+    /// Estimate against truth at the run's last tick, m.
+    pub final_m: f64,
     pub heading_rmse_deg: f64,
 }
 
@@ -33,6 +35,7 @@ pub struct MagnetStats {
     pub crossed: u32,
     pub detected: u32,
     pub accepted: u32,
+    pub heading_fixes: u32,
 }
 
 /// `summary.json`, field for field in the contract's order.
@@ -140,12 +143,14 @@ impl Metrics {
             estimation: EstimationStats {
                 rmse_m: round((self.est_sq / n).sqrt()),
                 max_m: round(self.est_max),
+                final_m: round(self.last_estimation_m),
                 heading_rmse_deg: round(rad_to_deg((self.heading_sq / n).sqrt())),
             },
             magnets: MagnetStats {
                 crossed,
                 detected: counters.crossings_detected,
                 accepted: counters.magnets_accepted,
+                heading_fixes: counters.heading_fixes,
             },
             min_clearance_m: None,
             route_length_m: round(prepared.route.length_m()),

@@ -151,7 +151,9 @@ impl Recorder {
             Event::Stopped { reason } => {
                 json!({"event": "stopped", "reason": format!("{reason:?}")})
             }
-            Event::Resumed => json!({"event": "resumed"}),
+            Event::Resumed { from } => json!({"event": "resumed", "from": format!("{from:?}")}),
+            Event::Started => json!({"event": "started"}),
+            Event::RecoveryDone => json!({"event": "recovery_done"}),
             Event::AvoidanceEntered => json!({"event": "avoidance_entered"}),
             Event::AvoidanceLeft => json!({"event": "avoidance_left"}),
             Event::BackingUp => json!({"event": "backing_up"}),

@@ -201,7 +201,7 @@ fn snapshot(navigator: &Navigator, now: Stamp) -> Option<HistogramSnapshot> {
         avoiding: navigator.is_avoiding(),
         x_m: navigator.estimate().pose().x_m,
         y_m: navigator.estimate().pose().y_m,
-        speed_mps: navigator.last_speed_mps(),
+        speed_mps: navigator.speed_mps(),
         grid: {
             let mut cells = Vec::new();
             vfh.grid().for_each_at_least(1, |(i, j), c| cells.push((i, j, c)));

@@ -148,7 +148,7 @@ pub fn runs_csv_header(swept_keys: &[String]) -> String {
     for k in swept_keys {
         let _ = write!(h, ",{k}");
     }
-    h.push_str(",seed,arrived,reached_goal,collided,sim_time_s,final_position_error_m,cross_track_rmse_m,cross_track_max_m,estimation_rmse_m,estimation_max_m,heading_rmse_deg,magnets_crossed,magnets_detected,magnets_accepted,min_clearance_m,route_length_m,driven_length_m\n");
+    h.push_str(",seed,arrived,reached_goal,collided,sim_time_s,final_position_error_m,cross_track_rmse_m,cross_track_max_m,estimation_rmse_m,estimation_max_m,final_estimation_error_m,heading_rmse_deg,magnets_crossed,magnets_detected,magnets_accepted,magnets_heading_fixes,min_clearance_m,route_length_m,driven_length_m\n");
     h
 }
 
@@ -162,7 +162,7 @@ pub fn runs_csv_rows(out: &mut String, mode: &str, values: &[String], runs: &[Su
         let clearance = s.min_clearance_m.map_or(String::new(), |c| c.to_string());
         let _ = writeln!(
             out,
-            ",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            ",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             s.seed,
             s.arrived,
             s.reached_goal,
@@ -173,10 +173,12 @@ pub fn runs_csv_rows(out: &mut String, mode: &str, values: &[String], runs: &[Su
             s.cross_track.max_m,
             s.estimation.rmse_m,
             s.estimation.max_m,
+            s.estimation.final_m,
             s.estimation.heading_rmse_deg,
             s.magnets.crossed,
             s.magnets.detected,
             s.magnets.accepted,
+            s.magnets.heading_fixes,
             clearance,
             s.route_length_m,
             s.driven_length_m

@@ -1,11 +1,13 @@
-//! The navigator's configuration: the robot's nominal geometry, the estimator's own noise model
-//! and the tracker's gains. Every field is in SI units with its unit in the name.
+//! The navigator's configuration, and the one table of defaults: [`NavigatorConfig::default`] and
+//! the `Default` of each part hold every default and every limit; the scenario loader, its
+//! checks and `docs/scenarios.md` follow from them. Every field is in SI units with its unit in
+//! the name. The default robot is the paper's (wheel base 0.47 m, wheels 0.15 m, 4096 counts a
+//! turn, 1 m/s, 120 °/s, a 16-sensor bar at 10 mm).
 
-use super::avoidance::AvoidanceConfig;
-use crate::ekf::ProcessNoise;
+pub use super::avoidance::{AvoidanceConfig, RangeSensors, MAX_RANGE_SENSORS};
+pub use super::controller::ControllerConfig;
 use crate::hall::BarGeometry;
 use crate::kinematics::DiffDrive;
-use crate::tracker::TrackerGains;
 
 /// Which sensors the estimator fuses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -19,12 +21,15 @@ pub enum EstimatorMode {
 }
 
 impl EstimatorMode {
+    /// Every mode, in the order of increasing sensors.
     pub const ALL: [EstimatorMode; 3] = [Self::Encoder, Self::EncoderImu, Self::EncoderImuHall];
 
+    /// Whether the gyro is fused.
     pub fn uses_gyro(self) -> bool {
         !matches!(self, Self::Encoder)
     }
 
+    /// Whether magnet fixes are made.
     pub fn uses_hall(self) -> bool {
         matches!(self, Self::EncoderImuHall)
     }
@@ -38,18 +43,29 @@ impl EstimatorMode {
         }
     }
 
+    /// The mode of a name, if it is one.
     pub fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|m| m.name() == name)
     }
 }
 
-/// The estimator's noise model and gates (defaults in `docs/design.md`).
+/// The estimator's own noise model, gates and tolerances (never the simulator's truth).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EstimatorConfig {
+    /// Which sensors are fused.
     pub mode: EstimatorMode,
-    pub process: ProcessNoise,
+    /// k: a wheel's travel std as a ratio of that travel (the count quantisation is added from
+    /// the nominal geometry).
+    pub wheel_travel_std_ratio: f64,
+    /// σ_ω: std of one interval's mean gyro rate, rad/s.
+    pub gyro_rate_std_radps: f64,
+    /// σ_bw: random walk of the gyro bias, rad/s per √s.
+    pub gyro_bias_walk_radps_per_sqrt_s: f64,
+    /// P₀ of x and y, m.
     pub initial_position_std_m: f64,
+    /// P₀ of θ, rad.
     pub initial_heading_std_rad: f64,
+    /// P₀ of the gyro bias, rad/s.
     pub initial_gyro_bias_std_radps: f64,
     /// Std of a crossing's along-track position (sampling and timing), m.
     pub hall_along_std_m: f64,
@@ -65,32 +81,79 @@ pub struct EstimatorConfig {
     pub heading_fix_max_turn_rad: f64,
     /// Calibrate the gyro bias while the encoders show the robot standing still.
     pub zero_velocity_bias: bool,
+    /// Mapped magnets further than this from the crossing's estimated position are not scored, m.
+    pub magnet_search_radius_m: f64,
+}
+
+impl Default for EstimatorConfig {
+    fn default() -> Self {
+        Self {
+            mode: EstimatorMode::EncoderImuHall,
+            wheel_travel_std_ratio: 0.02,
+            gyro_rate_std_radps: 0.1f64.to_radians(),
+            gyro_bias_walk_radps_per_sqrt_s: 0.005f64.to_radians(),
+            initial_position_std_m: 0.005,
+            initial_heading_std_rad: 0.5f64.to_radians(),
+            initial_gyro_bias_std_radps: 0.05f64.to_radians(),
+            hall_along_std_m: 0.003,
+            hall_lateral_std_m: 0.003,
+            heading_fix_std_floor_rad: 0.2f64.to_radians(),
+            // χ² 99.9 % quantiles for 2 and 1 degrees of freedom.
+            magnet_gate_chi2: 13.8,
+            heading_gate_chi2: 10.8,
+            heading_fix_max_turn_rad: 3f64.to_radians(),
+            zero_velocity_bias: true,
+            magnet_search_radius_m: 1.0,
+        }
+    }
 }
 
 /// Everything the navigator needs to know of its robot.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NavigatorConfig {
+    /// The drive's geometry and limits.
     pub drive: DiffDrive,
+    /// The wheels' nominal diameter, m.
     pub wheel_diameter_m: f64,
+    /// Encoder counts per wheel revolution.
     pub encoder_ticks_per_rev: u32,
+    /// The Hall bar's nominal geometry.
     pub bar: BarGeometry,
+    /// The estimator.
     pub estimator: EstimatorConfig,
-    pub gains: TrackerGains,
-    /// The robot stops once its estimate is this close to the goal after the reference ends.
-    pub goal_tolerance_m: f64,
+    /// The controller.
+    pub controller: ControllerConfig,
     /// Encoder readings older than this stop the robot, µs.
     pub encoder_stale_after_us: u64,
     /// Gyro readings older than this make the estimator fall back to the encoders' heading and
     /// the robot slow down, µs.
     pub gyro_stale_after_us: u64,
-    /// While degraded (gyro or range sensors stale) the reference runs at this fraction of its
-    /// speed, in (0, 1].
+    /// While slowed (gyro or range sensors stale) the reference, and the speed while avoiding,
+    /// run at this fraction, in (0, 1].
     pub degraded_speed_ratio: f64,
     /// Obstacle avoidance with VFH+ and the range sensors.
     pub avoidance: AvoidanceConfig,
     /// The robot stands this long before the reference starts, so that the zero-velocity
     /// update calibrates the gyro bias (as AGVs do at power-on), µs.
     pub start_standstill_us: u64,
+}
+
+impl Default for NavigatorConfig {
+    fn default() -> Self {
+        Self {
+            drive: DiffDrive::default(),
+            wheel_diameter_m: 0.15,
+            encoder_ticks_per_rev: 4096,
+            bar: BarGeometry::default(),
+            estimator: EstimatorConfig::default(),
+            controller: ControllerConfig::default(),
+            encoder_stale_after_us: 50_000,
+            gyro_stale_after_us: 50_000,
+            degraded_speed_ratio: 0.5,
+            avoidance: AvoidanceConfig::default(),
+            start_standstill_us: 2_000_000,
+        }
+    }
 }
 
 impl NavigatorConfig {

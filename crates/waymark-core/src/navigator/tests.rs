@@ -1,42 +1,27 @@
 use super::*;
-use crate::ekf::ProcessNoise;
+use crate::events::{DropReason, Event, Sensor};
+use crate::geometry::Pose;
 use crate::hall::BarGeometry;
 use crate::kinematics::DiffDrive;
 use crate::route::SegmentSpec;
-use crate::tracker::TrackerGains;
 
 fn config(mode: EstimatorMode) -> NavigatorConfig {
+    let defaults = NavigatorConfig::default();
     NavigatorConfig {
         drive: DiffDrive { wheel_base_m: 0.47, max_wheel_speed_mps: 1.0, max_turn_rate_radps: 2.0 },
-        wheel_diameter_m: 0.15,
-        encoder_ticks_per_rev: 4096,
         bar: BarGeometry { count: 16, pitch_m: 0.01, mount_forward_m: 0.0 },
         estimator: EstimatorConfig {
             mode,
-            process: ProcessNoise {
-                wheel_travel_std_ratio: 0.02,
-                wheel_travel_std_floor_m: 3e-5,
-                gyro_rate_std_radps: 0.002,
-                gyro_bias_walk_radps_per_sqrt_s: 1e-4,
-            },
-            initial_position_std_m: 0.005,
+            gyro_rate_std_radps: 0.002,
+            gyro_bias_walk_radps_per_sqrt_s: 1e-4,
             initial_heading_std_rad: 0.01,
             initial_gyro_bias_std_radps: 0.001,
-            hall_along_std_m: 0.003,
-            hall_lateral_std_m: 0.003,
             heading_fix_std_floor_rad: 0.003,
-            magnet_gate_chi2: 13.8,
-            heading_gate_chi2: 10.8,
             heading_fix_max_turn_rad: 0.05,
-            zero_velocity_bias: true,
+            ..EstimatorConfig::default()
         },
-        gains: TrackerGains { k1_per_s: 1.0, k2_per_m2: 25.0, k3_per_s: 3.0 },
-        goal_tolerance_m: 0.01,
-        encoder_stale_after_us: 50_000,
-        gyro_stale_after_us: 50_000,
-        degraded_speed_ratio: 0.5,
-        avoidance: AvoidanceConfig::disabled(),
         start_standstill_us: 0,
+        ..defaults
     }
 }
 
@@ -102,9 +87,9 @@ fn stale_encoders_stop_the_robot_and_say_why() {
     nav.control(0, &mut log);
     nav.handle(Reading::Encoders { stamp: 40_000, left_ticks: 0, right_ticks: 0 }, &mut log);
     let moving = nav.control(40_000, &mut log);
-    assert!(moving.wheels.left_mps > 0.0 && moving.phase == Phase::Tracking);
+    assert!(moving.wheels.left_mps > 0.0 && moving.mode == Mode::Tracking);
     let stopped = nav.control(200_000, &mut log);
-    assert_eq!(stopped.phase, Phase::Stopped(StopReason::EncodersStale));
+    assert_eq!(stopped.mode, Mode::Stopped(StopReason::EncodersStale));
     assert_eq!(stopped.wheels, WheelSpeeds::default());
     assert!(log.any(|e| *e == Event::Stopped { reason: StopReason::EncodersStale }));
 }

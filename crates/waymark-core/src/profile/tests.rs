@@ -134,6 +134,9 @@ fn refused_profiles() {
         SpeedProfile::new(&line(5.0), &spec(0.2, 0.05, 0.2)),
         Err(ProfileError::BrakingAboveAccel { .. })
     ));
-    assert!(matches!(SpeedProfile::new(&line(0.25), &spec(0.2, 0.15, 0.2)), Err(ProfileError::TooShort { .. })));
+    assert!(matches!(
+        SpeedProfile::new(&line(0.25), &spec(0.2, 0.15, 0.2)),
+        Err(ProfileError::TooShort { .. })
+    ));
     assert_eq!(SpeedProfile::new(&line(5.0), &spec(0.0, 0.1, 0.2)), Err(ProfileError::NotPositive));
 }

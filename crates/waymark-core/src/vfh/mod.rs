@@ -45,6 +45,29 @@ pub struct VfhConfig {
     pub max_turn_rate_radps: f64,
 }
 
+impl Default for VfhConfig {
+    /// The paper's grid, window and sectors (81 × 0.1 m, 33, 5°), s_max = 16, μ = (5, 2, 2), the
+    /// robot's 0.3 m radius, a 0.1 m safety distance, and the thresholds tuned in
+    /// `docs/design.md` (2000 / 7000).
+    fn default() -> Self {
+        Self {
+            grid_cells: 81,
+            cell_m: 0.1,
+            window_cells: 33,
+            sectors: 72,
+            wide_opening_sectors: 16,
+            weights: CostWeights { target: 5.0, current: 2.0, previous: 2.0 },
+            robot_radius_m: 0.3,
+            safety_distance_m: 0.1,
+            threshold_low: 2000.0,
+            threshold_high: 7000.0,
+            blocking_certainty: 3,
+            b_per_m2: 1.0,
+            max_turn_rate_radps: 120f64.to_radians(),
+        }
+    }
+}
+
 impl VfhConfig {
     /// r of Eq. 23: robot radius plus safety distance.
     pub fn enlargement_radius_m(&self) -> f64 {

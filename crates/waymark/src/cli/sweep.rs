@@ -126,7 +126,7 @@ fn combinations(args: &SweepArgs) -> Result<Vec<Combination>, Failure> {
             overrides.push(Override { key: "estimator.mode".into(), value: format!("\"{mode_name}\"") });
             let scenario =
                 waymark::load_file(&args.scenario, &overrides).map_err(|e| Failure::BadInput(e.into()))?;
-            let prepared = Prepared::new(scenario).map_err(bad)?;
+            let prepared = Prepared::new(scenario).map_err(|e| bad(e.to_string()))?;
             out.push(Combination { mode: prepared.mode, values: values.clone(), prepared });
         }
     }

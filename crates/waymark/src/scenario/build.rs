@@ -4,14 +4,13 @@
 
 use super::{RouteSpec, Scenario};
 use waymark_core::angle::deg_to_rad;
-use waymark_core::ekf::ProcessNoise;
 use waymark_core::geometry::{Point, Pose};
 use waymark_core::hall::BarGeometry;
 use waymark_core::kinematics::DiffDrive;
 use waymark_core::navigator::{AvoidanceConfig, RangeSensors, MAX_RANGE_SENSORS};
-use waymark_core::navigator::{EstimatorConfig, EstimatorMode, NavigatorConfig};
+use waymark_core::navigator::{ControllerConfig, EstimatorConfig, EstimatorMode, NavigatorConfig};
 use waymark_core::profile::{ProfileError, ProfileSpec, SpeedProfile};
-use waymark_core::route::{Route, RouteError, SegmentSpec, MAX_SEGMENTS};
+use waymark_core::route::{Route, RouteError, SegmentSpec};
 use waymark_core::tracker::TrackerGains;
 use waymark_core::vfh::{CostWeights, VfhConfig};
 use waymark_sim::hall_bar::HallBarModel;
@@ -20,7 +19,7 @@ use waymark_sim::sonar::SonarModel;
 use waymark_sim::world::{Obstacle, World};
 use waymark_sim::MotorModel;
 
-pub fn build_route(r: &RouteSpec) -> Result<Route, String> {
+pub fn build_route(r: &RouteSpec) -> Result<Route, RouteError> {
     let specs: Vec<SegmentSpec> = r
         .segments
         .iter()
@@ -31,16 +30,10 @@ pub fn build_route(r: &RouteSpec) -> Result<Route, String> {
         })
         .collect();
     let start = Pose::new(r.start.x_m, r.start.y_m, deg_to_rad(r.start.heading_deg));
-    Route::new(start, &specs).map_err(|e| match e {
-        RouteError::NoSegments => "at least one segment".to_string(),
-        RouteError::TooManySegments { count } => {
-            format!("at most {MAX_SEGMENTS} segments, found {count}")
-        }
-        RouteError::BadSegment { index } => format!("segment {index} with a length or radius > 0"),
-    })
+    Route::new(start, &specs)
 }
 
-pub fn build_profile(s: &Scenario, route: &Route) -> Result<SpeedProfile, (&'static str, String)> {
+pub fn build_profile(s: &Scenario, route: &Route) -> Result<SpeedProfile, ProfileError> {
     let r = &s.route;
     let spec = ProfileSpec {
         cruise_mps: r.cruise_speed_mps,
@@ -50,14 +43,30 @@ pub fn build_profile(s: &Scenario, route: &Route) -> Result<SpeedProfile, (&'sta
         wheel_base_m: s.robot.wheel_base_m,
         max_turn_rate_radps: deg_to_rad(s.robot.max_turn_rate_dps),
     };
-    SpeedProfile::new(route, &spec).map_err(|e| {
-        let key = match e {
-            ProfileError::NotPositive => "route.cruise_speed_mps",
-            ProfileError::BrakingAboveAccel { .. } => "route.decel_distance_m",
-            ProfileError::TooShort { .. } => "route.segments",
-        };
-        (key, e.to_string())
-    })
+    SpeedProfile::new(route, &spec)
+}
+
+/// The scenario key a profile refusal is reported at.
+pub fn profile_key(e: &ProfileError) -> &'static str {
+    match e {
+        ProfileError::NotPositive => "route.cruise_speed_mps",
+        ProfileError::BrakingAboveAccel { .. } => "route.decel_distance_m",
+        ProfileError::TooShort { .. } => "route.segments",
+    }
+}
+
+/// Why a scenario could not be built (only an unchecked one fails: see [`super::load_str`]).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum BuildError {
+    /// A check of `validate` failed.
+    #[error("`{key}`: {expected}")]
+    Invalid { key: String, expected: String },
+    /// The route's segments.
+    #[error("`route.segments`: {0}")]
+    Route(#[from] RouteError),
+    /// The speed profile.
+    #[error("`{key}`: {source}", key = profile_key(.0), source = .0)]
+    Profile(#[from] ProfileError),
 }
 
 /// Everything a run needs, built from a scenario.
@@ -75,6 +84,58 @@ pub struct Prepared {
     pub sonar: SonarModel,
     pub world: World,
     pub dt_us: u64,
+}
+
+/// What the navigator may know: nominal geometry, its own noise model, gains and limits.
+fn navigator_config(s: &Scenario, mode: EstimatorMode) -> NavigatorConfig {
+    let e = &s.estimator;
+    let c = &s.controller;
+    let h = &s.sensors.hall_bar;
+    NavigatorConfig {
+        drive: DiffDrive {
+            wheel_base_m: s.robot.wheel_base_m,
+            max_wheel_speed_mps: s.robot.max_speed_mps,
+            max_turn_rate_radps: deg_to_rad(s.robot.max_turn_rate_dps),
+        },
+        wheel_diameter_m: s.robot.wheel_diameter_m,
+        encoder_ticks_per_rev: s.sensors.encoders.ticks_per_rev,
+        bar: BarGeometry { count: h.count as u8, pitch_m: h.pitch_m, mount_forward_m: h.mount_forward_m },
+        estimator: EstimatorConfig {
+            mode,
+            wheel_travel_std_ratio: e.wheel_travel_std_ratio,
+            gyro_rate_std_radps: deg_to_rad(e.gyro_rate_std_dps),
+            gyro_bias_walk_radps_per_sqrt_s: deg_to_rad(e.gyro_bias_walk_dps_per_sqrt_s),
+            initial_position_std_m: e.initial_position_std_m,
+            initial_heading_std_rad: deg_to_rad(e.initial_heading_std_deg),
+            initial_gyro_bias_std_radps: deg_to_rad(e.initial_gyro_bias_std_dps),
+            hall_along_std_m: e.hall_along_std_m,
+            hall_lateral_std_m: e.hall_lateral_std_m,
+            heading_fix_std_floor_rad: deg_to_rad(e.heading_fix_std_floor_deg),
+            magnet_gate_chi2: e.magnet_gate_chi2,
+            heading_gate_chi2: e.heading_gate_chi2,
+            heading_fix_max_turn_rad: deg_to_rad(e.heading_fix_max_turn_deg),
+            zero_velocity_bias: e.zero_velocity_bias,
+            magnet_search_radius_m: e.magnet_search_radius_m,
+        },
+        controller: ControllerConfig {
+            gains: TrackerGains { k1_per_s: c.k1, k2_per_m2: c.k2, k3_per_s: c.k3 },
+            min_damping_ratio: c.min_damping_ratio,
+            curvature_preview_s: c.curvature_preview_s,
+            goal_tolerance_m: e.goal_tolerance_m,
+            stop_tolerance_m: c.stop_tolerance_m,
+            settle_speed_mps: c.settle_speed_mps,
+        },
+        // Never below the encoders' own period: a reading cannot be fresher than that.
+        encoder_stale_after_us: micros(e.encoder_stale_after_s.max(1.0 / s.sensors.encoders.rate_hz)),
+        gyro_stale_after_us: micros(e.gyro_stale_after_s),
+        degraded_speed_ratio: e.degraded_speed_ratio,
+        avoidance: avoidance_config(s),
+        start_standstill_us: micros(e.start_standstill_s),
+    }
+}
+
+fn micros(seconds: f64) -> u64 {
+    (seconds * 1e6).round() as u64
 }
 
 fn avoidance_config(s: &Scenario) -> AvoidanceConfig {
@@ -102,7 +163,7 @@ fn avoidance_config(s: &Scenario) -> AvoidanceConfig {
             threshold_low: a.threshold_low,
             threshold_high: a.threshold_high,
             blocking_certainty: a.blocking_certainty as u8,
-            b_per_m2: 1.0,
+            b_per_m2: a.b_per_m2,
             max_turn_rate_radps: deg_to_rad(s.robot.max_turn_rate_dps),
         },
         sensors: RangeSensors {
@@ -118,9 +179,12 @@ fn avoidance_config(s: &Scenario) -> AvoidanceConfig {
         min_speed_mps: a.min_speed_mps,
         cruise_speed_mps: s.route.cruise_speed_mps,
         heading_gain_per_s: a.heading_gain_per_s,
-        stale_after_us: (a.sonar_stale_after_s * 1e6) as u64,
+        stale_after_us: micros(a.sonar_stale_after_s),
         max_faulty_sensors: a.max_faulty_sensors as usize,
         max_detour_rad: deg_to_rad(a.max_detour_deg),
+        progress_behind_m: a.progress_behind_m,
+        progress_ahead_m: a.progress_ahead_m,
+        end_of_route_m: a.end_of_route_m,
     }
 }
 
@@ -141,58 +205,17 @@ fn obstacles(s: &Scenario) -> Vec<Obstacle> {
 
 impl Prepared {
     /// Builds a checked scenario (see [`super::load_str`]); errors only on an unchecked one.
-    pub fn new(scenario: Scenario) -> Result<Self, String> {
-        super::validate::validate(&scenario).map_err(|(k, e)| format!("`{k}`: {e}"))?;
+    pub fn new(scenario: Scenario) -> Result<Self, BuildError> {
+        super::validate::validate(&scenario)
+            .map_err(|(key, expected)| BuildError::Invalid { key, expected })?;
         let route = build_route(&scenario.route)?;
-        let profile = build_profile(&scenario, &route).map_err(|(_, e)| e)?;
+        let profile = build_profile(&scenario, &route)?;
         let s = &scenario;
-        let mode = EstimatorMode::from_name(&s.estimator.mode).ok_or("unknown estimator mode")?;
-        let e = &s.estimator;
-        let travel_per_tick =
-            core::f64::consts::PI * s.robot.wheel_diameter_m / s.sensors.encoders.ticks_per_rev as f64;
-        let encoder_period_s = 1.0 / s.sensors.encoders.rate_hz;
-        let estimator = EstimatorConfig {
-            mode,
-            process: ProcessNoise {
-                wheel_travel_std_ratio: e.wheel_travel_std_ratio,
-                wheel_travel_std_floor_m: travel_per_tick / 12f64.sqrt(),
-                gyro_rate_std_radps: deg_to_rad(e.gyro_rate_std_dps),
-                gyro_bias_walk_radps_per_sqrt_s: deg_to_rad(e.gyro_bias_walk_dps_per_sqrt_s),
-            },
-            initial_position_std_m: e.initial_position_std_m,
-            initial_heading_std_rad: deg_to_rad(e.initial_heading_std_deg),
-            initial_gyro_bias_std_radps: deg_to_rad(e.initial_gyro_bias_std_dps),
-            hall_along_std_m: e.hall_along_std_m,
-            hall_lateral_std_m: e.hall_lateral_std_m,
-            heading_fix_std_floor_rad: deg_to_rad(e.heading_fix_std_floor_deg),
-            magnet_gate_chi2: e.magnet_gate_chi2,
-            heading_gate_chi2: e.heading_gate_chi2,
-            heading_fix_max_turn_rad: deg_to_rad(e.heading_fix_max_turn_deg),
-            zero_velocity_bias: e.zero_velocity_bias,
-        };
-        let h = &s.sensors.hall_bar;
-        let navigator = NavigatorConfig {
-            drive: DiffDrive {
-                wheel_base_m: s.robot.wheel_base_m,
-                max_wheel_speed_mps: s.robot.max_speed_mps,
-                max_turn_rate_radps: deg_to_rad(s.robot.max_turn_rate_dps),
-            },
-            wheel_diameter_m: s.robot.wheel_diameter_m,
-            encoder_ticks_per_rev: s.sensors.encoders.ticks_per_rev,
-            bar: BarGeometry { count: h.count as u8, pitch_m: h.pitch_m, mount_forward_m: h.mount_forward_m },
-            estimator,
-            gains: TrackerGains {
-                k1_per_s: s.controller.k1,
-                k2_per_m2: s.controller.k2,
-                k3_per_s: s.controller.k3,
-            },
-            goal_tolerance_m: e.goal_tolerance_m,
-            encoder_stale_after_us: (e.encoder_stale_after_s.max(encoder_period_s) * 1e6) as u64,
-            gyro_stale_after_us: (e.gyro_stale_after_s * 1e6) as u64,
-            degraded_speed_ratio: e.degraded_speed_ratio,
-            avoidance: avoidance_config(s),
-            start_standstill_us: (e.start_standstill_s * 1e6).round() as u64,
-        };
+        let mode = EstimatorMode::from_name(&s.estimator.mode).ok_or_else(|| BuildError::Invalid {
+            key: "estimator.mode".into(),
+            expected: "an estimator mode".into(),
+        })?;
+        let navigator = navigator_config(s, mode);
         let u = &s.sensors.ultrasonic;
         let sonar = SonarModel {
             angles_rad: u.angles_deg.iter().map(|d| deg_to_rad(*d)).collect(),
@@ -223,6 +246,7 @@ impl Prepared {
             bias_radps: deg_to_rad(imu.gyro_bias_dps),
             bias_walk_radps_per_sqrt_s: deg_to_rad(imu.gyro_bias_walk_dps_per_sqrt_s),
         };
+        let h = &s.sensors.hall_bar;
         let hall = HallBarModel {
             rate_hz: h.rate_hz,
             count: h.count as u8,

@@ -1,38 +1,61 @@
-//! Defaults of every key a scenario may omit (the paper's values where it gives one; they are
-//! listed, with their reasons, in `docs/scenarios.md`).
+//! Defaults of every key a scenario may omit. The navigator's come from core's one table
+//! ([`NavigatorConfig::default`], radians and µs turned into the file's degrees and seconds);
+//! the simulated hardware's truth keys default to a perfect sensor (0 noise, 0 faults), and the
+//! motors to the paper-lab robot's. `docs/scenarios.md` lists them, and a test checks it
+//! against these.
 
 use super::*;
+use waymark_core::angle::rad_to_deg;
+use waymark_core::navigator::NavigatorConfig;
+
+fn core() -> NavigatorConfig {
+    NavigatorConfig::default()
+}
+
+fn seconds(us: u64) -> f64 {
+    us as f64 * 1e-6
+}
+
+/// Degrees of a default in radians, rounded to 1e-9° (0.5° stays 0.5 after the round trip).
+fn degrees(rad: f64) -> f64 {
+    (rad_to_deg(rad) * 1e9).round() / 1e9
+}
 
 pub fn max_turn_rate_dps() -> f64 {
-    120.0
+    degrees(core().drive.max_turn_rate_radps)
 }
+/// The simulated motors' truth (the navigator never reads it).
 pub fn max_wheel_accel_mps2() -> f64 {
     1.0
 }
+/// The simulated motors' truth (the navigator never reads it).
 pub fn motor_time_constant_s() -> f64 {
     0.05
 }
 pub fn radius_m() -> f64 {
-    0.30
+    core().avoidance.vfh.robot_radius_m
 }
 pub fn hall_count() -> u32 {
-    16
+    core().bar.count as u32
 }
 pub fn hall_pitch_m() -> f64 {
-    0.010
+    core().bar.pitch_m
 }
+/// The simulated field's truth: a sensor fires within this of a magnet's centre.
 pub fn field_radius_m() -> f64 {
     0.012
 }
 
 impl Default for UltrasonicSpec {
     fn default() -> Self {
+        let s = core().avoidance.sensors;
         Self {
-            count: 12,
-            angles_deg: vec![-82.5, -67.5, -52.5, -37.5, -22.5, -7.5, 7.5, 22.5, 37.5, 52.5, 67.5, 82.5],
-            mount_radius_m: 0.30,
-            min_range_m: 0.3,
-            max_range_m: 4.0,
+            count: s.count as u32,
+            angles_deg: s.angles_rad[..s.count].iter().map(|a| degrees(*a)).collect(),
+            mount_radius_m: s.mount_radius_m,
+            min_range_m: s.min_range_m,
+            max_range_m: s.max_range_m,
+            // The simulated sonars' truth: the paper's cone, rate and noise.
             beam_width_deg: 25.0,
             rate_hz: 10.0,
             noise_std_m: 0.01,
@@ -45,64 +68,83 @@ impl Default for UltrasonicSpec {
 
 impl Default for EstimatorSpec {
     fn default() -> Self {
+        let c = core();
+        let e = c.estimator;
         Self {
-            mode: "encoder+imu+hall".into(),
-            wheel_travel_std_ratio: 0.02,
-            gyro_rate_std_dps: 0.1,
-            gyro_bias_walk_dps_per_sqrt_s: 0.005,
-            initial_position_std_m: 0.005,
-            initial_heading_std_deg: 0.5,
-            initial_gyro_bias_std_dps: 0.05,
-            hall_along_std_m: 0.003,
-            hall_lateral_std_m: 0.003,
-            heading_fix_std_floor_deg: 0.2,
-            magnet_gate_chi2: 13.8,
-            heading_gate_chi2: 10.8,
-            heading_fix_max_turn_deg: 3.0,
-            zero_velocity_bias: true,
-            goal_tolerance_m: 0.01,
-            encoder_stale_after_s: 0.05,
-            gyro_stale_after_s: 0.05,
-            degraded_speed_ratio: 0.5,
-            start_standstill_s: 2.0,
+            mode: e.mode.name().into(),
+            wheel_travel_std_ratio: e.wheel_travel_std_ratio,
+            gyro_rate_std_dps: degrees(e.gyro_rate_std_radps),
+            gyro_bias_walk_dps_per_sqrt_s: degrees(e.gyro_bias_walk_radps_per_sqrt_s),
+            initial_position_std_m: e.initial_position_std_m,
+            initial_heading_std_deg: degrees(e.initial_heading_std_rad),
+            initial_gyro_bias_std_dps: degrees(e.initial_gyro_bias_std_radps),
+            hall_along_std_m: e.hall_along_std_m,
+            hall_lateral_std_m: e.hall_lateral_std_m,
+            heading_fix_std_floor_deg: degrees(e.heading_fix_std_floor_rad),
+            magnet_gate_chi2: e.magnet_gate_chi2,
+            heading_gate_chi2: e.heading_gate_chi2,
+            heading_fix_max_turn_deg: degrees(e.heading_fix_max_turn_rad),
+            magnet_search_radius_m: e.magnet_search_radius_m,
+            zero_velocity_bias: e.zero_velocity_bias,
+            goal_tolerance_m: c.controller.goal_tolerance_m,
+            encoder_stale_after_s: seconds(c.encoder_stale_after_us),
+            gyro_stale_after_s: seconds(c.gyro_stale_after_us),
+            degraded_speed_ratio: c.degraded_speed_ratio,
+            start_standstill_s: seconds(c.start_standstill_us),
         }
     }
 }
 
 impl Default for ControllerSpec {
     fn default() -> Self {
-        Self { k1: 1.0, k2: 25.0, k3: 3.0 }
+        let c = core().controller;
+        Self {
+            k1: c.gains.k1_per_s,
+            k2: c.gains.k2_per_m2,
+            k3: c.gains.k3_per_s,
+            min_damping_ratio: c.min_damping_ratio,
+            curvature_preview_s: c.curvature_preview_s,
+            stop_tolerance_m: c.stop_tolerance_m,
+            settle_speed_mps: c.settle_speed_mps,
+        }
     }
 }
 
 impl Default for WeightsSpec {
     fn default() -> Self {
-        Self { target: 5.0, current: 2.0, previous: 2.0 }
+        let w = core().avoidance.vfh.weights;
+        Self { target: w.target, current: w.current, previous: w.previous }
     }
 }
 
 impl Default for AvoidanceSpec {
     fn default() -> Self {
+        let a = core().avoidance;
+        let v = a.vfh;
         Self {
-            enabled: false,
-            grid_cells: 81,
-            cell_m: 0.1,
-            window_cells: 33,
-            sector_deg: 5.0,
-            wide_opening_sectors: 16,
+            enabled: a.enabled,
+            grid_cells: v.grid_cells as u32,
+            cell_m: v.cell_m,
+            window_cells: v.window_cells as u32,
+            sector_deg: 360.0 / v.sectors as f64,
+            wide_opening_sectors: v.wide_opening_sectors as u32,
             weights: WeightsSpec::default(),
-            safety_distance_m: 0.1,
-            threshold_low: 2000.0,
-            threshold_high: 7000.0,
-            blocking_certainty: 3,
-            lookahead_m: 1.0,
-            trigger_distance_m: 0.6,
-            slow_clearance_m: 0.3,
-            min_speed_mps: 0.05,
-            sonar_stale_after_s: 0.5,
-            max_faulty_sensors: 4,
-            heading_gain_per_s: 2.0,
-            max_detour_deg: 110.0,
+            safety_distance_m: v.safety_distance_m,
+            threshold_low: v.threshold_low,
+            threshold_high: v.threshold_high,
+            blocking_certainty: v.blocking_certainty as u32,
+            lookahead_m: a.lookahead_m,
+            trigger_distance_m: a.trigger_distance_m,
+            slow_clearance_m: a.slow_clearance_m,
+            min_speed_mps: a.min_speed_mps,
+            sonar_stale_after_s: seconds(a.stale_after_us),
+            max_faulty_sensors: a.max_faulty_sensors as u32,
+            heading_gain_per_s: a.heading_gain_per_s,
+            max_detour_deg: degrees(a.max_detour_rad),
+            b_per_m2: v.b_per_m2,
+            progress_behind_m: a.progress_behind_m,
+            progress_ahead_m: a.progress_ahead_m,
+            end_of_route_m: a.end_of_route_m,
         }
     }
 }

@@ -11,10 +11,10 @@ mod validate;
 pub use build::Prepared;
 pub use load::{load_file, load_str, Override, ScenarioError, PAPER_LAB, PAPER_LAB_TOML};
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// A whole scenario file.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
     pub name: String,
@@ -36,7 +36,7 @@ pub struct Scenario {
     pub obstacles: Vec<ObstacleSpec>,
 }
 
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSpec {
     pub wheel_base_m: f64,
@@ -52,7 +52,7 @@ pub struct RobotSpec {
     pub radius_m: f64,
 }
 
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PoseSpec {
     pub x_m: f64,
@@ -61,7 +61,7 @@ pub struct PoseSpec {
     pub heading_deg: f64,
 }
 
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PointSpec {
     pub x_m: f64,
@@ -70,7 +70,7 @@ pub struct PointSpec {
 
 /// `{ line_m }` or `{ arc_radius_m, turn_deg }`: checked in validation, so that a wrong mix gets
 /// a precise message.
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SegmentToml {
     pub line_m: Option<f64>,
@@ -78,7 +78,7 @@ pub struct SegmentToml {
     pub turn_deg: Option<f64>,
 }
 
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RouteSpec {
     pub start: PoseSpec,
@@ -89,14 +89,14 @@ pub struct RouteSpec {
     pub decel_distance_m: f64,
 }
 
-#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct MapSpec {
     #[serde(default)]
     pub magnets: Vec<MagnetSpec>,
 }
 
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct MagnetSpec {
     pub name: String,
@@ -104,7 +104,7 @@ pub struct MagnetSpec {
     pub y_m: f64,
 }
 
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SensorsSpec {
     pub encoders: EncodersSpec,
@@ -114,7 +114,7 @@ pub struct SensorsSpec {
     pub ultrasonic: UltrasonicSpec,
 }
 
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct EncodersSpec {
     pub ticks_per_rev: u32,
@@ -125,7 +125,7 @@ pub struct EncodersSpec {
     pub slip_std: f64,
 }
 
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ImuSpec {
     pub rate_hz: f64,
@@ -137,7 +137,7 @@ pub struct ImuSpec {
     pub gyro_bias_walk_dps_per_sqrt_s: f64,
 }
 
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct HallBarSpec {
     pub rate_hz: f64,
@@ -151,7 +151,7 @@ pub struct HallBarSpec {
     pub field_radius_m: f64,
 }
 
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct UltrasonicSpec {
     pub count: u32,
@@ -170,7 +170,7 @@ pub struct UltrasonicSpec {
     pub phantom_probability: f64,
 }
 
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct EstimatorSpec {
     pub mode: String,
@@ -186,6 +186,7 @@ pub struct EstimatorSpec {
     pub magnet_gate_chi2: f64,
     pub heading_gate_chi2: f64,
     pub heading_fix_max_turn_deg: f64,
+    pub magnet_search_radius_m: f64,
     pub zero_velocity_bias: bool,
     pub goal_tolerance_m: f64,
     pub encoder_stale_after_s: f64,
@@ -194,15 +195,19 @@ pub struct EstimatorSpec {
     pub start_standstill_s: f64,
 }
 
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControllerSpec {
     pub k1: f64,
     pub k2: f64,
     pub k3: f64,
+    pub min_damping_ratio: f64,
+    pub curvature_preview_s: f64,
+    pub stop_tolerance_m: f64,
+    pub settle_speed_mps: f64,
 }
 
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct WeightsSpec {
     pub target: f64,
@@ -210,7 +215,7 @@ pub struct WeightsSpec {
     pub previous: f64,
 }
 
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct AvoidanceSpec {
     pub enabled: bool,
@@ -232,9 +237,13 @@ pub struct AvoidanceSpec {
     pub max_faulty_sensors: u32,
     pub heading_gain_per_s: f64,
     pub max_detour_deg: f64,
+    pub b_per_m2: f64,
+    pub progress_behind_m: f64,
+    pub progress_ahead_m: f64,
+    pub end_of_route_m: f64,
 }
 
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ObstacleSpec {
     pub circle: Option<CircleSpec>,
@@ -242,7 +251,7 @@ pub struct ObstacleSpec {
     pub box_: Option<BoxSpec>,
 }
 
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct CircleSpec {
     pub x_m: f64,
@@ -250,7 +259,7 @@ pub struct CircleSpec {
     pub radius_m: f64,
 }
 
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct BoxSpec {
     pub x_m: f64,

@@ -1,9 +1,12 @@
 //! The checks a scenario must pass before anything runs (CONTRACT.md, "Refused before anything
 //! runs"). Each failure names the key's dotted path and what was expected.
 
-use super::build::{build_profile, build_route};
+use super::build::{build_profile, build_route, profile_key};
 use super::Scenario;
-use waymark_core::navigator::EstimatorMode;
+use waymark_core::hall::MAX_BAR_SENSORS;
+use waymark_core::navigator::{EstimatorMode, MAX_RANGE_SENSORS};
+use waymark_core::vfh::grid::MAX_GRID_CELLS;
+use waymark_core::vfh::polar::MAX_WINDOW_CELLS;
 
 type Check = Result<(), (String, String)>;
 
@@ -57,6 +60,10 @@ pub fn validate(s: &Scenario) -> Check {
     positive("controller.k1", c.k1)?;
     positive("controller.k2", c.k2)?;
     positive("controller.k3", c.k3)?;
+    non_negative("controller.min_damping_ratio", c.min_damping_ratio)?;
+    non_negative("controller.curvature_preview_s", c.curvature_preview_s)?;
+    positive("controller.stop_tolerance_m", c.stop_tolerance_m)?;
+    positive("controller.settle_speed_mps", c.settle_speed_mps)?;
     avoidance(s)?;
     obstacles(s)
 }
@@ -106,7 +113,7 @@ fn route(s: &Scenario) -> Check {
             format!("at most robot.max_speed_mps = {}", s.robot.max_speed_mps),
         );
     }
-    let built = build_route(r).map_err(|e| ("route.segments".to_string(), e))?;
+    let built = build_route(r).map_err(|e| ("route.segments".to_string(), e.to_string()))?;
     let end = built.end_pose();
     let off = ((end.x_m - r.goal.x_m).powi(2) + (end.y_m - r.goal.y_m).powi(2)).sqrt();
     if off > 1e-3 {
@@ -118,7 +125,7 @@ fn route(s: &Scenario) -> Check {
             ),
         );
     }
-    build_profile(s, &built).map(|_| ()).map_err(|(key, e)| (key.to_string(), e))
+    build_profile(s, &built).map(|_| ()).map_err(|e| (profile_key(&e).to_string(), e.to_string()))
 }
 
 fn sensors(s: &Scenario) -> Check {
@@ -139,14 +146,23 @@ fn sensors(s: &Scenario) -> Check {
     non_negative("sensors.imu.gyro_bias_walk_dps_per_sqrt_s", imu.gyro_bias_walk_dps_per_sqrt_s)?;
     let h = &s.sensors.hall_bar;
     positive("sensors.hall_bar.rate_hz", h.rate_hz)?;
-    if h.count == 0 || h.count > 32 {
-        return fail("sensors.hall_bar.count", format!("a count in 1..=32, found {}", h.count));
+    if h.count == 0 || h.count > MAX_BAR_SENSORS as u32 {
+        return fail(
+            "sensors.hall_bar.count",
+            format!("a count in 1..={MAX_BAR_SENSORS}, found {}", h.count),
+        );
     }
     positive("sensors.hall_bar.pitch_m", h.pitch_m)?;
     positive("sensors.hall_bar.field_radius_m", h.field_radius_m)?;
     let u = &s.sensors.ultrasonic;
     if u.count == 0 {
         return fail("sensors.ultrasonic.count", "a count > 0");
+    }
+    if u.count as usize > MAX_RANGE_SENSORS {
+        return fail(
+            "sensors.ultrasonic.count",
+            format!("at most {MAX_RANGE_SENSORS} sensors, found {}", u.count),
+        );
     }
     if u.count as usize != u.angles_deg.len() {
         return fail(
@@ -193,6 +209,7 @@ fn estimator(s: &Scenario) -> Check {
         ("magnet_gate_chi2", e.magnet_gate_chi2),
         ("heading_gate_chi2", e.heading_gate_chi2),
         ("heading_fix_max_turn_deg", e.heading_fix_max_turn_deg),
+        ("magnet_search_radius_m", e.magnet_search_radius_m),
         ("goal_tolerance_m", e.goal_tolerance_m),
         ("encoder_stale_after_s", e.encoder_stale_after_s),
         ("gyro_stale_after_s", e.gyro_stale_after_s),
@@ -208,13 +225,17 @@ fn estimator(s: &Scenario) -> Check {
 
 fn avoidance(s: &Scenario) -> Check {
     let a = &s.avoidance;
-    if a.grid_cells == 0 || a.grid_cells % 2 == 0 || a.grid_cells > 255 {
-        return fail("avoidance.grid_cells", format!("an odd count in 1..=255, found {}", a.grid_cells));
+    if a.grid_cells == 0 || a.grid_cells % 2 == 0 || a.grid_cells as usize > MAX_GRID_CELLS {
+        return fail(
+            "avoidance.grid_cells",
+            format!("an odd count in 1..={MAX_GRID_CELLS}, found {}", a.grid_cells),
+        );
     }
-    if a.window_cells == 0 || a.window_cells % 2 == 0 || a.window_cells > a.grid_cells {
+    let most_window = MAX_WINDOW_CELLS.min(a.grid_cells as usize);
+    if a.window_cells == 0 || a.window_cells % 2 == 0 || a.window_cells as usize > most_window {
         return fail(
             "avoidance.window_cells",
-            format!("an odd count ≤ grid_cells, found {}", a.window_cells),
+            format!("an odd count ≤ grid_cells and ≤ {MAX_WINDOW_CELLS}, found {}", a.window_cells),
         );
     }
     positive("avoidance.cell_m", a.cell_m)?;
@@ -250,15 +271,10 @@ fn avoidance(s: &Scenario) -> Check {
     positive("avoidance.sonar_stale_after_s", a.sonar_stale_after_s)?;
     positive("avoidance.heading_gain_per_s", a.heading_gain_per_s)?;
     positive("avoidance.max_detour_deg", a.max_detour_deg)?;
-    if a.grid_cells > 129 {
-        return fail("avoidance.grid_cells", format!("at most 129 cells, found {}", a.grid_cells));
-    }
-    if a.window_cells > 41 {
-        return fail("avoidance.window_cells", format!("at most 41 cells, found {}", a.window_cells));
-    }
-    if s.sensors.ultrasonic.count > 32 {
-        return fail("sensors.ultrasonic.count", "at most 32 sensors");
-    }
+    positive("avoidance.b_per_m2", a.b_per_m2)?;
+    non_negative("avoidance.progress_behind_m", a.progress_behind_m)?;
+    positive("avoidance.progress_ahead_m", a.progress_ahead_m)?;
+    non_negative("avoidance.end_of_route_m", a.end_of_route_m)?;
     Ok(())
 }
 

@@ -1,0 +1,231 @@
+//! The estimator: readings in, the filter's estimate and typed outcomes out.
+//!
+//! Inputs: stamped encoder counts, gyro rates and Hall patterns ([`Reading`](super::Reading)),
+//! and whether the navigator last commanded the robot to stand. Outputs: the EKF
+//! ([`crate::ekf`]) with the estimate, the measured forward speed, its [`Counters`], and events
+//! (readings dropped, magnets accepted or rejected, heading fixes, the gyro bias calibrated).
+//!
+//! - Gyro readings are checked (finite, in order) and accumulate the interval's mean rate.
+//! - An encoder reading closes the interval since the previous one: wheel travels from the
+//!   count differences times πD/N, heading change from the gyro's mean rate minus the bias (or
+//!   from the encoders in `encoder` mode, when no gyro sample came, or while standing), and one
+//!   prediction over the stamps' difference. Each wheel's travel σ is k·|Δ| plus the count
+//!   quantisation πD/(N√12).
+//! - Standing: no count moved for [`STILL_INTERVALS_BEFORE_STANDING`] intervals while commanded
+//!   still (a robot braking from a slow turn can show no count for a few intervals while it
+//!   still turns). A standing robot holds its heading, and what the gyro reads is its bias: a
+//!   bias-only zero-velocity update (σ² = σ_ω²/n for n samples) calibrates it.
+//! - Hall patterns feed the crossing detector and the magnet fixes ([`super::magnets`]).
+
+use super::config::{EstimatorConfig, NavigatorConfig};
+use crate::ekf::{Ekf, HeadingSource, ProcessNoise};
+use crate::events::{DropReason, Event, EventSink, Sensor};
+use crate::geometry::{Point, Pose};
+use crate::hall::BarGeometry;
+use crate::Stamp;
+use nalgebra::{Matrix1, RowVector4, Vector1};
+
+/// Encoder intervals with no count moved, while commanded still, before the robot counts as
+/// standing (heading held, gyro bias calibrated).
+pub const STILL_INTERVALS_BEFORE_STANDING: u32 = 10;
+
+/// Zero-velocity updates after which the calibrated bias is reported (once per standstill).
+const STILL_SAMPLES_REPORTED: u32 = 100;
+
+/// Counts of what the estimator did with its readings.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Counters {
+    /// Encoder readings dropped (out of order).
+    pub dropped_encoders: u32,
+    /// Gyro readings dropped (non-finite or out of order).
+    pub dropped_gyro: u32,
+    /// Hall patterns dropped.
+    pub dropped_hall: u32,
+    /// Crossings the decoder reported.
+    pub crossings_detected: u32,
+    /// Crossings used for a magnet fix.
+    pub magnets_accepted: u32,
+    /// Crossings rejected.
+    pub magnets_rejected: u32,
+    /// Heading fixes made.
+    pub heading_fixes: u32,
+    /// Range readings dropped (counted by avoidance's sensor health).
+    pub dropped_range: u32,
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+struct GyroWindow {
+    rate_sum_radps: f64,
+    samples: u32,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct EncoderSample {
+    stamp: Stamp,
+    left_ticks: i64,
+    right_ticks: i64,
+}
+
+/// The estimator (module docs).
+pub struct Estimator<'a> {
+    pub(super) config: EstimatorConfig,
+    pub(super) bar: BarGeometry,
+    pub(super) magnets: &'a [Point],
+    pub(super) ekf: Ekf,
+    pub(super) counters: Counters,
+    pub(super) crossing: super::magnets::CrossingTrack,
+    process: ProcessNoise,
+    wheel_base_m: f64,
+    travel_per_count_m: f64,
+    last_encoders: Option<EncoderSample>,
+    last_gyro: Option<Stamp>,
+    gyro: GyroWindow,
+    commanded_still: bool,
+    still_intervals: u32,
+    still_samples: u32,
+    speed_mps: f64,
+}
+
+impl<'a> Estimator<'a> {
+    /// An estimator at `start`, with the magnets it knows of.
+    pub fn new(config: &NavigatorConfig, start: Pose, magnets: &'a [Point]) -> Self {
+        let e = config.estimator;
+        let travel_per_count_m = config.travel_per_tick_m();
+        Self {
+            config: e,
+            bar: config.bar,
+            magnets,
+            ekf: Ekf::new(
+                start,
+                e.initial_position_std_m,
+                e.initial_heading_std_rad,
+                e.initial_gyro_bias_std_radps,
+            ),
+            counters: Counters::default(),
+            crossing: super::magnets::CrossingTrack::default(),
+            process: ProcessNoise {
+                wheel_travel_std_ratio: e.wheel_travel_std_ratio,
+                wheel_travel_std_floor_m: travel_per_count_m / libm::sqrt(12.0),
+                gyro_rate_std_radps: e.gyro_rate_std_radps,
+                gyro_bias_walk_radps_per_sqrt_s: e.gyro_bias_walk_radps_per_sqrt_s,
+            },
+            wheel_base_m: config.drive.wheel_base_m,
+            travel_per_count_m,
+            last_encoders: None,
+            last_gyro: None,
+            gyro: GyroWindow::default(),
+            commanded_still: false,
+            still_intervals: 0,
+            still_samples: 0,
+            speed_mps: 0.0,
+        }
+    }
+
+    /// The filter.
+    pub fn ekf(&self) -> &Ekf {
+        &self.ekf
+    }
+
+    /// The estimated pose.
+    pub fn pose(&self) -> Pose {
+        self.ekf.pose()
+    }
+
+    /// What the estimator did with its readings.
+    pub fn counters(&self) -> Counters {
+        self.counters
+    }
+
+    /// Forward speed over the last encoder interval, m/s.
+    pub fn speed_mps(&self) -> f64 {
+        self.speed_mps
+    }
+
+    /// Stamp of the last encoder reading used.
+    pub fn last_encoders(&self) -> Option<Stamp> {
+        self.last_encoders.map(|e| e.stamp)
+    }
+
+    /// Stamp of the last gyro reading used.
+    pub fn last_gyro(&self) -> Option<Stamp> {
+        self.last_gyro
+    }
+
+    /// Tells the estimator whether the robot has been commanded to stand (the condition of a
+    /// zero-velocity update).
+    pub fn set_commanded_still(&mut self, still: bool) {
+        self.commanded_still = still;
+    }
+
+    /// A gyro reading.
+    pub fn on_gyro(&mut self, stamp: Stamp, rate: f64, events: &mut impl EventSink) {
+        let reason = if !self.config.mode.uses_gyro() {
+            return;
+        } else if !rate.is_finite() {
+            DropReason::NonFinite
+        } else if self.last_gyro.is_some_and(|last| stamp < last) {
+            DropReason::OutOfOrder
+        } else {
+            self.gyro.rate_sum_radps += rate;
+            self.gyro.samples += 1;
+            self.last_gyro = Some(stamp);
+            return;
+        };
+        self.counters.dropped_gyro += 1;
+        events.emit(stamp, Event::ReadingDropped { sensor: Sensor::Gyro, reason });
+    }
+
+    /// An encoder reading: closes the interval since the previous one (module docs).
+    pub fn on_encoders(&mut self, stamp: Stamp, left: i64, right: i64, events: &mut impl EventSink) {
+        let sample = EncoderSample { stamp, left_ticks: left, right_ticks: right };
+        let Some(last) = self.last_encoders else {
+            self.last_encoders = Some(sample);
+            self.gyro = GyroWindow::default();
+            return;
+        };
+        if stamp <= last.stamp {
+            self.counters.dropped_encoders += 1;
+            let reason = DropReason::OutOfOrder;
+            return events.emit(stamp, Event::ReadingDropped { sensor: Sensor::Encoders, reason });
+        }
+        self.last_encoders = Some(sample);
+        let dt_s = crate::seconds_between(last.stamp, stamp);
+        let per_count = self.travel_per_count_m;
+        let left_m = left.wrapping_sub(last.left_ticks) as f64 * per_count;
+        let right_m = right.wrapping_sub(last.right_ticks) as f64 * per_count;
+        self.speed_mps = 0.5 * (left_m + right_m) / dt_s;
+        let window = core::mem::take(&mut self.gyro);
+        let moved = left != last.left_ticks || right != last.right_ticks;
+        let still = !moved && self.commanded_still;
+        self.still_intervals = if still { self.still_intervals.saturating_add(1) } else { 0 };
+        let standing = self.still_intervals >= STILL_INTERVALS_BEFORE_STANDING;
+        let gyro_rate = (window.samples > 0).then(|| window.rate_sum_radps / window.samples as f64);
+        let heading = match gyro_rate {
+            Some(mean_rate_radps) if !standing => HeadingSource::Gyro { mean_rate_radps },
+            _ => HeadingSource::Encoders,
+        };
+        let before = self.ekf.pose();
+        self.ekf.predict(&self.process, self.wheel_base_m, left_m, right_m, heading, dt_s);
+        self.crossing.on_motion(before, self.ekf.pose());
+        match gyro_rate {
+            Some(rate) if self.config.zero_velocity_bias && standing => {
+                self.calibrate_bias(stamp, rate, window.samples, events)
+            }
+            _ => self.still_samples = 0,
+        }
+    }
+
+    /// Zero-velocity update: only the bias is corrected, so a standing robot's pose does not move.
+    fn calibrate_bias(&mut self, stamp: Stamp, mean_rate: f64, samples: u32, events: &mut impl EventSink) {
+        let std = self.config.gyro_rate_std_radps;
+        let r = Matrix1::new(std * std / samples as f64);
+        let h = RowVector4::new(0.0, 0.0, 0.0, 1.0);
+        let innovation = Vector1::new(mean_rate - self.ekf.gyro_bias_radps());
+        let gate = self.config.heading_gate_chi2;
+        let applied = self.ekf.update_masked(&innovation, &h, &r, gate, [false, false, false, true]).is_ok();
+        self.still_samples = if applied { self.still_samples + 1 } else { 0 };
+        if self.still_samples == STILL_SAMPLES_REPORTED {
+            events.emit(stamp, Event::GyroBiasCalibrated { bias_radps: self.ekf.gyro_bias_radps() });
+        }
+    }
+}

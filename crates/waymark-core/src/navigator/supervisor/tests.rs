@@ -1,0 +1,162 @@
+//! The supervisor's table: every mode × every cause → the next mode and the event, written out
+//! by hand from the rules in the module docs.
+
+use super::*;
+
+const SPIN: Manoeuvre = Manoeuvre::Spinning { until: 5, omega_radps: 0.6 };
+const BACK: Manoeuvre = Manoeuvre::BackingUp { from: Point { x_m: 1.0, y_m: 2.0 } };
+const STEER: Mode = Mode::Avoiding(Manoeuvre::Steering);
+
+fn modes() -> [Mode; 10] {
+    [
+        Mode::Calibrating,
+        Mode::Tracking,
+        STEER,
+        Mode::Avoiding(SPIN),
+        Mode::Avoiding(BACK),
+        Mode::Settling,
+        Mode::Arrived,
+        Mode::Stopped(StopReason::Blocked),
+        Mode::Stopped(StopReason::RangeSensorsFaulty),
+        Mode::Stopped(StopReason::EncodersStale),
+    ]
+}
+
+fn causes() -> [Cause; 13] {
+    [
+        Cause::CalibrationDone,
+        Cause::ReferenceFinished,
+        Cause::GoalReached,
+        Cause::PathBlocked,
+        Cause::PathClear,
+        Cause::NoWayThrough,
+        Cause::WayFound,
+        Cause::Recovery(SPIN),
+        Cause::Recovery(BACK),
+        Cause::ManoeuvreDone,
+        Cause::Fault(StopReason::EncodersStale),
+        Cause::FaultCleared(StopReason::EncodersStale),
+        Cause::Fault(StopReason::RangeSensorsFaulty),
+    ]
+}
+
+/// The expected (next mode, event, retime) of a mode change, by hand; `None`: nothing happens.
+fn expected(mode: Mode, cause: Cause) -> Option<(Mode, Event, bool)> {
+    use Cause as C;
+    use Mode as M;
+    let stale = StopReason::EncodersStale;
+    let faulty = StopReason::RangeSensorsFaulty;
+    let blocked = StopReason::Blocked;
+    match (mode, cause) {
+        (M::Calibrating, C::CalibrationDone) => Some((M::Tracking, Event::Started, false)),
+        (M::Tracking, C::ReferenceFinished) => Some((M::Settling, Event::ReferenceFinished, false)),
+        (M::Settling, C::GoalReached) => Some((M::Arrived, Event::Arrived, false)),
+        (M::Tracking | M::Settling, C::PathBlocked) => Some((STEER, Event::AvoidanceEntered, false)),
+        (M::Avoiding(_) | M::Stopped(StopReason::Blocked), C::PathClear) => {
+            Some((M::Tracking, Event::AvoidanceLeft, true))
+        }
+        (M::Avoiding(_), C::NoWayThrough) => {
+            Some((M::Stopped(blocked), Event::Stopped { reason: blocked }, false))
+        }
+        (M::Stopped(StopReason::Blocked), C::WayFound) => {
+            Some((STEER, Event::Resumed { from: blocked }, false))
+        }
+        (M::Stopped(StopReason::Blocked), C::Recovery(SPIN)) => {
+            Some((M::Avoiding(SPIN), Event::LookingRound, false))
+        }
+        (M::Stopped(StopReason::Blocked), C::Recovery(BACK)) => {
+            Some((M::Avoiding(BACK), Event::BackingUp, false))
+        }
+        (M::Avoiding(SPIN) | M::Avoiding(BACK), C::ManoeuvreDone) => {
+            Some((STEER, Event::RecoveryDone, false))
+        }
+        // Encoders stale outranks blocked and faulty range sensors, and stops every moving mode.
+        (M::Arrived | M::Stopped(StopReason::EncodersStale), C::Fault(StopReason::EncodersStale)) => None,
+        (_, C::Fault(StopReason::EncodersStale)) => {
+            Some((M::Stopped(stale), Event::Stopped { reason: stale }, false))
+        }
+        (M::Stopped(StopReason::EncodersStale), C::FaultCleared(StopReason::EncodersStale)) => {
+            Some((M::Tracking, Event::Resumed { from: stale }, true))
+        }
+        (
+            M::Arrived | M::Stopped(StopReason::EncodersStale | StopReason::RangeSensorsFaulty),
+            C::Fault(StopReason::RangeSensorsFaulty),
+        ) => None,
+        (_, C::Fault(StopReason::RangeSensorsFaulty)) => {
+            Some((M::Stopped(faulty), Event::Stopped { reason: faulty }, false))
+        }
+        _ => None,
+    }
+}
+
+#[test]
+fn every_mode_and_cause_gives_the_tabled_mode_and_event() {
+    let mut changes = 0;
+    for mode in modes() {
+        for cause in causes() {
+            let state = State { mode, slowed: Slowdowns::default() };
+            let t = transition(state, cause);
+            match expected(mode, cause) {
+                Some((next, event, retime)) => {
+                    changes += 1;
+                    assert_eq!(t.next.mode, next, "{mode:?} × {cause:?}");
+                    assert_eq!(t.event, Some(event), "{mode:?} × {cause:?}");
+                    assert_eq!(t.retime, retime, "{mode:?} × {cause:?}");
+                }
+                None => {
+                    assert_eq!(t.next, state, "{mode:?} × {cause:?} must change nothing");
+                    assert_eq!(t.event, None, "{mode:?} × {cause:?} must emit nothing");
+                }
+            }
+        }
+    }
+    // Counted by hand from the table above: 1 + 1 + 1 + 2 + 4 + 3 + 1 + 1 + 1 + 2 + 8 + 1 + 7.
+    assert_eq!(changes, 33);
+}
+
+#[test]
+fn slow_downs_are_added_and_removed_once_each_with_their_event() {
+    let mut state = State { mode: Mode::Tracking, slowed: Slowdowns::default() };
+    let gyro = SlowReason::GyroStale;
+    let range = SlowReason::RangeSensorsDegraded;
+    let t = transition(state, Cause::Slow(gyro));
+    assert_eq!(t.event, Some(Event::Slowed { reason: gyro }));
+    state = t.next;
+    assert!(state.slowed.contains(gyro) && !state.slowed.contains(range));
+    // Raised again while it holds: nothing.
+    assert_eq!(transition(state, Cause::Slow(gyro)).event, None);
+    state = transition(state, Cause::Slow(range)).next;
+    let t = transition(state, Cause::SlowCleared(gyro));
+    assert_eq!(t.event, Some(Event::Recovered { reason: gyro }));
+    assert!(!t.next.slowed.contains(gyro) && t.next.slowed.contains(range) && t.next.slowed.any());
+    assert_eq!(t.next.mode, Mode::Tracking);
+    assert_eq!(transition(t.next, Cause::SlowCleared(gyro)).event, None);
+}
+
+#[test]
+fn an_invalid_estimate_outranks_every_stop_and_never_clears_by_another_reason() {
+    let invalid = StopReason::EstimateInvalid;
+    let state = State { mode: Mode::Stopped(StopReason::EncodersStale), slowed: Slowdowns::default() };
+    let t = transition(state, Cause::Fault(invalid));
+    assert_eq!(t.next.mode, Mode::Stopped(invalid));
+    for cause in causes() {
+        if cause != Cause::Fault(invalid) {
+            assert_eq!(transition(t.next, cause).next.mode, Mode::Stopped(invalid), "{cause:?}");
+        }
+    }
+}
+
+#[test]
+fn the_supervisor_records_when_a_mode_was_entered_and_the_retime() {
+    let mut sup = Supervisor::new(true);
+    let mut events = 0;
+    let mut sink = |_: Stamp, _: Event| events += 1;
+    assert!(sup.apply(100, Cause::CalibrationDone, &mut sink));
+    assert!(!sup.apply(200, Cause::CalibrationDone, &mut sink));
+    assert_eq!((sup.mode(), sup.entered_us()), (Mode::Tracking, 100));
+    sup.apply(300, Cause::PathBlocked, &mut sink);
+    assert!(!sup.take_retime());
+    sup.apply(400, Cause::PathClear, &mut sink);
+    assert!(sup.take_retime() && !sup.take_retime());
+    assert_eq!(events, 3);
+}
