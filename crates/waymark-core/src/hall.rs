@@ -53,6 +53,18 @@ pub enum PatternError {
     UnknownBits,
 }
 
+impl core::fmt::Display for PatternError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            Self::Empty => "no sensor set",
+            Self::Split => "set bits with a gap between them (two magnets, or a faulty sensor)",
+            Self::UnknownBits => "bits set beyond the bar's sensor count",
+        })
+    }
+}
+
+impl core::error::Error for PatternError {}
+
 impl BarGeometry {
     /// Left offset of sensor `i` from the bar centre, metres.
     pub fn sensor_offset_m(&self, i: u8) -> f64 {

@@ -1,5 +1,5 @@
 use super::*;
-use crate::events::{DropReason, Event, Sensor};
+use crate::events::{DropReason, Event, Sensor, SlowReason};
 use crate::geometry::Pose;
 use crate::hall::BarGeometry;
 use crate::kinematics::DiffDrive;
@@ -156,4 +156,91 @@ fn standing_at_the_start_calibrates_the_gyro_bias_and_holds_the_heading() {
     // the robot counts as standing, it integrates at most 0.0008 rad/s for 0.1 s).
     assert!(nav.estimate().pose().heading_rad.abs() <= 0.0008 * 0.11);
     assert!(log.any(|e| matches!(e, Event::GyroBiasCalibrated { .. })));
+}
+
+#[test]
+fn silent_range_sensors_stop_the_robot_and_the_step_reports_that_mode() {
+    let (route, profile) = straight();
+    let mut config = config(EstimatorMode::Encoder);
+    config.avoidance.enabled = true;
+    let mut nav = Navigator::new(config, &route, profile, &[]);
+    let mut log = Log::default();
+    let mut last = None;
+    // Encoders fresh every 10 ms, no range reading ever: after stale_after (0.5 s) all 12 are
+    // faulty, more than max_faulty_sensors (4).
+    for k in 0..80u64 {
+        let stamp = k * 10_000;
+        nav.handle(Reading::Encoders { stamp, left_ticks: 0, right_ticks: 0 }, &mut log);
+        last = Some(nav.control(stamp, &mut log));
+        if k == 40 {
+            assert_eq!(nav.mode(), Mode::Tracking, "fresh for 0.4 s");
+        }
+    }
+    let step = last.unwrap();
+    assert_eq!(step.mode, Mode::Stopped(StopReason::RangeSensorsFaulty));
+    assert_eq!(step.wheels, WheelSpeeds::default());
+    let stops = log.0.iter().filter(|(_, e)| matches!(e, Event::Stopped { .. })).count();
+    assert_eq!(stops, 1, "one stop event, raised once");
+    let (stamp, _) = log.0.iter().find(|(_, e)| matches!(e, Event::Stopped { .. })).unwrap();
+    assert_eq!(*stamp, 510_000, "first tick past 0.5 s");
+    assert!(log.any(|e| *e == Event::Slowed { reason: SlowReason::RangeSensorsDegraded }));
+}
+
+#[test]
+fn resumed_says_which_stop_ended() {
+    let (route, profile) = straight();
+    let mut nav = Navigator::new(config(EstimatorMode::Encoder), &route, profile, &[]);
+    let mut log = Log::default();
+    nav.handle(Reading::Encoders { stamp: 0, left_ticks: 0, right_ticks: 0 }, &mut log);
+    nav.control(0, &mut log);
+    nav.control(200_000, &mut log);
+    nav.handle(Reading::Encoders { stamp: 210_000, left_ticks: 0, right_ticks: 0 }, &mut log);
+    let step = nav.control(210_000, &mut log);
+    assert_eq!(step.mode, Mode::Tracking);
+    assert!(log.any(|e| *e == Event::Resumed { from: StopReason::EncodersStale }));
+}
+
+/// Closed loop on perfect kinematics: wheels do what they are told, encoders count exactly.
+fn drive_to_rest(mut nav: Navigator<'_>, max_s: u64) -> (Pose, Log) {
+    let mut log = Log::default();
+    let mut pose = Pose::new(0.0, 0.0, 0.0);
+    let per_count = core::f64::consts::PI * 0.15 / 4096.0;
+    let (mut left_m, mut right_m) = (0.0f64, 0.0f64);
+    let dt_us = 10_000u64;
+    for k in 0..(max_s * 100) {
+        let stamp = k * dt_us;
+        let counts = |m: f64| (m / per_count).floor() as i64;
+        nav.handle(
+            Reading::Encoders { stamp, left_ticks: counts(left_m), right_ticks: counts(right_m) },
+            &mut log,
+        );
+        let step = nav.control(stamp, &mut log);
+        if step.mode == Mode::Arrived {
+            return (pose, log);
+        }
+        let dt = dt_us as f64 * 1e-6;
+        let (l, r) = (step.wheels.left_mps * dt, step.wheels.right_mps * dt);
+        left_m += l;
+        right_m += r;
+        pose = crate::kinematics::integrate_arc(pose, 0.5 * (l + r), (r - l) / 0.47);
+    }
+    panic!("no arrival in {max_s} s; mode {:?}", nav.mode());
+}
+
+#[test]
+fn the_robot_comes_to_rest_on_the_goal_its_estimate_gives() {
+    let (route, profile) = straight();
+    let nav = Navigator::new(config(EstimatorMode::Encoder), &route, profile, &[]);
+    let (pose, log) = drive_to_rest(nav, 60);
+    // The stop rule: along the goal's heading within stop_tolerance_m (1 mm) of (3, 0); with
+    // exact odometry the truth is there too, to a count (0.115 mm).
+    assert!((pose.x_m - 3.0).abs() <= 0.001 + 1.2e-4, "x {}", pose.x_m);
+    assert!(pose.y_m.abs() < 1e-3, "y {}", pose.y_m);
+    let order: Vec<&Event> = log
+        .0
+        .iter()
+        .map(|(_, e)| e)
+        .filter(|e| matches!(e, Event::ReferenceFinished | Event::Arrived))
+        .collect();
+    assert_eq!(order, [&Event::ReferenceFinished, &Event::Arrived]);
 }

@@ -1,0 +1,58 @@
+//! The control suite (`scenarios/control/`, issue #7): the tracker holds at speed on r = 1 m
+//! arcs, the profile slows for them where the wheels need it, and the robot stops where its
+//! estimate says the goal is. Bounds are the issue's, over 50 seeds each.
+
+use rayon::prelude::*;
+use std::path::PathBuf;
+use waymark::{run, Prepared, RunOptions, Summary};
+
+const SEEDS: u64 = 50;
+
+fn sweep(world: &str) -> Vec<Summary> {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/control").join(world);
+    let scenario = waymark::load_file(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
+    (1..=SEEDS)
+        .into_par_iter()
+        .map(|seed| {
+            let mut s = scenario.clone();
+            s.seed = seed;
+            run(&Prepared::new(s).unwrap(), RunOptions::default()).summary
+        })
+        .collect()
+}
+
+/// numpy's default percentile (linear between order statistics).
+fn percentile(values: &mut [f64], q: f64) -> f64 {
+    values.sort_by(f64::total_cmp);
+    let pos = (values.len() - 1) as f64 * q / 100.0;
+    let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
+    values[lo] + (values[hi] - values[lo]) * (pos - lo as f64)
+}
+
+#[test]
+fn at_one_metre_a_second_the_tracker_holds_r_1_m_arcs() {
+    // Wheels allowed 1.5 m/s (the profile keeps cruise speed: 1.235 m/s on the outer wheel),
+    // and the paper's 1.0 m/s (the profile slows on the arcs to 1/1.235 = 0.81 m/s).
+    for world in ["l-turn-v1.0-w1.5", "u-turn-v1.0-w1.5", "l-turn-v1.0-w1.0", "u-turn-v1.0-w1.0"] {
+        let runs = sweep(&format!("{world}.toml"));
+        assert!(runs.iter().all(|s| s.reached_goal), "{world}: every run reaches the goal");
+        let mut rmse: Vec<f64> = runs.iter().map(|s| s.cross_track.rmse_m).collect();
+        let p95 = percentile(&mut rmse, 95.0);
+        let max = runs.iter().map(|s| s.cross_track.max_m).fold(0.0, f64::max);
+        assert!(p95 <= 0.015, "{world}: cross-track RMSE p95 {p95}");
+        assert!(max <= 0.040, "{world}: cross-track max {max}");
+        let missed: u32 = runs.iter().map(|s| s.magnets.crossed - s.magnets.accepted).sum();
+        assert_eq!(missed, 0, "{world}: every magnet crossed is accepted");
+    }
+}
+
+#[test]
+fn the_robot_stops_where_its_estimate_says_the_goal_is() {
+    for world in ["straight-v0.5-w1.0", "l-turn-v0.5-w1.0", "u-turn-v0.5-w1.0", "straight-v1.0-w1.5"] {
+        let runs = sweep(&format!("{world}.toml"));
+        let mut gap: Vec<f64> =
+            runs.iter().map(|s| s.final_position_error_m - s.estimation.final_m).collect();
+        let p50 = percentile(&mut gap, 50.0);
+        assert!(p50 <= 0.001, "{world}: p50 of final − final estimation error {p50}");
+    }
+}

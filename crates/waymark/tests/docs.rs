@@ -1,0 +1,148 @@
+//! `docs/scenarios.md` against the one table of defaults: every default the page states is the
+//! value a scenario that omits the key gets, and every optional key the loader knows is on it.
+
+use serde_json::Value;
+use std::collections::BTreeSet;
+use std::path::PathBuf;
+
+/// A scenario with only the required keys.
+const MINIMAL: &str = r#"
+name = "minimal"
+seed = 1
+dt_s = 0.01
+max_time_s = 60.0
+[robot]
+wheel_base_m = 0.47
+wheel_diameter_m = 0.15
+max_speed_mps = 1.0
+[route]
+start = { x_m = 0.0, y_m = 0.0 }
+segments = [{ line_m = 2.0 }]
+goal = { x_m = 2.0, y_m = 0.0 }
+cruise_speed_mps = 0.2
+accel_mps2 = 0.15
+decel_distance_m = 0.2
+[sensors.encoders]
+ticks_per_rev = 4096
+rate_hz = 100
+[sensors.imu]
+rate_hz = 100
+[sensors.hall_bar]
+rate_hz = 100
+"#;
+
+/// Splits at the commas that are not inside brackets or quotes.
+fn split_top_level(text: &str) -> Vec<String> {
+    let (mut parts, mut depth, mut quoted, mut current) = (Vec::new(), 0, false, String::new());
+    for c in text.chars() {
+        match c {
+            '"' => quoted = !quoted,
+            '[' | '{' if !quoted => depth += 1,
+            ']' | '}' if !quoted => depth -= 1,
+            ',' if depth == 0 && !quoted => {
+                parts.push(current.trim().to_string());
+                current.clear();
+                continue;
+            }
+            _ => {}
+        }
+        current.push(c);
+    }
+    parts.push(current.trim().to_string());
+    parts
+}
+
+/// The (dotted key, stated default) pairs of the page's table.
+fn stated_defaults(page: &str) -> Vec<(String, String)> {
+    let mut pairs = Vec::new();
+    for line in page.lines().filter(|l| l.starts_with("| `")) {
+        let cells: Vec<&str> = line.split(" | ").collect();
+        let keys: Vec<String> =
+            cells[0].trim_start_matches("| ").split(", ").map(|k| k.trim_matches('`').to_string()).collect();
+        let default = cells[1].trim();
+        if default == "required" || default == "none" {
+            continue;
+        }
+        let values = split_top_level(default);
+        assert_eq!(keys.len(), values.len(), "row `{}`: one default per key", cells[0]);
+        let parent = keys[0].rsplit_once('.').map_or(String::new(), |(p, _)| p.to_string());
+        for (i, (key, value)) in keys.iter().zip(values).enumerate() {
+            let full = if i == 0 || parent.is_empty() { key.clone() } else { format!("{parent}.{key}") };
+            pairs.push((full, value));
+        }
+    }
+    pairs
+}
+
+fn at<'v>(tree: &'v Value, dotted: &str) -> Option<&'v Value> {
+    dotted.split('.').try_fold(tree, |v, part| v.get(part))
+}
+
+fn same(stated: &Value, actual: &Value) -> bool {
+    match (stated, actual) {
+        (Value::Number(a), Value::Number(b)) => {
+            let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
+            (a - b).abs() <= 1e-9 * a.abs().max(1.0)
+        }
+        (Value::Array(a), Value::Array(b)) => a.len() == b.len() && a.iter().zip(b).all(|(x, y)| same(x, y)),
+        _ => stated == actual,
+    }
+}
+
+/// Every leaf key of the defaults (arrays count as leaves).
+fn leaves(tree: &Value, prefix: &str, out: &mut BTreeSet<String>) {
+    match tree {
+        Value::Object(map) => {
+            for (k, v) in map {
+                let path = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+                leaves(v, &path, out);
+            }
+        }
+        _ => {
+            out.insert(prefix.to_string());
+        }
+    }
+}
+
+#[test]
+fn the_scenario_page_states_every_default_the_loader_gives() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let page = std::fs::read_to_string(root.join("docs/scenarios.md")).unwrap();
+    let scenario = waymark::load_str(MINIMAL, "minimal", &[]).unwrap();
+    let defaults = serde_json::to_value(&scenario).unwrap();
+    let stated = stated_defaults(&page);
+    assert!(stated.len() > 60, "{} defaults stated", stated.len());
+    let mut covered = BTreeSet::new();
+    for (key, text) in &stated {
+        let value: toml::Value = toml::from_str(&format!("v = {text}"))
+            .map(|t: toml::Table| t["v"].clone())
+            .unwrap_or_else(|e| panic!("`{key}`: default `{text}` is not a TOML value: {e}"));
+        let stated_json = serde_json::to_value(value).unwrap();
+        let actual = at(&defaults, key).unwrap_or_else(|| panic!("`{key}` is not a scenario key"));
+        assert!(same(&stated_json, actual), "`{key}`: the page says {text}, the loader gives {actual}");
+        covered.insert(key.clone());
+    }
+    // Every key that has a default is on the page (the required ones and the route's are
+    // listed by name above the defaults).
+    let mut all = BTreeSet::new();
+    leaves(&defaults, "", &mut all);
+    let required = [
+        "name",
+        "seed",
+        "dt_s",
+        "max_time_s",
+        "robot.wheel_base_m",
+        "robot.wheel_diameter_m",
+        "robot.max_speed_mps",
+        "sensors.encoders.ticks_per_rev",
+        "sensors.encoders.rate_hz",
+        "sensors.imu.rate_hz",
+        "sensors.hall_bar.rate_hz",
+        "obstacles",
+    ];
+    let missing: Vec<&String> = all
+        .iter()
+        .filter(|k| !covered.contains(*k) && !required.contains(&k.as_str()) && !k.starts_with("route."))
+        .collect();
+    assert!(missing.is_empty(), "keys with a default that the page does not state: {missing:?}");
+}
