@@ -244,3 +244,13 @@ fn the_robot_comes_to_rest_on_the_goal_its_estimate_gives() {
         .collect();
     assert_eq!(order, [&Event::ReferenceFinished, &Event::Arrived]);
 }
+
+#[test]
+fn the_navigator_is_the_size_the_docs_state() {
+    // docs/design.md states the footprint; the grid (129² cells) and the window tables dominate.
+    let size = core::mem::size_of::<Navigator>();
+    std::println!("size_of::<Navigator>() = {size}");
+    let grid = crate::vfh::grid::MAX_GRID_CELLS * crate::vfh::grid::MAX_GRID_CELLS;
+    assert!(size > grid, "the grid is held inline");
+    assert!(size < 200_000, "{size} bytes");
+}
