@@ -24,6 +24,28 @@ pub struct HallSample {
     pub pattern: u32,
 }
 
+/// The bar's frame at one pose: its centre and heading's sine and cosine, computed once for all
+/// the magnets.
+struct BarFrame {
+    centre: Point,
+    sin: f64,
+    cos: f64,
+}
+
+impl BarFrame {
+    fn of(model: &HallBarModel, pose: Pose) -> Self {
+        let (sin, cos) = libm::sincos(pose.heading_rad);
+        let f = model.mount_forward_m;
+        Self { centre: Point::new(pose.x_m + f * cos, pose.y_m + f * sin), sin, cos }
+    }
+
+    /// `magnet` in the bar frame: (along, lateral), m.
+    fn to_bar(&self, magnet: Point) -> (f64, f64) {
+        let (dx, dy) = (magnet.x_m - self.centre.x_m, magnet.y_m - self.centre.y_m);
+        (self.cos * dx + self.sin * dy, -self.sin * dx + self.cos * dy)
+    }
+}
+
 #[derive(Clone, Debug)]
 pub struct HallBar {
     model: HallBarModel,
@@ -43,13 +65,9 @@ impl HallBar {
             magnets,
             crossings: 0,
         };
-        bar.last_along_m = bar.magnets.iter().map(|&m| bar.in_bar_frame(start, m).0).collect();
+        let frame = BarFrame::of(&model, start);
+        bar.last_along_m = bar.magnets.iter().map(|&m| frame.to_bar(m).0).collect();
         bar
-    }
-
-    fn in_bar_frame(&self, pose: Pose, magnet: Point) -> (f64, f64) {
-        let centre = pose.transform_point(self.model.mount_forward_m, 0.0);
-        Pose::new(centre.x_m, centre.y_m, pose.heading_rad).to_body(magnet)
     }
 
     /// The true crossings counted so far.
@@ -60,8 +78,9 @@ impl HallBar {
     /// Counts the crossings of the motion that ended at `pose` (call once per tick).
     pub fn track_crossings(&mut self, pose: Pose) {
         let reach = 0.5 * (self.model.count as f64 - 1.0) * self.model.pitch_m + self.model.field_radius_m;
+        let frame = BarFrame::of(&self.model, pose);
         for i in 0..self.magnets.len() {
-            let (along, lateral) = self.in_bar_frame(pose, self.magnets[i]);
+            let (along, lateral) = frame.to_bar(self.magnets[i]);
             let before = self.last_along_m[i];
             if (before > 0.0) != (along > 0.0)
                 && libm::fabs(lateral) <= reach
@@ -78,8 +97,9 @@ impl HallBar {
         let r2 = self.model.field_radius_m * self.model.field_radius_m;
         let half = 0.5 * (self.model.count as f64 - 1.0);
         let mut pattern = 0u32;
+        let frame = BarFrame::of(&self.model, pose);
         for &magnet in &self.magnets {
-            let (along, lateral) = self.in_bar_frame(pose, magnet);
+            let (along, lateral) = frame.to_bar(magnet);
             if libm::fabs(along) > self.model.field_radius_m {
                 continue;
             }
