@@ -54,27 +54,14 @@ fn tracker(c: &mut Criterion) {
 /// recorded from the paper-obstacles run while the robot passes the box.
 fn vfh(c: &mut Criterion) {
     use waymark_core::geometry::Point;
-    use waymark_core::vfh::{CostWeights, Vfh, VfhConfig};
+    use waymark_core::vfh::{Vfh, VfhConfig};
     let fixture = include_str!("fixtures/paper-obstacles-grid.txt");
     let mut lines = fixture.lines();
     let header: Vec<f64> =
         lines.next().unwrap_or_default().split_whitespace().filter_map(|v| v.parse().ok()).collect();
     let pose = Pose::new(header[0], header[1], header[2]);
-    let config = VfhConfig {
-        grid_cells: 81,
-        cell_m: 0.1,
-        window_cells: 33,
-        sectors: 72,
-        wide_opening_sectors: 16,
-        weights: CostWeights { target: 5.0, current: 2.0, previous: 2.0 },
-        robot_radius_m: 0.3,
-        safety_distance_m: 0.1,
-        threshold_low: 2000.0,
-        threshold_high: 7000.0,
-        blocking_certainty: 3,
-        b_per_m2: 1.0,
-        max_turn_rate_radps: 120f64.to_radians(),
-    };
+    // The paper's parameters are the defaults (core's one table).
+    let config = VfhConfig::default();
     let mut vfh = Vfh::new(config, Point::new(pose.x_m, pose.y_m));
     for line in lines {
         let v: Vec<i32> = line.split_whitespace().filter_map(|v| v.parse().ok()).collect();
