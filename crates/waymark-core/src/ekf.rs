@@ -9,7 +9,7 @@
 //!   rate ω̄ over the same Δt (gyrodometry: the gyro is far better at heading than two wheels of
 //!   slightly unequal diameter, and a bias state lets the Hall heading fixes calibrate it);
 //! - the pose moves along the exact arc ([`integrate_arc`]); F = ∂f/∂x (for θ: the ERRATA's
-//!   [[1,0,−Δs c sin φ],[0,1,Δs c cos φ],[0,0,1]] with φ = θ + Δθ/2 and c = sinc(Δθ/2), the
+//!   \[\[1,0,−Δs c sin φ\],\[0,1,Δs c cos φ\],\[0,0,1\]\] with φ = θ + Δθ/2 and c = sinc(Δθ/2), the
 //!   factor that makes it exact; for b: −Δt ∂f/∂Δθ), G = ∂f/∂u, and
 //!   P ← F P Fᵀ + G M Gᵀ + Q_b, with M the input noise: each wheel σ = k·|Δ| + σ_q
 //!   (k the travel noise ratio, σ_q the count quantisation), the gyro (σ_ω Δt)², and
@@ -25,7 +25,9 @@ use crate::geometry::Pose;
 use crate::kinematics::integrate_arc;
 use nalgebra::{SMatrix, SVector};
 
+/// The state x = [x m, y m, θ rad, b rad/s].
 pub type State = SVector<f64, 4>;
+/// The state's covariance P.
 pub type Covariance = SMatrix<f64, 4, 4>;
 
 /// Where a prediction takes its heading change from.
@@ -34,7 +36,10 @@ pub enum HeadingSource {
     /// Δθ = (Δr − Δl)/L.
     Encoders,
     /// Δθ = (ω̄ − b)·Δt, with ω̄ the gyro's mean rate over the interval.
-    Gyro { mean_rate_radps: f64 },
+    Gyro {
+        /// ω̄, rad/s.
+        mean_rate_radps: f64,
+    },
 }
 
 /// The filter's own noise model (never the simulator's truth).
@@ -79,6 +84,7 @@ impl core::error::Error for UpdateRejection {}
 /// What an applied update did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct UpdateOutcome {
+    /// νᵀ S⁻¹ ν of the applied update.
     pub mahalanobis2: f64,
 }
 
@@ -102,18 +108,22 @@ impl Ekf {
         Self { state, covariance: Covariance::from_diagonal(&diag) }
     }
 
+    /// The estimated pose.
     pub fn pose(&self) -> Pose {
         Pose::new(self.state[0], self.state[1], self.state[2])
     }
 
+    /// The gyro bias estimate b, rad/s.
     pub fn gyro_bias_radps(&self) -> f64 {
         self.state[3]
     }
 
+    /// The whole state.
     pub fn state(&self) -> &State {
         &self.state
     }
 
+    /// The covariance P.
     pub fn covariance(&self) -> &Covariance {
         &self.covariance
     }

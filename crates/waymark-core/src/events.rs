@@ -6,9 +6,13 @@ use crate::Stamp;
 /// The kind of sensor a reading came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Sensor {
+    /// The wheel encoders.
     Encoders,
+    /// The gyro (yaw rate).
     Gyro,
+    /// The Hall bar.
     HallBar,
+    /// A range sensor (ultrasonic).
     Range,
 }
 
@@ -31,9 +35,19 @@ pub enum DropReason {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum MagnetRejection {
     /// No mapped magnet within the gate; `nearest` and its Mahalanobis distance² if any.
-    OutsideGate { nearest: Option<u16>, mahalanobis2: f64 },
+    OutsideGate {
+        /// The nearest mapped magnet's index, if any was scored.
+        nearest: Option<u16>,
+        /// Its Mahalanobis distance².
+        mahalanobis2: f64,
+    },
     /// Two mapped magnets within the gate.
-    Ambiguous { first: u16, second: u16 },
+    Ambiguous {
+        /// The best magnet's index.
+        first: u16,
+        /// The other one inside the gate.
+        second: u16,
+    },
     /// No pattern of the crossing gave an offset (all split or unknown bits).
     Garbled,
     /// The crossing could not be placed in time (no estimate recorded at its start).
@@ -74,50 +88,81 @@ pub enum SlowReason {
 /// One event of the navigator.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Event {
+    /// A reading was not used.
     ReadingDropped {
+        /// Which kind of sensor.
         sensor: Sensor,
+        /// Why.
         reason: DropReason,
     },
+    /// A crossing corrected the estimate.
     MagnetAccepted {
+        /// The mapped magnet: its index in the map the navigator was given.
         magnet: u16,
+        /// The decoded lateral offset, m (positive: magnet left of the bar's centre).
         offset_m: f64,
+        /// Mahalanobis distance² of the fix (2 degrees of freedom).
         mahalanobis2: f64,
     },
+    /// A crossing was not used.
     MagnetRejected {
+        /// The decoded lateral offset, m (NaN if none).
         offset_m: f64,
+        /// Why.
         reason: MagnetRejection,
     },
+    /// Two consecutive magnets on one straight corrected the heading.
     HeadingFixed {
+        /// The first magnet's index in the map.
         from: u16,
+        /// The second magnet's index in the map.
         to: u16,
+        /// The heading the pair gave, rad.
         heading_rad: f64,
     },
+    /// A pair of crossings gave no heading fix.
     HeadingFixSkipped {
+        /// The first magnet's index in the map.
         from: u16,
+        /// The second magnet's index in the map.
         to: u16,
+        /// Why.
         reason: HeadingFixSkip,
     },
+    /// Standing still, the gyro's bias was calibrated (reported once per standstill).
     GyroBiasCalibrated {
+        /// The bias estimate, rad/s.
         bias_radps: f64,
     },
     /// The start standstill is over: the reference has begun.
     Started,
+    /// The reference has come to rest on the goal.
     ReferenceFinished,
+    /// The robot stands on the goal.
     Arrived,
+    /// A slow-down began.
     Slowed {
+        /// Why.
         reason: SlowReason,
     },
+    /// A slow-down ended.
     Recovered {
+        /// Which.
         reason: SlowReason,
     },
+    /// The robot stopped.
     Stopped {
+        /// Why.
         reason: StopReason,
     },
     /// Moving again after the stop for `from`.
     Resumed {
+        /// The stop that ended.
         from: StopReason,
     },
+    /// The robot left its route for an obstacle.
     AvoidanceEntered,
+    /// The robot rejoined its route.
     AvoidanceLeft,
     /// No way forward for a while: backing up a little to look again.
     BackingUp,
@@ -129,6 +174,7 @@ pub enum Event {
 
 /// Where the navigator puts its events.
 pub trait EventSink {
+    /// Takes one event, stamped with the moment it describes (µs).
     fn emit(&mut self, stamp: Stamp, event: Event);
 }
 

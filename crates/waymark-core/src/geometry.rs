@@ -6,11 +6,14 @@ use crate::angle::wrap_angle;
 /// A point in the world frame, metres.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Point {
+    /// x, m.
     pub x_m: f64,
+    /// y, m.
     pub y_m: f64,
 }
 
 impl Point {
+    /// The point (x, y), m.
     pub const fn new(x_m: f64, y_m: f64) -> Self {
         Self { x_m, y_m }
     }
@@ -20,6 +23,7 @@ impl Point {
         libm::hypot(other.x_m - self.x_m, other.y_m - self.y_m)
     }
 
+    /// Whether both coordinates are finite.
     pub fn is_finite(self) -> bool {
         self.x_m.is_finite() && self.y_m.is_finite()
     }
@@ -28,16 +32,21 @@ impl Point {
 /// A pose: position in metres and heading in radians, wrapped to (−π, π].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Pose {
+    /// x, m.
     pub x_m: f64,
+    /// y, m.
     pub y_m: f64,
+    /// Heading, rad, counter-clockwise from +x, wrapped to (−π, π].
     pub heading_rad: f64,
 }
 
 impl Pose {
+    /// The pose (x, y, θ), θ wrapped to (−π, π].
     pub fn new(x_m: f64, y_m: f64, heading_rad: f64) -> Self {
         Self { x_m, y_m, heading_rad: wrap_angle(heading_rad) }
     }
 
+    /// Its position.
     pub fn position(self) -> Point {
         Point::new(self.x_m, self.y_m)
     }
@@ -56,6 +65,7 @@ impl Pose {
         (c * dx + s * dy, -s * dx + c * dy)
     }
 
+    /// Whether x, y and θ are all finite.
     pub fn is_finite(self) -> bool {
         self.x_m.is_finite() && self.y_m.is_finite() && self.heading_rad.is_finite()
     }

@@ -30,7 +30,9 @@ pub const MAX_BAR_SENSORS: u8 = 32;
 /// The bar's nominal geometry.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BarGeometry {
+    /// Sensors across the bar (at most [`MAX_BAR_SENSORS`]).
     pub count: u8,
+    /// Distance between neighbouring sensors, m.
     pub pitch_m: f64,
     /// Bar centre ahead of the wheel axle's centre.
     pub mount_forward_m: f64,
@@ -46,6 +48,7 @@ impl Default for BarGeometry {
 /// Why a pattern gives no offset.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PatternError {
+    /// No sensor set.
     Empty,
     /// Set bits with a gap between them: two magnets, or a faulty sensor.
     Split,
@@ -98,10 +101,13 @@ impl BarGeometry {
 /// One finished crossing of a magnet.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Crossing {
+    /// Stamp of the crossing's first pattern with a bit set, µs.
     pub first_stamp: Stamp,
+    /// Stamp of its last one, µs.
     pub last_stamp: Stamp,
     /// Mean lateral offset over the crossing's patterns (m, left positive).
     pub offset_m: f64,
+    /// Patterns with a bit set during the crossing.
     pub patterns: u32,
     /// Patterns during the crossing that gave no offset (split or unknown bits).
     pub garbled: u32,
@@ -117,9 +123,13 @@ impl Crossing {
 /// What one pattern did to the crossing detector.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum CrossingStep {
+    /// No magnet under the bar, and none before.
     Idle,
+    /// A magnet came under the bar.
     Entered,
+    /// Still over it.
     Over,
+    /// The magnet has left the bar: the finished crossing.
     Exited(Crossing),
 }
 
@@ -131,6 +141,7 @@ pub struct CrossingDetector {
 }
 
 impl CrossingDetector {
+    /// Whether a crossing is under way.
     pub fn is_over_magnet(&self) -> bool {
         self.active.is_some()
     }

@@ -21,23 +21,29 @@ use crate::geometry::Pose;
 /// The body twist: forward speed and yaw rate.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Twist {
+    /// Forward speed, m/s.
     pub v_mps: f64,
+    /// Yaw rate, rad/s, counter-clockwise.
     pub omega_radps: f64,
 }
 
 /// Ground speeds of the two wheels (the command a motor controller takes).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct WheelSpeeds {
+    /// Left wheel's ground speed, m/s (forward positive).
     pub left_mps: f64,
+    /// Right wheel's ground speed, m/s (forward positive).
     pub right_mps: f64,
 }
 
 /// The drive's geometry and limits.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DiffDrive {
+    /// L: distance between the wheels' contact points, m.
     pub wheel_base_m: f64,
     /// Limit on each wheel's ground speed, and so on v.
     pub max_wheel_speed_mps: f64,
+    /// Limit on |ω|, rad/s.
     pub max_turn_rate_radps: f64,
 }
 
@@ -49,11 +55,13 @@ impl Default for DiffDrive {
 }
 
 impl DiffDrive {
+    /// The wheel speeds of a twist: v ∓ ωL/2.
     pub fn wheels_from_twist(&self, twist: Twist) -> WheelSpeeds {
         let half = 0.5 * twist.omega_radps * self.wheel_base_m;
         WheelSpeeds { left_mps: twist.v_mps - half, right_mps: twist.v_mps + half }
     }
 
+    /// The twist of two wheel speeds.
     pub fn twist_from_wheels(&self, wheels: WheelSpeeds) -> Twist {
         Twist {
             v_mps: 0.5 * (wheels.right_mps + wheels.left_mps),

@@ -12,12 +12,13 @@
 //! | --- | --- |
 //! | angles and poses | [`angle`], [`geometry`] |
 //! | differential drive | [`kinematics`] |
-//! | route and speed profile | [`route`], [`profile`], [`reference`] |
+//! | route and speed profile | [`route`], [`profile`], [`reference`](mod@reference) |
 //! | Lyapunov tracker | [`tracker`] |
 //! | Hall bar | [`hall`] |
 //! | estimator | [`ekf`] |
 //! | one control step | [`navigator`], its [`events`] |
 #![no_std]
+#![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
 pub mod angle;

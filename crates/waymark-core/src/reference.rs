@@ -14,9 +14,13 @@ use crate::route::Route;
 /// The reference at one time.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ReferenceState {
+    /// Where the robot should be.
     pub pose: Pose,
+    /// Its arc length along the route, m.
     pub s_m: f64,
+    /// v_r, m/s.
     pub v_mps: f64,
+    /// ω_r = v_r·κ(s), rad/s.
     pub omega_radps: f64,
     /// The profile has come to rest on the goal.
     pub finished: bool,

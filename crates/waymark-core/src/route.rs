@@ -5,7 +5,7 @@
 //! arc length `s` (metres from the start), and the projection of a point on the route (nearest
 //! point within a window of `s`, with the signed lateral offset, positive to the left).
 //!
-//! Equations: segment poses come from [`integrate_arc`](crate::kinematics::integrate_arc) with
+//! Equations: segment poses come from [`integrate_arc`] with
 //! curvature κ = 0 (line) or κ = ±1/R (arc); an arc's centre lies 1/κ to the left of its start.
 //! A point's projection on an arc is the centre-to-point angle, measured from the start in the
 //! direction of travel; its offset is sign(κ)(R − ρ), ρ its distance to the centre.
@@ -23,8 +23,18 @@ pub const MAX_SEGMENTS: usize = 64;
 /// One segment as written in a scenario.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum SegmentSpec {
-    Line { length_m: f64 },
-    Arc { radius_m: f64, turn_rad: f64 },
+    /// A straight line.
+    Line {
+        /// Its length, m.
+        length_m: f64,
+    },
+    /// An arc tangent to the segment before.
+    Arc {
+        /// Its radius, m.
+        radius_m: f64,
+        /// Its turn, rad (positive = left).
+        turn_rad: f64,
+    },
 }
 
 /// Why a route cannot be built.
@@ -123,6 +133,7 @@ pub struct Route {
 }
 
 impl Route {
+    /// The route from `start` through `specs` (at most [`MAX_SEGMENTS`]).
     pub fn new(start: Pose, specs: &[SegmentSpec]) -> Result<Self, RouteError> {
         if specs.is_empty() {
             return Err(RouteError::NoSegments);
@@ -155,14 +166,17 @@ impl Route {
         Ok(Self { segments, count: specs.len(), length_m: s })
     }
 
+    /// Its length, m.
     pub fn length_m(&self) -> f64 {
         self.length_m
     }
 
+    /// The pose at s = 0.
     pub fn start_pose(&self) -> Pose {
         self.segments[0].start
     }
 
+    /// The pose at its end (the goal).
     pub fn end_pose(&self) -> Pose {
         self.pose_at(self.length_m)
     }

@@ -59,12 +59,16 @@ impl TrackerGains {
 /// Tracking errors in the robot's frame (Eq. 11): ahead, left (m) and heading (rad).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct TrackingError {
+    /// e1: the reference ahead of the robot, m.
     pub along_m: f64,
+    /// e2: the reference to the robot's left, m.
     pub lateral_m: f64,
+    /// e3: the reference heading less the robot's, rad, wrapped.
     pub heading_rad: f64,
 }
 
 impl TrackingError {
+    /// Eq. 11: the errors of `pose` against `reference`.
     pub fn between(pose: Pose, reference: Pose) -> Self {
         let (along_m, lateral_m) = pose.to_body(reference.position());
         Self { along_m, lateral_m, heading_rad: angle_diff(reference.heading_rad, pose.heading_rad) }

@@ -7,6 +7,7 @@
 //! Only this crate sees both sides.
 
 pub mod metrics;
+pub mod outdir;
 pub mod output;
 pub mod plots;
 pub mod record;

@@ -38,12 +38,44 @@ pub struct MagnetStats {
     pub heading_fixes: u32,
 }
 
+/// How a run ended (CONTRACT.md `outcome`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// The arrival rule held.
+    Arrived,
+    /// The navigator ended the run on its own.
+    Stopped,
+    /// The footprint touched an obstacle.
+    Collided,
+    /// `max_time_s` reached while still trying.
+    TimedOut,
+    /// Interrupted (SIGINT).
+    Interrupted,
+}
+
+impl Outcome {
+    /// The name in `summary.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Arrived => "arrived",
+            Self::Stopped => "stopped",
+            Self::Collided => "collided",
+            Self::TimedOut => "timed_out",
+            Self::Interrupted => "interrupted",
+        }
+    }
+}
+
 /// `summary.json`, field for field in the contract's order.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Summary {
     pub scenario: String,
     pub seed: u64,
     pub estimator: String,
+    pub outcome: Outcome,
+    /// For `stopped`, the reason in snake_case; else null.
+    pub stop_reason: Option<String>,
     pub arrived: bool,
     pub reached_goal: bool,
     pub collided: bool,
@@ -131,6 +163,8 @@ impl Metrics {
             scenario: prepared.scenario.name.clone(),
             seed: prepared.scenario.seed,
             estimator: prepared.mode.name().to_string(),
+            outcome: if arrived { Outcome::Arrived } else { Outcome::TimedOut },
+            stop_reason: None,
             arrived,
             reached_goal: arrived && final_error <= 0.05,
             collided: false,

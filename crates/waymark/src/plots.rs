@@ -5,7 +5,7 @@
 use crate::record::TrajectoryRow;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Once;
 use waymark_core::angle::rad_to_deg;
 use waymark_core::geometry::Point;
@@ -56,15 +56,19 @@ trait Figure {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB>;
 }
 
+/// The files a plot wrote.
+pub type Written = Vec<PathBuf>;
+
 /// Writes `stem.png` and `stem.svg` in `dir`.
-fn both(dir: &Path, stem: &str, figure: &impl Figure) -> Result<(), PlotError> {
+fn both(dir: &Path, stem: &str, figure: &impl Figure) -> Result<Written, PlotError> {
     register_font();
     let png = dir.join(format!("{stem}.png"));
     render(BitMapBackend::new(&png, SIZE).into_drawing_area(), figure)
         .map_err(|message| PlotError { file: png.display().to_string(), message })?;
     let svg = dir.join(format!("{stem}.svg"));
     render(SVGBackend::new(&svg, SIZE).into_drawing_area(), figure)
-        .map_err(|message| PlotError { file: svg.display().to_string(), message })
+        .map_err(|message| PlotError { file: svg.display().to_string(), message })?;
+    Ok(vec![png, svg])
 }
 
 fn render<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, figure: &impl Figure) -> Result<(), String> {
@@ -105,7 +109,7 @@ pub fn trajectory(
     title: &str,
     scene: &Scene,
     series: &[Series],
-) -> Result<(), PlotError> {
+) -> Result<Written, PlotError> {
     let n = 400;
     let route: Vec<(f64, f64)> = (0..=n)
         .map(|i| scene.route.pose_at(scene.route.length_m() * i as f64 / n as f64))
@@ -193,7 +197,12 @@ struct PanelsFigure<'a> {
     panels: &'a [(&'a str, Vec<Curve>)],
 }
 
-fn time_panels(dir: &Path, stem: &str, title: &str, panels: &[(&str, Vec<Curve>)]) -> Result<(), PlotError> {
+fn time_panels(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    panels: &[(&str, Vec<Curve>)],
+) -> Result<Written, PlotError> {
     both(dir, stem, &PanelsFigure { title, panels })
 }
 
@@ -251,8 +260,8 @@ fn tracking_error(r: &TrajectoryRow) -> f64 {
 }
 
 /// Figs. 12-14 of one run: X and Y deviation, v and ω, position error over time.
-pub fn time_plots(dir: &Path, title: &str, rows: &[TrajectoryRow]) -> Result<(), PlotError> {
-    time_panels(
+pub fn time_plots(dir: &Path, title: &str, rows: &[TrajectoryRow]) -> Result<Written, PlotError> {
+    let mut written = time_panels(
         dir,
         "deviation",
         &format!("{title}: deviation from the reference (Fig. 12)"),
@@ -273,7 +282,7 @@ pub fn time_plots(dir: &Path, title: &str, rows: &[TrajectoryRow]) -> Result<(),
             ),
         ],
     )?;
-    time_panels(
+    written.extend(time_panels(
         dir,
         "velocity",
         &format!("{title}: linear and angular velocity (Fig. 13)"),
@@ -295,8 +304,8 @@ pub fn time_plots(dir: &Path, title: &str, rows: &[TrajectoryRow]) -> Result<(),
                 ],
             ),
         ],
-    )?;
-    time_panels(
+    )?);
+    written.extend(time_panels(
         dir,
         "error",
         &format!("{title}: position error over time (Fig. 14)"),
@@ -304,11 +313,12 @@ pub fn time_plots(dir: &Path, title: &str, rows: &[TrajectoryRow]) -> Result<(),
             ("|truth − reference| (m)", vec![("tracking".into(), curve(rows, tracking_error))]),
             ("|estimate − truth| (m)", vec![("estimation".into(), curve(rows, |r| r.estimation_error_m))]),
         ],
-    )
+    )?);
+    Ok(written)
 }
 
 /// The error plot of `compare`: each run's tracking and estimation error over time.
-pub fn compare_errors(dir: &Path, title: &str, series: &[Series]) -> Result<(), PlotError> {
+pub fn compare_errors(dir: &Path, title: &str, series: &[Series]) -> Result<Written, PlotError> {
     let tracking = series.iter().map(|s| (s.label.to_string(), curve(s.rows, tracking_error))).collect();
     let estimation =
         series.iter().map(|s| (s.label.to_string(), curve(s.rows, |r| r.estimation_error_m))).collect();
@@ -340,7 +350,7 @@ struct HistogramFigure<'a> {
 }
 
 /// The paper's Fig. 9: primary, binary and masked polar histograms with the chosen direction.
-pub fn histograms(dir: &Path, snapshot: &crate::HistogramSnapshot) -> Result<(), PlotError> {
+pub fn histograms(dir: &Path, snapshot: &crate::HistogramSnapshot) -> Result<Written, PlotError> {
     let state = if snapshot.avoiding { "avoiding" } else { "following the route" };
     let title = format!("VFH+ histograms at t = {:.2} s ({state})", snapshot.t_s);
     both(dir, "histograms", &HistogramFigure { title, snapshot })
@@ -418,7 +428,7 @@ pub fn sweep_distributions(
     dir: &Path,
     name: &str,
     curves: &[(String, Vec<f64>, Vec<f64>)],
-) -> Result<(), PlotError> {
+) -> Result<Written, PlotError> {
     let cdf = |values: &[f64]| -> Vec<(f64, f64)> {
         let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
         v.sort_by(f64::total_cmp);

@@ -173,6 +173,9 @@ pub fn run(prepared: &Prepared, options: RunOptions) -> RunOutput {
     let counters = navigator.counters();
     let mut summary = metrics.summary(prepared, arrived, end_stamp, &robot, hall.crossings(), counters);
     summary.collided = collided;
+    if collided {
+        summary.outcome = crate::metrics::Outcome::Collided;
+    }
     summary.reached_goal &= !collided;
     summary.arrived &= !collided;
     summary.min_clearance_m = (!world.is_empty()).then(|| crate::metrics::round(min_clearance.max(0.0)));

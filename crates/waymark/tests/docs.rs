@@ -31,47 +31,14 @@ rate_hz = 100
 rate_hz = 100
 "#;
 
-/// Splits at the commas that are not inside brackets or quotes.
-fn split_top_level(text: &str) -> Vec<String> {
-    let (mut parts, mut depth, mut quoted, mut current) = (Vec::new(), 0, false, String::new());
-    for c in text.chars() {
-        match c {
-            '"' => quoted = !quoted,
-            '[' | '{' if !quoted => depth += 1,
-            ']' | '}' if !quoted => depth -= 1,
-            ',' if depth == 0 && !quoted => {
-                parts.push(current.trim().to_string());
-                current.clear();
-                continue;
-            }
-            _ => {}
-        }
-        current.push(c);
-    }
-    parts.push(current.trim().to_string());
-    parts
-}
-
-/// The (dotted key, stated default) pairs of the page's table.
+/// The (dotted key, stated default) pairs of the page's table that state a value.
 fn stated_defaults(page: &str) -> Vec<(String, String)> {
-    let mut pairs = Vec::new();
-    for line in page.lines().filter(|l| l.starts_with("| `")) {
-        let cells: Vec<&str> = line.split(" | ").collect();
-        let keys: Vec<String> =
-            cells[0].trim_start_matches("| ").split(", ").map(|k| k.trim_matches('`').to_string()).collect();
-        let default = cells[1].trim();
-        if default == "required" || default == "none" {
-            continue;
-        }
-        let values = split_top_level(default);
-        assert_eq!(keys.len(), values.len(), "row `{}`: one default per key", cells[0]);
-        let parent = keys[0].rsplit_once('.').map_or(String::new(), |(p, _)| p.to_string());
-        for (i, (key, value)) in keys.iter().zip(values).enumerate() {
-            let full = if i == 0 || parent.is_empty() { key.clone() } else { format!("{parent}.{key}") };
-            pairs.push((full, value));
-        }
-    }
-    pairs
+    waymark::scenario::keys::documented_keys(page)
+        .unwrap_or_else(|e| panic!("docs/scenarios.md: {e}"))
+        .into_iter()
+        .filter(|d| d.default != "required" && d.default != "none")
+        .map(|d| (d.key, d.default))
+        .collect()
 }
 
 fn at<'v>(tree: &'v Value, dotted: &str) -> Option<&'v Value> {
@@ -108,6 +75,7 @@ fn leaves(tree: &Value, prefix: &str, out: &mut BTreeSet<String>) {
 fn the_scenario_page_states_every_default_the_loader_gives() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
     let page = std::fs::read_to_string(root.join("docs/scenarios.md")).unwrap();
+    assert_eq!(page, waymark::scenario::keys::SCENARIO_DOCS, "the built-in copy is the page");
     let scenario = waymark::load_str(MINIMAL, "minimal", &[]).unwrap();
     let defaults = serde_json::to_value(&scenario).unwrap();
     let stated = stated_defaults(&page);

@@ -15,7 +15,7 @@
 //!   still (a robot braking from a slow turn can show no count for a few intervals while it
 //!   still turns). A standing robot holds its heading, and what the gyro reads is its bias: a
 //!   bias-only zero-velocity update (σ² = σ_ω²/n for n samples) calibrates it.
-//! - Hall patterns feed the crossing detector and the magnet fixes ([`super::magnets`]).
+//! - Hall patterns feed the crossing detector and the magnet fixes (the `magnets` module).
 
 use super::config::{EstimatorConfig, NavigatorConfig};
 use crate::ekf::{Ekf, HeadingSource, ProcessNoise};

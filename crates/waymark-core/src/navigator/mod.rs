@@ -3,7 +3,7 @@
 //! Inputs: [`Reading`]s, each stamped with its own time (µs), at their own rates, possibly late
 //! or missing, fed with [`Navigator::handle`]; and a call to [`Navigator::control`] at each
 //! control tick. Outputs: [`ControlStep`] (wheel speed commands, m/s, the mode, and what led to
-//! them) and [`Event`]s to an [`EventSink`]. Nothing here is simulated: the same code drives a
+//! them) and [`Event`](crate::events::Event)s to an [`EventSink`]. Nothing here is simulated: the same code drives a
 //! robot.
 //!
 //! Parts, each with one owner:

@@ -7,12 +7,16 @@
 use super::polar::{PolarHistogram, MAX_SECTORS};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
+/// Eq. 26: each sector blocked or free, with hysteresis between the thresholds.
 pub struct BinaryHistogram {
+    /// Blocked per sector (the first `sectors` entries).
     pub blocked: [bool; MAX_SECTORS],
+    /// How many sectors.
     pub sectors: usize,
 }
 
 impl BinaryHistogram {
+    /// All `sectors` free.
     pub fn free(sectors: usize) -> Self {
         Self { blocked: [false; MAX_SECTORS], sectors }
     }
@@ -28,6 +32,7 @@ impl BinaryHistogram {
         }
     }
 
+    /// The sectors in use.
     pub fn as_slice(&self) -> &[bool] {
         &self.blocked[..self.sectors]
     }

@@ -31,6 +31,7 @@ pub const MAX_GRID_CELLS: usize = 129;
 /// A range reading as REP-117 defines it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Range {
+    /// An echo at this range, m.
     Echo(f64),
     /// +Inf: nothing within the maximum range.
     NoEcho,
@@ -69,14 +70,17 @@ impl HistogramGrid {
         grid
     }
 
+    /// A cell's side, m.
     pub fn cell_m(&self) -> f64 {
         self.cell_m
     }
 
+    /// Cells along a side.
     pub fn side(&self) -> usize {
         self.n as usize
     }
 
+    /// The world cell index of the grid's centre.
     pub fn centre(&self) -> (i32, i32) {
         self.centre
     }

@@ -18,15 +18,20 @@ use crate::angle::wrap_angle;
 use core::f64::consts::PI;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
+/// Eq. 31: the binary histogram with the sectors the robot cannot turn into masked.
 pub struct MaskedHistogram {
+    /// Blocked per sector (the first `sectors` entries).
     pub blocked: [bool; MAX_SECTORS],
+    /// How many sectors.
     pub sectors: usize,
     /// φ_r and φ_l relative to θ: the free arc is [right, left] (rad, right ≤ 0 ≤ left).
     pub right_limit_rad: f64,
+    /// The left limit angle φ_l, rad (world frame).
     pub left_limit_rad: f64,
 }
 
 impl MaskedHistogram {
+    /// The sectors in use.
     pub fn as_slice(&self) -> &[bool] {
         &self.blocked[..self.sectors]
     }
@@ -46,6 +51,7 @@ pub fn turning_centres(heading_rad: f64, turn_radius_m: f64) -> ((f64, f64), (f6
 }
 
 #[allow(clippy::too_many_arguments)]
+/// Eq. 31: masks the sectors that the turning circles at the robot's speed block.
 pub fn masked_histogram(
     binary: &BinaryHistogram,
     cells: &WindowCells,

@@ -28,20 +28,31 @@ use polar::{primary_from, sector_of, PolarHistogram, WindowCells, WindowGeometry
 /// VFH+ parameters (defaults in `docs/scenarios.md`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VfhConfig {
+    /// Cells along a side of the certainty grid (odd).
     pub grid_cells: usize,
+    /// A cell's side, m.
     pub cell_m: f64,
+    /// Cells along a side of the active window (odd).
     pub window_cells: usize,
+    /// Sectors of the polar histogram.
     pub sectors: usize,
+    /// s_max: sectors from which an opening is wide.
     pub wide_opening_sectors: usize,
+    /// μ1, μ2, μ3 of the cost (Eq. 34).
     pub weights: CostWeights,
+    /// The robot's radius, m.
     pub robot_radius_m: f64,
+    /// d_s: added to the radius for the enlargement, m.
     pub safety_distance_m: f64,
+    /// τ_low of Eq. 26.
     pub threshold_low: f64,
+    /// τ_high of Eq. 26.
     pub threshold_high: f64,
     /// Certainty from which a cell can block a side of the masked histogram.
     pub blocking_certainty: u8,
     /// b of m = c²(a − b d²), 1/m²; a follows from a − b·d_max² = 1.
     pub b_per_m2: f64,
+    /// Limit on |ω|, rad/s (for the turning circles).
     pub max_turn_rate_radps: f64,
 }
 
@@ -91,6 +102,7 @@ pub struct Vfh {
 }
 
 impl Vfh {
+    /// A fresh VFH+ with its grid centred on `at`.
     pub fn new(config: VfhConfig, at: Point) -> Self {
         let window = WindowGeometry::new(
             config.window_cells,
@@ -118,10 +130,12 @@ impl Vfh {
         }
     }
 
+    /// Its parameters.
     pub fn config(&self) -> &VfhConfig {
         &self.config
     }
 
+    /// The certainty grid.
     pub fn grid(&self) -> &HistogramGrid {
         &self.grid
     }
@@ -131,14 +145,17 @@ impl Vfh {
         &mut self.grid
     }
 
+    /// The last cycle's primary histogram (Eq. 25).
     pub fn primary(&self) -> &PolarHistogram {
         &self.primary
     }
 
+    /// The last cycle's binary histogram (Eq. 26).
     pub fn binary(&self) -> &BinaryHistogram {
         &self.binary
     }
 
+    /// The last cycle's masked histogram (Eq. 31).
     pub fn masked(&self) -> &MaskedHistogram {
         &self.masked
     }
@@ -148,6 +165,7 @@ impl Vfh {
         self.last
     }
 
+    /// Sectors of the polar histogram.
     pub fn sectors(&self) -> usize {
         self.window.sectors()
     }

@@ -57,6 +57,7 @@ pub fn sector_of(angle_rad: f64, sectors: usize) -> usize {
 }
 
 impl WindowGeometry {
+    /// The window's cells' β, distance factor and sector range, computed once.
     pub fn new(
         window_cells: usize,
         cell_m: f64,
@@ -100,14 +101,17 @@ impl WindowGeometry {
         Self { cells, count, sectors, sector_rad, cell_m, half: h }
     }
 
+    /// Sectors of the histogram.
     pub fn sectors(&self) -> usize {
         self.sectors
     }
 
+    /// A sector's width α, rad.
     pub fn sector_rad(&self) -> f64 {
         self.sector_rad
     }
 
+    /// A cell's side, m.
     pub fn cell_m(&self) -> f64 {
         self.cell_m
     }
@@ -128,15 +132,19 @@ impl WindowGeometry {
 /// A polar histogram: one value a sector.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PolarHistogram {
+    /// The value of each sector (the first `sectors` entries).
     pub values: [f64; MAX_SECTORS],
+    /// How many sectors.
     pub sectors: usize,
 }
 
 impl PolarHistogram {
+    /// All `sectors` at 0.
     pub fn zero(sectors: usize) -> Self {
         Self { values: [0.0; MAX_SECTORS], sectors }
     }
 
+    /// The sectors in use.
     pub fn as_slice(&self) -> &[f64] {
         &self.values[..self.sectors]
     }
@@ -158,6 +166,7 @@ impl WindowCells {
         out
     }
 
+    /// No cell.
     pub fn empty() -> Self {
         Self { cells: [(0, 0); MAX_WINDOW_CELLS * MAX_WINDOW_CELLS], count: 0 }
     }

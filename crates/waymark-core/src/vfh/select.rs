@@ -16,7 +16,12 @@
 /// The outcome of a VFH+ cycle.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Steering {
-    Direction { sector: usize },
+    /// Steer toward this sector's direction.
+    Direction {
+        /// The sector's index (direction k·α from world +x).
+        sector: usize,
+    },
+    /// Every sector is blocked.
     NoFreeDirection,
 }
 
@@ -29,8 +34,11 @@ pub fn sector_distance(a: usize, b: usize, n: usize) -> usize {
 /// The weights of the cost function.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CostWeights {
+    /// μ1: weight of the target's direction.
     pub target: f64,
+    /// μ2: weight of the robot's heading.
     pub current: f64,
+    /// μ3: weight of the last direction chosen.
     pub previous: f64,
 }
 

@@ -1,13 +1,15 @@
 //! Parsing the command line and running its commands.
 
+mod init;
 mod run;
 mod sweep;
 
-use anyhow::Context as _;
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
+use waymark::outdir::{OutDirError, OwnedDir};
 use waymark::scenario::{PAPER_LAB, PAPER_LAB_TOML};
 use waymark::{Override, Prepared, Scenario};
+use waymark_core::navigator::EstimatorMode;
 
 /// How a command failed: bad input (exit 2) or anything else (exit 1).
 pub enum Failure {
@@ -21,11 +23,35 @@ impl From<anyhow::Error> for Failure {
     }
 }
 
+impl From<OutDirError> for Failure {
+    fn from(e: OutDirError) -> Self {
+        match e {
+            OutDirError::NotAFolder(_) => Failure::BadInput(e.into()),
+            OutDirError::Io { .. } => Failure::Other(e.into()),
+        }
+    }
+}
+
+fn bad(message: String) -> Failure {
+    Failure::BadInput(anyhow::anyhow!(message))
+}
+
 #[derive(Parser)]
-#[command(name = "waymark", version, about = "Magnet-guided AGV navigation: simulate, compare and sweep")]
+#[command(
+    name = "waymark",
+    version,
+    about = "Magnet-guided AGV navigation: simulate, compare and sweep",
+    after_help = "Exit status: 0 when the command completed (whatever the robot did), 2 for bad input, 1 otherwise."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Print nothing on stdout but what --json asks for.
+    #[arg(long, global = true)]
+    quiet: bool,
+    /// Print the summary (run, compare) or the sweep's figures as JSON on stdout.
+    #[arg(long, global = true)]
+    json: bool,
 }
 
 #[derive(Subcommand)]
@@ -36,19 +62,49 @@ enum Command {
     Compare(CommonArgs),
     /// Monte Carlo over seeds, on all cores, with a progress bar on a terminal.
     Sweep(sweep::SweepArgs),
+    /// Validate a scenario only: exit 0, or 2 with the message; writes nothing.
+    Check(CheckArgs),
+    /// Write a commented scenario holding every key with its unit and default.
+    Init(InitArgs),
+}
+
+/// An estimator mode, as written in scenarios and on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ModeArg {
+    /// Wheel odometry alone.
+    #[value(name = "encoder")]
+    Encoder,
+    /// Wheel travel with the gyro's heading, gyro bias estimated.
+    #[value(name = "encoder+imu")]
+    EncoderImu,
+    /// The above, corrected at every magnet the Hall bar crosses.
+    #[value(name = "encoder+imu+hall")]
+    EncoderImuHall,
+}
+
+impl ModeArg {
+    pub fn mode(self) -> EstimatorMode {
+        match self {
+            Self::Encoder => EstimatorMode::Encoder,
+            Self::EncoderImu => EstimatorMode::EncoderImu,
+            Self::EncoderImuHall => EstimatorMode::EncoderImuHall,
+        }
+    }
 }
 
 #[derive(Args)]
 struct CommonArgs {
-    /// Scenario file (TOML); the built-in paper laboratory run when omitted.
+    /// Scenario file (TOML) [default: the built-in paper laboratory run].
     scenario: Option<PathBuf>,
-    /// Output directory [default: out/<scenario name>/].
-    #[arg(long)]
+    /// Output folder [default: out/<scenario name>/<command>]; the command replaces the files
+    /// it wrote there last time and leaves every other file alone.
+    #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
-    /// Seed of the simulated noise (overrides the scenario's `seed`).
-    #[arg(long)]
+    /// Seed of the simulated noise [default: the scenario's `seed`].
+    #[arg(long, value_name = "N")]
     seed: Option<u64>,
-    /// Set a scenario key by dotted path, e.g. sensors.imu.gyro_bias_dps=0.1 (repeatable).
+    /// Set a scenario key by dotted path, list items by index: sensors.imu.gyro_bias_dps=0.1,
+    /// route.segments.0.line_m=2.5 (repeatable; lists of values belong to `sweep`).
     #[arg(long = "set", value_name = "KEY=V")]
     set: Vec<String>,
 }
@@ -57,12 +113,59 @@ struct CommonArgs {
 struct RunArgs {
     #[command(flatten)]
     common: CommonArgs,
-    /// Estimator mode: encoder, encoder+imu or encoder+imu+hall.
-    #[arg(long)]
-    estimator: Option<String>,
-    /// Plot the VFH+ histograms (primary, binary, masked) at this time, s (the paper's Fig. 9).
+    /// Estimator mode [default: the scenario's estimator.mode].
+    #[arg(long, value_enum, value_name = "MODE")]
+    estimator: Option<ModeArg>,
+    /// Also plot the VFH+ histograms (primary, binary, masked) at this time, s (Fig. 9).
     #[arg(long, value_name = "T")]
     histograms_at: Option<f64>,
+}
+
+#[derive(Args)]
+struct CheckArgs {
+    /// Scenario file (TOML).
+    scenario: PathBuf,
+    /// Set a scenario key by dotted path, as for `run` (repeatable).
+    #[arg(long = "set", value_name = "KEY=V")]
+    set: Vec<String>,
+}
+
+#[derive(Args)]
+struct InitArgs {
+    /// Where to write it [default: scenario.toml]; an existing file is not overwritten.
+    file: Option<PathBuf>,
+}
+
+/// What a command prints: its lines unless `--quiet`, JSON with `--json` (which silences the
+/// lines, so that stdout is the JSON alone).
+#[derive(Clone, Copy)]
+pub struct Printer {
+    quiet: bool,
+    json: bool,
+}
+
+impl Printer {
+    /// A line for a person.
+    pub fn line(&self, line: &str) {
+        if !self.quiet && !self.json {
+            say(line);
+        }
+    }
+
+    /// The JSON document, when asked for.
+    pub fn json(&self, value: &impl serde::Serialize) {
+        if self.json {
+            if let Ok(text) = serde_json::to_string_pretty(value) {
+                say(&text);
+            }
+        }
+    }
+}
+
+/// One line to stdout; a closed pipe (`waymark compare | head -1`) is not an error.
+fn say(line: &str) {
+    use std::io::Write as _;
+    let _ = writeln!(std::io::stdout(), "{line}");
 }
 
 pub fn main() -> Result<(), Failure> {
@@ -79,42 +182,104 @@ pub fn main() -> Result<(), Failure> {
             };
         }
     };
+    let print = Printer { quiet: cli.quiet, json: cli.json };
     match cli.command {
         Command::Run(args) => {
-            let extra = args.estimator.map(|m| format!("estimator.mode=\"{m}\""));
-            let scenario = load(&args.common, extra)?;
-            run::run(scenario, args.common.out, args.histograms_at)
+            if args.histograms_at.is_some_and(|t| !(t.is_finite() && t >= 0.0)) {
+                return Err(bad("--histograms-at: expected a time ≥ 0 in seconds".into()));
+            }
+            let mut prepared = load(&args.common, true)?;
+            if let Some(mode) = args.estimator {
+                prepared = prepared.with_mode(mode.mode());
+            }
+            let dir = out_dir(&args.common.out, &prepared, "run");
+            run::run(prepared, &dir, args.histograms_at, print)
         }
         Command::Compare(args) => {
-            let scenario = load(&args, None)?;
-            run::compare(scenario, args.out)
+            let prepared = load(&args, true)?;
+            let dir = out_dir(&args.out, &prepared, "compare");
+            run::compare(prepared, &dir, print)
         }
-        Command::Sweep(args) => sweep::sweep(args),
+        Command::Sweep(args) => sweep::sweep(args, print),
+        Command::Check(args) => check(&args, print),
+        Command::Init(args) => init::init(args.file.as_deref().unwrap_or(Path::new("scenario.toml")), print),
     }
 }
 
-/// The scenario named on the command line (or the built-in one), with `--seed`, `--set` and
-/// `extra` applied and every check passed.
-fn load(args: &CommonArgs, extra: Option<String>) -> Result<Prepared, Failure> {
+/// `--set` values for one run: single values, with a clear word for a list.
+fn single_overrides(set: &[String]) -> Result<Vec<Override>, Failure> {
     let mut overrides = Vec::new();
-    for text in args.set.iter().cloned().chain(args.seed.map(|s| format!("seed={s}"))).chain(extra) {
-        let o = Override::parse(&text)
-            .ok_or_else(|| Failure::BadInput(anyhow::anyhow!("--set {text}: expected KEY=VALUE")))?;
+    for text in set {
+        let o = Override::parse(text).ok_or_else(|| bad(format!("--set {text}: expected KEY=VALUE")))?;
+        let is_toml_list = o.value.starts_with('[') || o.value.starts_with('{') || o.value.starts_with('"');
+        if o.value.contains(',') && !is_toml_list {
+            return Err(bad(format!(
+                "--set {text}: a single value (lists of values to try belong to `waymark sweep`)"
+            )));
+        }
         overrides.push(o);
+    }
+    Ok(overrides)
+}
+
+/// The scenario named on the command line (or the built-in one when `builtin` allows), with
+/// `--seed` and `--set` applied and every check passed.
+fn load(args: &CommonArgs, builtin: bool) -> Result<Prepared, Failure> {
+    let mut overrides = single_overrides(&args.set)?;
+    if let Some(seed) = args.seed {
+        overrides.push(Override { key: "seed".into(), value: seed.to_string() });
     }
     let scenario: Scenario = match &args.scenario {
         Some(path) => waymark::load_file(path, &overrides),
-        None => waymark::load_str(PAPER_LAB_TOML, PAPER_LAB, &overrides),
+        None if builtin => waymark::load_str(PAPER_LAB_TOML, PAPER_LAB, &overrides),
+        None => return Err(bad("a scenario file is needed".into())),
     }
     .map_err(|e| Failure::BadInput(e.into()))?;
-    Prepared::new(scenario).map_err(|e| Failure::BadInput(anyhow::anyhow!(e)))
+    Prepared::new(scenario).map_err(|e| Failure::BadInput(e.into()))
 }
 
-/// `--out`, or `out/<scenario name>/`.
-fn out_dir(out: Option<PathBuf>, prepared: &Prepared) -> PathBuf {
-    out.unwrap_or_else(|| Path::new("out").join(&prepared.scenario.name))
+fn check(args: &CheckArgs, print: Printer) -> Result<(), Failure> {
+    let common =
+        CommonArgs { scenario: Some(args.scenario.clone()), out: None, seed: None, set: args.set.clone() };
+    let prepared = load(&common, false)?;
+    let s = &prepared.scenario;
+    print.line(&format!(
+        "{}: ok ({}: {} segments, {:.3} m, {} magnets, {} obstacles, estimator {})",
+        args.scenario.display(),
+        s.name,
+        s.route.segments.len(),
+        prepared.route.length_m(),
+        s.map.magnets.len(),
+        s.obstacles.len(),
+        prepared.mode.name()
+    ));
+    print.json(&serde_json::json!({ "file": args.scenario.display().to_string(), "valid": true }));
+    Ok(())
 }
 
-fn create(dir: &Path) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))
+/// `--out`, or `out/<scenario name>/<command>`.
+fn out_dir(out: &Option<PathBuf>, prepared: &Prepared, command: &str) -> PathBuf {
+    out.clone()
+        .unwrap_or_else(|| Path::new("out").join(path_component(&prepared.scenario.name)).join(command))
+}
+
+/// A name as one safe path component: letters, digits and `. _ - + =` kept, any other
+/// character `_`; never empty, `.` or `..` (CONTRACT.md: the name never climbs out of
+/// `out/`).
+pub fn path_component(name: &str) -> String {
+    let safe: String = name
+        .chars()
+        .take(100)
+        .map(|c| if c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-' | '+' | '=') { c } else { '_' })
+        .collect();
+    if safe.is_empty() || safe.chars().all(|c| c == '.') {
+        "scenario".into()
+    } else {
+        safe
+    }
+}
+
+/// Opens the command's output folder.
+fn own(dir: &Path) -> Result<OwnedDir, Failure> {
+    Ok(OwnedDir::open(dir)?)
 }

@@ -1,33 +1,35 @@
 //! `waymark sweep`: Monte Carlo over seeds, per estimator mode and swept value, on all cores.
 
-use super::{create, Failure};
+use super::{bad, own, path_component, Failure, ModeArg, Printer};
 use anyhow::Context as _;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use waymark::sweep::{run_seeds, runs_csv_header, runs_csv_rows, summarise, SweepSummary};
-use waymark::{output, plots, Override, Prepared};
+use waymark::{plots, Override, Prepared};
 use waymark_core::navigator::EstimatorMode;
 
 #[derive(Args)]
+#[command(group(clap::ArgGroup::new("which_seeds").required(true).args(["runs", "seeds"])))]
 pub struct SweepArgs {
     /// Scenario file (TOML).
     scenario: PathBuf,
-    /// Seeds 1..=N.
-    #[arg(long, conflicts_with = "seeds")]
+    /// Seeds 1..=N (one of --runs and --seeds is required).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
     runs: Option<u64>,
-    /// Seeds A..B, inclusive.
+    /// Seeds A..B, inclusive (one of --runs and --seeds is required).
     #[arg(long, value_name = "A..B")]
     seeds: Option<String>,
-    /// Output directory [default: out/<scenario name>/].
-    #[arg(long)]
+    /// Output folder [default: out/<scenario name>/sweep]; the command replaces the files it
+    /// wrote there last time and leaves every other file alone.
+    #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
-    /// Worker threads [default: all cores].
-    #[arg(long)]
-    jobs: Option<usize>,
-    /// Estimator mode: encoder, encoder+imu or encoder+imu+hall.
-    #[arg(long, conflicts_with = "all_modes")]
-    estimator: Option<String>,
+    /// Worker threads, at least 1 [default: all cores].
+    #[arg(long, value_name = "J", value_parser = clap::value_parser!(u64).range(1..))]
+    jobs: Option<u64>,
+    /// Estimator mode [default: the scenario's estimator.mode].
+    #[arg(long, value_enum, value_name = "MODE", conflicts_with = "all_modes")]
+    estimator: Option<ModeArg>,
     /// Every estimator mode, side by side.
     #[arg(long)]
     all_modes: bool,
@@ -35,10 +37,6 @@ pub struct SweepArgs {
     /// several form their Cartesian product).
     #[arg(long = "set", value_name = "KEY=V1,V2,...")]
     set: Vec<String>,
-}
-
-fn bad(message: String) -> Failure {
-    Failure::BadInput(anyhow::anyhow!(message))
 }
 
 fn seeds(args: &SweepArgs) -> Result<Vec<u64>, Failure> {
@@ -74,7 +72,8 @@ impl Combination {
         }
         let mut dir = root.join(self.mode.name());
         for (k, v) in &self.values {
-            dir = dir.join(format!("{k}={v}"));
+            // One component each, whatever the value holds (`/`, `..`): never out of --out.
+            dir = dir.join(path_component(&format!("{k}={v}")));
         }
         dir
     }
@@ -116,7 +115,7 @@ fn combinations(args: &SweepArgs) -> Result<Vec<Combination>, Failure> {
     let modes: Vec<String> = if args.all_modes {
         EstimatorMode::ALL.into_iter().map(|m| m.name().to_string()).collect()
     } else {
-        vec![args.estimator.clone().unwrap_or_else(|| base.estimator.mode.clone())]
+        vec![args.estimator.map_or_else(|| base.estimator.mode.clone(), |m| m.mode().name().to_string())]
     };
     let mut out = Vec::new();
     for mode_name in &modes {
@@ -133,15 +132,16 @@ fn combinations(args: &SweepArgs) -> Result<Vec<Combination>, Failure> {
     Ok(out)
 }
 
-pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
+pub fn sweep(args: SweepArgs, print: Printer) -> Result<(), Failure> {
     let seeds = seeds(&args)?;
     let combos = combinations(&args)?;
     let nested = args.all_modes || !args.set.is_empty();
     let name = combos.first().map(|c| c.prepared.scenario.name.clone()).unwrap_or_default();
-    let root = args.out.clone().unwrap_or_else(|| Path::new("out").join(&name));
+    let root = args.out.clone().unwrap_or_else(|| Path::new("out").join(path_component(&name)).join("sweep"));
+    let mut out = own(&root)?;
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(jobs) = args.jobs {
-        pool = pool.num_threads(jobs.max(1));
+        pool = pool.num_threads(jobs as usize);
     }
     let pool = pool.build().context("cannot start the worker threads")?;
     let bar = ProgressBar::new((seeds.len() * combos.len()) as u64);
@@ -159,22 +159,20 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
     let mut summaries: Vec<(String, SweepSummary, Vec<waymark::Summary>)> = Vec::new();
     for (combo, runs) in combos.iter().zip(results) {
         let summary = summarise(&name, combo.mode.name(), &runs);
-        let dir = combo.dir(&root, nested);
-        create(&dir)?;
+        let relative = combo.dir(Path::new(""), nested).join("sweep.json");
         let json = serde_json::to_string_pretty(&summary).context("cannot serialise sweep.json")? + "\n";
-        output::write(&dir, "sweep.json", &json)
-            .with_context(|| format!("cannot write {}", dir.join("sweep.json").display()))?;
+        out.write(&relative.to_string_lossy(), &json)
+            .with_context(|| format!("cannot write {}", root.join(&relative).display()))?;
         let values: Vec<String> = combo.values.iter().map(|(_, v)| v.clone()).collect();
         runs_csv_rows(&mut csv, combo.mode.name(), &values, &runs);
         let label = std::iter::once(combo.mode.name().to_string())
             .chain(combo.values.iter().map(|(k, v)| format!("{k}={v}")))
             .collect::<Vec<_>>()
             .join(" ");
-        report(&label, &summary, &args.scenario, &combo.rerun_flags());
+        report(print, &label, &summary, &args.scenario, &combo.rerun_flags());
         summaries.push((label, summary, runs));
     }
-    create(&root)?;
-    output::write(&root, "runs.csv", &csv).context("cannot write runs.csv")?;
+    out.write("runs.csv", &csv).context("cannot write runs.csv")?;
     let curves: Vec<(String, Vec<f64>, Vec<f64>)> = summaries
         .iter()
         .map(|(label, _, runs)| {
@@ -185,16 +183,22 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
             )
         })
         .collect();
-    plots::sweep_distributions(&root, &name, &curves).map_err(anyhow::Error::from)?;
-    super::run::say(&format!("wrote {}", root.display()));
+    out.record(plots::sweep_distributions(&root, &name, &curves).map_err(anyhow::Error::from)?);
+    out.finish().with_context(|| format!("cannot finish {}", root.display()))?;
+    print.line(&format!("wrote {}", root.display()));
+    let figures: Vec<serde_json::Value> = summaries
+        .iter()
+        .map(|(label, summary, _)| serde_json::json!({ "combination": label, "sweep": summary }))
+        .collect();
+    print.json(&figures);
     Ok(())
 }
 
-fn report(label: &str, s: &SweepSummary, scenario: &Path, flags: &str) {
+fn report(print: Printer, label: &str, s: &SweepSummary, scenario: &Path, flags: &str) {
     let p = |e: &Option<waymark::sweep::ErrorStats>| {
         e.as_ref().map_or("-".to_string(), |e| format!("p50 {:.4} p95 {:.4} max {:.4}", e.p50, e.p95, e.max))
     };
-    super::run::say(&format!(
+    print.line(&format!(
         "{label}: {} runs, arrived {:.1} %, reached goal {:.1} %, collisions {}; final error {}",
         s.runs,
         100.0 * s.arrived_rate,
@@ -203,7 +207,7 @@ fn report(label: &str, s: &SweepSummary, scenario: &Path, flags: &str) {
         p(&s.final_position_error_m)
     ));
     if let Some(w) = s.worst.first() {
-        super::run::say(&format!(
+        print.line(&format!(
             "  worst: seed {} (final error {:.4} m): waymark run {} --seed {}{flags}",
             w.seed,
             w.final_position_error_m,

@@ -13,7 +13,7 @@ fn core() -> NavigatorConfig {
 }
 
 fn seconds(us: u64) -> f64 {
-    us as f64 * 1e-6
+    us as f64 / 1e6
 }
 
 /// Degrees of a default in radians, rounded to 1e-9° (0.5° stays 0.5 after the round trip).

@@ -8,7 +8,7 @@ use super::validate::validate;
 use super::Scenario;
 use std::fmt;
 use std::path::Path;
-use toml_edit::{DocumentMut, ImDocument, Item, Value};
+use toml_edit::{DocumentMut, ImDocument, Item, TableLike, Value};
 
 /// The paper's laboratory run (Sect. 4.1), built in: `waymark run` with no scenario runs it.
 pub const PAPER_LAB_TOML: &str = include_str!("../../../../scenarios/paper-lab.toml");
@@ -80,7 +80,7 @@ pub fn load_str(text: &str, file: &str, overrides: &[Override]) -> Result<Scenar
             let key = if key == "?" { String::new() } else { key };
             let inner = e.into_inner();
             let span = inner.span().or_else(|| span_of(&doc, &key));
-            at(&text, &key, span, inner.message().trim().to_string())
+            at(&text, &key, span, in_words(inner.message().trim()))
         })?;
     validate(&scenario).map_err(|(key, expected)| at(&text, &key, span_of(&doc, &key), expected))?;
     Ok(scenario)
@@ -96,28 +96,94 @@ fn apply_overrides(text: &str, overrides: &[Override]) -> Result<String, Overrid
         (String::new(), e.span(), format!("valid TOML: {}", e.message()))
     })?;
     for o in overrides {
-        let value = parse_value(&o.value);
         let parts: Vec<&str> = o.key.split('.').collect();
-        let (leaf, parents) =
-            parts.split_last().ok_or_else(|| (o.key.clone(), None, "--set KEY=VALUE".to_string()))?;
-        let mut item: &mut Item = doc.as_item_mut();
-        for part in parents {
-            let table = item
-                .as_table_like_mut()
-                .ok_or_else(|| (o.key.clone(), None, format!("--set {}: `{part}` inside a table", o.key)))?;
-            if table.get(part).is_none() {
-                table.insert(part, Item::Table(toml_edit::Table::new()));
-            }
-            item = table
-                .get_mut(part)
-                .ok_or_else(|| (o.key.clone(), None, format!("--set {}: a table at `{part}`", o.key)))?;
+        if parts.iter().any(|p| p.is_empty()) {
+            return Err((
+                o.key.clone(),
+                None,
+                format!("--set {}={}: KEY=VALUE with a dotted KEY", o.key, o.value),
+            ));
         }
-        let table = item
-            .as_table_like_mut()
-            .ok_or_else(|| (o.key.clone(), None, format!("--set {}: a table holding `{leaf}`", o.key)))?;
-        table.insert(leaf, Item::Value(value));
+        set_in_table(doc.as_table_mut(), &parts, parse_value(&o.value))
+            .map_err(|why| (o.key.clone(), None, format!("--set {}={}: {why}", o.key, o.value)))?;
     }
     Ok(doc.to_string())
+}
+
+/// Sets `value` at `parts` below `table`, creating missing tables; list items by index.
+fn set_in_table(table: &mut dyn TableLike, parts: &[&str], value: Value) -> Result<(), String> {
+    let (part, rest) = (parts[0], &parts[1..]);
+    if rest.is_empty() {
+        table.insert(part, Item::Value(value));
+        return Ok(());
+    }
+    if table.get(part).is_none() {
+        table.insert(part, Item::Table(toml_edit::Table::new()));
+    }
+    match table.get_mut(part) {
+        Some(Item::Value(Value::Array(list))) => set_in_list(list, rest, value),
+        Some(Item::ArrayOfTables(list)) => {
+            let count = list.len();
+            let item = index(rest[0], count).and_then(|i| list.get_mut(i).ok_or_else(|| beyond(i, count)))?;
+            if rest.len() == 1 {
+                return Err(format!("`{}` is a table: set one of its keys", rest[0]));
+            }
+            set_in_table(item, &rest[1..], value)
+        }
+        Some(item) => match item.as_table_like_mut() {
+            Some(sub) => set_in_table(sub, rest, value),
+            None => Err(format!("`{part}` holds a value, not a table or a list")),
+        },
+        None => Err(format!("`{part}` cannot be made a table")),
+    }
+}
+
+/// Sets `value` at `parts` below the list item `parts[0]`.
+fn set_in_list(list: &mut toml_edit::Array, parts: &[&str], value: Value) -> Result<(), String> {
+    let count = list.len();
+    let i = index(parts[0], count)?;
+    if parts.len() == 1 {
+        list.replace(i, value);
+        return Ok(());
+    }
+    match list.get_mut(i) {
+        Some(Value::InlineTable(table)) => set_in_table(table, &parts[1..], value),
+        Some(Value::Array(inner)) => set_in_list(inner, &parts[1..], value),
+        _ => Err(format!("item {i} holds a value, not a table or a list")),
+    }
+}
+
+fn index(part: &str, count: usize) -> Result<usize, String> {
+    let i: usize = part.parse().map_err(|_| {
+        format!("`{part}`: a list item is chosen by its index, 0 to {}", count.saturating_sub(1))
+    })?;
+    if i >= count {
+        return Err(beyond(i, count));
+    }
+    Ok(i)
+}
+
+fn beyond(i: usize, count: usize) -> String {
+    format!("index {i} is beyond the list's {count} items (0 to {})", count.saturating_sub(1))
+}
+
+/// Serde's words for types, as a user reads them.
+pub(crate) fn in_words(message: &str) -> String {
+    let mut out = message.to_string();
+    for (rust, words) in [
+        ("expected f64", "expected a number"),
+        ("expected u64", "expected a whole number ≥ 0"),
+        ("expected u32", "expected a whole number ≥ 0"),
+        ("expected u8", "expected a whole number ≥ 0"),
+        ("expected usize", "expected a whole number ≥ 0"),
+        ("expected i64", "expected a whole number"),
+        ("expected a boolean", "expected true or false"),
+        ("expected a string", "expected text in quotes"),
+        ("expected a sequence", "expected a list [..]"),
+    ] {
+        out = out.replace(rust, words);
+    }
+    out
 }
 
 /// A `--set` value as TOML (number, boolean, array, inline table), else as a string.

@@ -4,6 +4,7 @@
 //! Every key a fixture omits has a default here, documented in `docs/scenarios.md`.
 
 mod build;
+pub mod keys;
 mod load;
 mod locate;
 mod validate;
