@@ -108,6 +108,22 @@ impl Ekf {
         Self { state, covariance: Covariance::from_diagonal(&diag) }
     }
 
+    /// Sets the pose, with diagonal standard deviations for it and no correlation with the
+    /// gyro bias, which keeps its estimate and variance (a relocalisation).
+    pub fn reset_pose(&mut self, pose: Pose, position_std_m: f64, heading_std_rad: f64) {
+        let bias_var = self.covariance[(3, 3)];
+        let diag = SVector::<f64, 4>::new(
+            position_std_m * position_std_m,
+            position_std_m * position_std_m,
+            heading_std_rad * heading_std_rad,
+            bias_var,
+        );
+        self.state[0] = pose.x_m;
+        self.state[1] = pose.y_m;
+        self.state[2] = pose.heading_rad;
+        self.covariance = Covariance::from_diagonal(&diag);
+    }
+
     /// The estimated pose.
     pub fn pose(&self) -> Pose {
         Pose::new(self.state[0], self.state[1], self.state[2])

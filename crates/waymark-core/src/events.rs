@@ -72,8 +72,16 @@ pub enum StopReason {
     Blocked,
     /// The range sensors are stale or faulty beyond the limit.
     RangeSensorsFaulty,
-    /// The estimate became non-finite.
+    /// The estimate became non-finite (until [`relocalise`](crate::navigator::Navigator::relocalise)).
     EstimateInvalid,
+    /// Paused by the caller (until `resume`).
+    Paused,
+    /// The bumper was pressed (until `resume`).
+    Bumper,
+    /// The emergency stop is engaged (until it is released and `resume` is called).
+    EmergencyStop,
+    /// Aborted by the caller: the run is over.
+    Aborted,
 }
 
 /// Why the robot slows down.
@@ -170,6 +178,17 @@ pub enum Event {
     LookingRound,
     /// A look-round spin or a back-up has ended: looking for a way again.
     RecoveryDone,
+    /// The caller set the pose (relocalised the robot).
+    Relocalised {
+        /// The new estimate's x, m.
+        x_m: f64,
+        /// Its y, m.
+        y_m: f64,
+        /// Its heading, rad.
+        heading_rad: f64,
+    },
+    /// The caller gave the robot a new route.
+    RouteChanged,
 }
 
 /// Where the navigator puts its events.

@@ -154,6 +154,11 @@ impl Recorder {
             Event::Resumed { from } => json!({"event": "resumed", "from": format!("{from:?}")}),
             Event::Started => json!({"event": "started"}),
             Event::RecoveryDone => json!({"event": "recovery_done"}),
+            Event::Relocalised { x_m, y_m, heading_rad } => json!({
+                "event": "relocalised", "x_m": round_or_null(x_m), "y_m": round_or_null(y_m),
+                "heading_deg": round_or_null(rad_to_deg(heading_rad))
+            }),
+            Event::RouteChanged => json!({"event": "route_changed"}),
             Event::AvoidanceEntered => json!({"event": "avoidance_entered"}),
             Event::AvoidanceLeft => json!({"event": "avoidance_left"}),
             Event::BackingUp => json!({"event": "backing_up"}),

@@ -198,6 +198,12 @@ impl Avoider {
         }
     }
 
+    /// Places the robot's progress on `route` afresh (a new route, or a new pose).
+    pub(super) fn relocate(&mut self, route: &Route, at: Point) {
+        self.progress_s_m = route.project(at, 0.0, route.length_m()).s_m;
+        self.last_check = None;
+    }
+
     /// Whether avoidance acts in `mode`.
     pub(super) fn acts_in(mode: Mode) -> bool {
         matches!(

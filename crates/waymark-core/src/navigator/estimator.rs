@@ -151,6 +151,13 @@ impl<'a> Estimator<'a> {
         self.last_gyro
     }
 
+    /// Sets the pose (module docs of [`Ekf::reset_pose`]); a pending heading-fix pair is
+    /// dropped, as the path between its magnets is no longer known.
+    pub fn relocalise(&mut self, pose: Pose, position_std_m: f64, heading_std_rad: f64) {
+        self.ekf.reset_pose(pose, position_std_m, heading_std_rad);
+        self.crossing = super::magnets::CrossingTrack::default();
+    }
+
     /// Tells the estimator whether the robot has been commanded to stand (the condition of a
     /// zero-velocity update).
     pub fn set_commanded_still(&mut self, still: bool) {

@@ -22,6 +22,73 @@
 //! at `degraded_speed_ratio` while slowed, paused otherwise; re-timed when a transition asks) →
 //! the reference → the controller for the mode → the drive's limits. The first `control` starts
 //! the route clock; readings should be handed over before the `control` of their tick.
+//!
+//! # Embedding it
+//!
+//! - **Readings**: hand every reading over with [`Navigator::handle`] as it arrives, stamped
+//!   with the robot's monotonic clock in µs ([`Stamp`]), then call [`Navigator::control`] once a
+//!   control period with the present stamp and send the returned [`ControlStep::wheels`] to the
+//!   motors. Readings of one sensor must come in stamp order (an older one is dropped, counted
+//!   and reported); readings of different sensors may interleave freely. The first `control`
+//!   starts the route's clock: the robot then stands `start_standstill_us` to calibrate its gyro
+//!   and the reference begins.
+//! - **Units and signs**: encoder counts are cumulative, and count up as the wheel turns
+//!   forward; the gyro's rate is counter-clockwise positive (REP-103); a Hall pattern's bit i is
+//!   sensor i, bit 0 the rightmost; a range reading's `sensor` is its index in
+//!   [`RangeSensors::angles_rad`]. Magnets in events (`u16`) are indices into the slice of
+//!   magnets given to [`Navigator::new`].
+//! - **Memory**: a `Navigator` is a plain value of about 79 kB (`docs/design.md`; the VFH+
+//!   grid, the route's segments and the profile's pieces inline) and allocates nothing. Put it
+//!   where the caller wants: [`Navigator::new_in`] builds it in storage the caller owns (a
+//!   field, a `static` cell such as `static_cell::StaticCell<Option<Navigator>>`, or a `Box` on
+//!   a host), so it never needs to fit on a small task's stack by value.
+//! - **Calls beyond the readings**: [`relocalise`](Navigator::relocalise) (set the pose),
+//!   [`pause`](Navigator::pause) and [`resume`](Navigator::resume),
+//!   [`emergency_stop`](Navigator::emergency_stop), [`bumper`](Navigator::bumper),
+//!   [`abort`](Navigator::abort), and [`set_route`](Navigator::set_route). Each goes through the
+//!   supervisor and says what it did with an event.
+//!
+//! ```
+//! use waymark_core::events::Event;
+//! use waymark_core::geometry::{Point, Pose};
+//! use waymark_core::kinematics::integrate_arc;
+//! use waymark_core::navigator::{Mode, Navigator, NavigatorConfig, Reading};
+//! use waymark_core::profile::{ProfileSpec, SpeedProfile};
+//! use waymark_core::route::{Route, SegmentSpec};
+//!
+//! // A 2 m straight with one magnet, on the paper's robot (the defaults).
+//! let config = NavigatorConfig { start_standstill_us: 500_000, ..NavigatorConfig::default() };
+//! let route = Route::new(Pose::new(0.0, 0.0, 0.0), &[SegmentSpec::Line { length_m: 2.0 }]).unwrap();
+//! let spec = ProfileSpec {
+//!     cruise_mps: 0.2, accel_mps2: 0.15, decel_distance_m: 0.2,
+//!     max_wheel_speed_mps: 1.0, wheel_base_m: 0.47, max_turn_rate_radps: 2.0,
+//! };
+//! let profile = SpeedProfile::new(&route, &spec).unwrap();
+//! let magnets = [Point::new(1.0, 0.0)];
+//! let mut slot = None;
+//! let nav = Navigator::new_in(&mut slot, config, &route, profile, &magnets);
+//!
+//! // The robot: exact wheels and encoders, a gyro reading 0; 100 Hz everything.
+//! let mut events = |_stamp: u64, event: Event| { let _ = event; };
+//! let per_count = core::f64::consts::PI * 0.15 / 4096.0;
+//! let (mut pose, mut left_m, mut right_m) = (Pose::new(0.0, 0.0, 0.0), 0.0f64, 0.0f64);
+//! for tick in 0..5_000u64 {
+//!     let stamp = tick * 10_000; // µs
+//!     let yaw_rate_radps = 0.0;
+//!     nav.handle(Reading::Gyro { stamp, yaw_rate_radps }, &mut events);
+//!     let (left_ticks, right_ticks) = ((left_m / per_count) as i64, (right_m / per_count) as i64);
+//!     nav.handle(Reading::Encoders { stamp, left_ticks, right_ticks }, &mut events);
+//!     let step = nav.control(stamp, &mut events);
+//!     if step.mode == Mode::Arrived {
+//!         break;
+//!     }
+//!     let (l, r) = (step.wheels.left_mps * 0.01, step.wheels.right_mps * 0.01);
+//!     (left_m, right_m) = (left_m + l, right_m + r);
+//!     pose = integrate_arc(pose, 0.5 * (l + r), (r - l) / 0.47);
+//! }
+//! assert_eq!(nav.mode(), Mode::Arrived);
+//! assert!((pose.x_m - 2.0).abs() < 0.002 && pose.y_m.abs() < 0.002);
+//! ```
 
 mod avoidance;
 pub mod clock;
@@ -114,6 +181,7 @@ pub struct Navigator<'a> {
     supervisor: Supervisor,
     clock: ReferenceClock,
     avoider: Option<Avoider>,
+    estop_engaged: bool,
 }
 
 impl<'a> Navigator<'a> {
@@ -133,7 +201,19 @@ impl<'a> Navigator<'a> {
             supervisor: Supervisor::new(config.start_standstill_us > 0),
             clock: ReferenceClock::default(),
             avoider: config.avoidance.enabled.then(|| Avoider::new(&config.avoidance, start.position())),
+            estop_engaged: false,
         }
+    }
+
+    /// [`Navigator::new`] built in `slot`, storage the caller owns (see the module docs).
+    pub fn new_in<'s>(
+        slot: &'s mut Option<Self>,
+        config: NavigatorConfig,
+        route: &'a Route,
+        profile: SpeedProfile,
+        magnets: &'a [Point],
+    ) -> &'s mut Self {
+        slot.insert(Self::new(config, route, profile, magnets))
     }
 
     /// The filter, with the estimate.
@@ -242,6 +322,9 @@ impl<'a> Navigator<'a> {
         let stale = StopReason::EncodersStale;
         let encoders_fresh = age(self.estimator.last_encoders()) <= self.config.encoder_stale_after_us;
         sup.apply(now, if encoders_fresh { Cause::FaultCleared(stale) } else { Cause::Fault(stale) }, events);
+        if self.estop_engaged {
+            sup.apply(now, Cause::Fault(StopReason::EmergencyStop), events);
+        }
         if !self.estimator.pose().is_finite() {
             sup.apply(now, Cause::Fault(StopReason::EstimateInvalid), events);
         }
@@ -263,6 +346,86 @@ impl<'a> Navigator<'a> {
             let stop = faulty > a.max_faulty_sensors;
             sup.apply(now, if stop { Cause::Fault(reason) } else { Cause::FaultCleared(reason) }, events);
         }
+    }
+
+    /// Sets the estimated pose (an operator's or a docking station's), with its standard
+    /// deviations; the gyro bias is kept. A robot stopped for an invalid estimate resumes; a
+    /// tracking one has its reference re-timed to where it now is.
+    pub fn relocalise(
+        &mut self,
+        now: Stamp,
+        pose: crate::geometry::Pose,
+        position_std_m: f64,
+        heading_std_rad: f64,
+        events: &mut impl EventSink,
+    ) {
+        self.estimator.relocalise(pose, position_std_m, heading_std_rad);
+        if let Some(avoider) = self.avoider.as_mut() {
+            avoider.relocate(self.route, pose.position());
+        }
+        let (x_m, y_m, heading_rad) = (pose.x_m, pose.y_m, pose.heading_rad);
+        events.emit(now, crate::events::Event::Relocalised { x_m, y_m, heading_rad });
+        self.supervisor.apply(now, Cause::FaultCleared(StopReason::EstimateInvalid), events);
+        self.supervisor.request_retime();
+    }
+
+    /// Stops the robot until [`Self::resume`].
+    pub fn pause(&mut self, now: Stamp, events: &mut impl EventSink) {
+        self.supervisor.apply(now, Cause::Fault(StopReason::Paused), events);
+    }
+
+    /// Resumes a robot stopped by [`Self::pause`], [`Self::bumper`] or a released
+    /// [`Self::emergency_stop`]; the reference is re-timed to where it is.
+    pub fn resume(&mut self, now: Stamp, events: &mut impl EventSink) {
+        let resumable = match self.supervisor.mode() {
+            Mode::Stopped(StopReason::EmergencyStop) => !self.estop_engaged,
+            Mode::Stopped(StopReason::Paused | StopReason::Bumper) => true,
+            _ => false,
+        };
+        if let (true, Mode::Stopped(reason)) = (resumable, self.supervisor.mode()) {
+            self.supervisor.apply(now, Cause::FaultCleared(reason), events);
+        }
+    }
+
+    /// The emergency-stop input: engaged stops the robot at once; once released, the robot
+    /// stays stopped until [`Self::resume`].
+    pub fn emergency_stop(&mut self, now: Stamp, engaged: bool, events: &mut impl EventSink) {
+        self.estop_engaged = engaged;
+        if engaged {
+            self.supervisor.apply(now, Cause::Fault(StopReason::EmergencyStop), events);
+        }
+    }
+
+    /// The bumper input: pressed stops the robot until [`Self::resume`].
+    pub fn bumper(&mut self, now: Stamp, pressed: bool, events: &mut impl EventSink) {
+        if pressed {
+            self.supervisor.apply(now, Cause::Fault(StopReason::Bumper), events);
+        }
+    }
+
+    /// Ends the run: the robot stops and stays stopped (a new route is refused too).
+    pub fn abort(&mut self, now: Stamp, events: &mut impl EventSink) {
+        self.supervisor.apply(now, Cause::Fault(StopReason::Aborted), events);
+    }
+
+    /// A new route (and its profile) from where the robot is: the reference is re-timed to the
+    /// robot's place on it. Magnets stay those given to [`Self::new`].
+    pub fn set_route(
+        &mut self,
+        now: Stamp,
+        route: &'a Route,
+        profile: SpeedProfile,
+        events: &mut impl EventSink,
+    ) {
+        if self.supervisor.mode() == Mode::Stopped(StopReason::Aborted) {
+            return;
+        }
+        self.route = route;
+        self.profile = profile;
+        if let Some(avoider) = self.avoider.as_mut() {
+            avoider.relocate(route, self.estimator.pose().position());
+        }
+        self.supervisor.apply(now, Cause::NewRoute, events);
     }
 
     /// The VFH+ state, when avoidance is enabled (its grid and last histograms).

@@ -20,6 +20,10 @@
 //! - a fault stops a robot in any mode but `Arrived`; a more severe fault replaces a less severe
 //!   one (estimate invalid > encoders stale > range sensors faulty > blocked); a fault that
 //!   clears resumes `Tracking`, re-timed, only from its own stop;
+//! - the caller's stops (pause, bumper, emergency stop, abort) are faults of the highest
+//!   severity; abort never clears;
+//! - a new route from the caller: `Tracking` (re-timed to where the robot is on it), except while
+//!   calibrating (which goes on) and after an abort;
 //! - slow-downs are a set beside the mode: each is added and removed once, with its event.
 
 use crate::events::{Event, EventSink, SlowReason, StopReason};
@@ -131,6 +135,8 @@ pub enum Cause {
     Slow(SlowReason),
     /// It no longer holds.
     SlowCleared(SlowReason),
+    /// The caller gave the robot a new route.
+    NewRoute,
 }
 
 /// The outcome of one cause.
@@ -145,12 +151,18 @@ pub struct Transition {
 }
 
 /// Severity of a stop: a more severe fault replaces a less severe one.
+/// The caller's stops (pause, bumper, e-stop, abort) outrank the navigator's own, so that a
+/// sensor fault that clears never releases them.
 fn severity(reason: StopReason) -> u8 {
     match reason {
         StopReason::Blocked => 0,
         StopReason::RangeSensorsFaulty => 1,
         StopReason::EncodersStale => 2,
         StopReason::EstimateInvalid => 3,
+        StopReason::Paused => 4,
+        StopReason::Bumper => 5,
+        StopReason::EmergencyStop => 6,
+        StopReason::Aborted => 7,
     }
 }
 
@@ -188,9 +200,13 @@ pub fn transition(state: State, cause: Cause) -> Transition {
         (Mode::Avoiding(Manoeuvre::Spinning { .. } | Manoeuvre::BackingUp { .. }), Cause::ManoeuvreDone) => {
             to(Mode::Avoiding(Manoeuvre::Steering), Event::RecoveryDone, false)
         }
+        (Mode::Stopped(StopReason::Aborted), Cause::NewRoute) => same,
+        (Mode::Calibrating, Cause::NewRoute) => to(Mode::Calibrating, Event::RouteChanged, false),
+        (_, Cause::NewRoute) => to(Mode::Tracking, Event::RouteChanged, true),
         (Mode::Arrived, Cause::Fault(_)) => same,
         (Mode::Stopped(current), Cause::Fault(reason)) if severity(reason) <= severity(current) => same,
         (_, Cause::Fault(reason)) => to(Mode::Stopped(reason), Event::Stopped { reason }, false),
+        (Mode::Stopped(StopReason::Aborted), _) => same,
         (Mode::Stopped(current), Cause::FaultCleared(reason)) if current == reason => {
             to(Mode::Tracking, Event::Resumed { from: reason }, true)
         }
@@ -252,6 +268,12 @@ impl Supervisor {
             events.emit(now, event);
         }
         mode_changed
+    }
+
+    /// Asks for the reference to be re-timed to where the robot is (its pose was reset), without
+    /// changing the mode.
+    pub fn request_retime(&mut self) {
+        self.retime_pending = true;
     }
 
     /// Whether a transition asked for the reference to be re-timed since the last call.

@@ -254,3 +254,70 @@ fn the_navigator_is_the_size_the_docs_state() {
     assert!(size > grid, "the grid is held inline");
     assert!(size < 200_000, "{size} bytes");
 }
+
+/// Ticks with fresh encoders (standing still) and returns the last step's mode.
+fn tick(nav: &mut Navigator<'_>, log: &mut Log, stamp: Stamp) -> Mode {
+    nav.handle(Reading::Encoders { stamp, left_ticks: 0, right_ticks: 0 }, log);
+    nav.control(stamp, log).mode
+}
+
+#[test]
+fn pause_resume_emergency_stop_and_abort_go_through_the_supervisor() {
+    let (route, profile) = straight();
+    let mut nav = Navigator::new(config(EstimatorMode::Encoder), &route, profile, &[]);
+    let mut log = Log::default();
+    assert_eq!(tick(&mut nav, &mut log, 0), Mode::Tracking);
+    nav.pause(10_000, &mut log);
+    assert_eq!(tick(&mut nav, &mut log, 10_000), Mode::Stopped(StopReason::Paused));
+    nav.resume(20_000, &mut log);
+    assert_eq!(tick(&mut nav, &mut log, 20_000), Mode::Tracking);
+    assert!(log.any(|e| *e == Event::Resumed { from: StopReason::Paused }));
+    // The e-stop: resume is refused while it is engaged, accepted once it is released.
+    nav.emergency_stop(30_000, true, &mut log);
+    nav.resume(30_000, &mut log);
+    assert_eq!(tick(&mut nav, &mut log, 30_000), Mode::Stopped(StopReason::EmergencyStop));
+    nav.emergency_stop(40_000, false, &mut log);
+    assert_eq!(tick(&mut nav, &mut log, 40_000), Mode::Stopped(StopReason::EmergencyStop), "latched");
+    nav.resume(50_000, &mut log);
+    assert_eq!(tick(&mut nav, &mut log, 50_000), Mode::Tracking);
+    // The bumper latches too; an abort is final, and a new route is refused after it.
+    nav.bumper(60_000, true, &mut log);
+    assert_eq!(tick(&mut nav, &mut log, 60_000), Mode::Stopped(StopReason::Bumper));
+    nav.abort(70_000, &mut log);
+    nav.resume(70_000, &mut log);
+    nav.set_route(70_000, &route, profile, &mut log);
+    assert_eq!(tick(&mut nav, &mut log, 80_000), Mode::Stopped(StopReason::Aborted));
+    assert!(!log.any(|e| *e == Event::RouteChanged));
+}
+
+#[test]
+fn relocalising_sets_the_pose_and_a_new_route_starts_from_where_the_robot_is() {
+    let (route, profile) = straight();
+    let mut nav = Navigator::new(config(EstimatorMode::Encoder), &route, profile, &[]);
+    let mut log = Log::default();
+    tick(&mut nav, &mut log, 0);
+    nav.relocalise(10_000, Pose::new(1.5, 0.01, 0.02), 0.002, 0.01, &mut log);
+    let p = nav.estimate().pose();
+    assert_eq!((p.x_m, p.y_m, p.heading_rad), (1.5, 0.01, 0.02));
+    assert!((nav.estimate().pose_std().0 - 0.002).abs() < 1e-15);
+    // The reference is re-timed to s = 1.5 m: the next step's reference stands there.
+    let step = nav.control(10_000, &mut log);
+    assert!((step.reference.s_m - 1.5).abs() < 1e-3, "reference at {}", step.reference.s_m);
+    // A new route from (1.5, 0): 1 m to the left of the robot's heading... the robot is at its
+    // start, so the reference starts at s = 0.
+    let turn = Route::new(Pose::new(1.5, 0.0, 0.0), &[SegmentSpec::Line { length_m: 2.0 }]).unwrap();
+    let spec = crate::profile::ProfileSpec {
+        cruise_mps: 0.2,
+        accel_mps2: 0.15,
+        decel_distance_m: 0.2,
+        max_wheel_speed_mps: 1.0,
+        wheel_base_m: 0.47,
+        max_turn_rate_radps: 2.0,
+    };
+    nav.set_route(20_000, &turn, SpeedProfile::new(&turn, &spec).unwrap(), &mut log);
+    let step = nav.control(20_000, &mut log);
+    assert_eq!(step.mode, Mode::Tracking);
+    assert!(step.reference.s_m < 1e-3 && (step.reference.pose.x_m - 1.5).abs() < 1e-3);
+    assert!(log.any(|e| *e == Event::RouteChanged));
+    assert!(log.any(|e| matches!(e, Event::Relocalised { .. })));
+}

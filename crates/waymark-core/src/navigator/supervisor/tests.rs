@@ -160,3 +160,27 @@ fn the_supervisor_records_when_a_mode_was_entered_and_the_retime() {
     assert!(sup.take_retime() && !sup.take_retime());
     assert_eq!(events, 3);
 }
+
+#[test]
+fn the_callers_stops_outrank_the_navigators_and_a_new_route_restarts_tracking() {
+    let state = |mode| State { mode, slowed: Slowdowns::default() };
+    // A pause holds through a sensor fault that comes and goes.
+    let paused = transition(state(Mode::Tracking), Cause::Fault(StopReason::Paused)).next;
+    assert_eq!(paused.mode, Mode::Stopped(StopReason::Paused));
+    assert_eq!(transition(paused, Cause::Fault(StopReason::EncodersStale)).next, paused);
+    assert_eq!(transition(paused, Cause::FaultCleared(StopReason::EncodersStale)).next, paused);
+    // The e-stop outranks the pause, and abort outranks everything and never clears.
+    let estop = transition(paused, Cause::Fault(StopReason::EmergencyStop)).next;
+    assert_eq!(estop.mode, Mode::Stopped(StopReason::EmergencyStop));
+    let aborted = transition(estop, Cause::Fault(StopReason::Aborted)).next;
+    for cause in [Cause::FaultCleared(StopReason::Aborted), Cause::NewRoute, Cause::WayFound] {
+        assert_eq!(transition(aborted, cause).next, aborted, "{cause:?}");
+    }
+    // A new route: tracking, re-timed, from any mode but an abort; calibration goes on.
+    for mode in modes() {
+        let t = transition(state(mode), Cause::NewRoute);
+        assert_eq!(t.event, Some(Event::RouteChanged));
+        let expected = if mode == Mode::Calibrating { Mode::Calibrating } else { Mode::Tracking };
+        assert_eq!((t.next.mode, t.retime), (expected, mode != Mode::Calibrating), "{mode:?}");
+    }
+}
