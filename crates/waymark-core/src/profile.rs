@@ -12,7 +12,9 @@
 //!   distance is kept and the rate follows from it: 0.1 m/s² for the lab run).
 //! - Each segment has a speed limit (the paper's profile ignores curvature): a wheel of a robot on
 //!   an arc of radius r = 1/|κ| runs at v·(1 + b/(2r)), so v_lim = min(v_c, v_w/(1 + b|κ|/2),
-//!   ω_max/|κ|). On a line v_lim = v_c.
+//!   ω_max/|κ|, √(a_lat/|κ|)), the last a lateral-acceleration limit v²/r ≤ a_lat (a load's,
+//!   and the tracker's: at 1 m/s on r = 0.8 m, 1.25 m/s², the wheels cannot swing apart fast
+//!   enough at the joints and the robot left its route by 0.24 m). On a line v_lim = v_c.
 //! - Speeds at the joints: v_0 = v_N = 0 and v_k ≤ min(v_lim of both neighbours); a forward pass
 //!   v_k ≤ √(v_{k−1}² + 2a·ℓ_{k−1}) and a backward pass v_k ≤ √(v_{k+1}² + 2β·ℓ_k) keep both
 //!   limits across joins. Within a segment the speed rises at a from v_k, holds its limit, and
@@ -79,7 +81,13 @@ pub struct ProfileSpec {
     pub wheel_base_m: f64,
     /// ω_max, rad/s.
     pub max_turn_rate_radps: f64,
+    /// a_lat: the most lateral acceleration v²/r on an arc, m/s².
+    pub max_lateral_accel_mps2: f64,
 }
+
+/// The default a_lat, m/s²: an AGV's usual limit for its load, and what the tracker follows
+/// through a line-to-arc joint (`docs/paper-notes.md`).
+pub const DEFAULT_MAX_LATERAL_ACCEL_MPS2: f64 = 1.0;
 
 /// Arc length, speed and acceleration of the reference at one time.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -144,6 +152,7 @@ impl SpeedProfile {
             spec.max_wheel_speed_mps,
             spec.wheel_base_m,
             spec.max_turn_rate_radps,
+            spec.max_lateral_accel_mps2,
         ];
         if all.iter().any(|x| !(x.is_finite() && *x > 0.0)) {
             return Err(ProfileError::NotPositive);
@@ -264,7 +273,8 @@ fn segment_limit(spec: &ProfileSpec, curvature: f64) -> f64 {
         return spec.cruise_mps;
     }
     let wheels = spec.max_wheel_speed_mps / (1.0 + 0.5 * spec.wheel_base_m * k);
-    spec.cruise_mps.min(wheels).min(spec.max_turn_rate_radps / k)
+    let lateral = libm::sqrt(spec.max_lateral_accel_mps2 / k);
+    spec.cruise_mps.min(wheels).min(spec.max_turn_rate_radps / k).min(lateral)
 }
 
 /// Speeds at the n + 1 joints: at rest at both ends, within both neighbours' limits, reachable

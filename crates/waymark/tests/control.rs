@@ -56,3 +56,27 @@ fn the_robot_stops_where_its_estimate_says_the_goal_is() {
         assert!(p50 <= 0.001, "{world}: p50 of final − final estimation error {p50}");
     }
 }
+
+#[test]
+fn on_sixty_random_routes_every_run_arrives_close_to_its_route() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/control/grid");
+    let mut worlds: Vec<PathBuf> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
+    worlds.sort();
+    assert_eq!(worlds.len(), 60);
+    for path in worlds {
+        let scenario = waymark::load_file(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
+        let runs: Vec<Summary> = (1..=10u64)
+            .into_par_iter()
+            .map(|seed| {
+                let mut s = scenario.clone();
+                s.seed = seed;
+                run(&Prepared::new(s).unwrap(), RunOptions::default()).summary
+            })
+            .collect();
+        let name = path.file_name().unwrap().to_string_lossy();
+        assert!(runs.iter().all(|s| s.reached_goal), "{name}: every run reaches the goal");
+        let max = runs.iter().map(|s| s.cross_track.max_m).fold(0.0, f64::max);
+        // 45 mm is the worst seen (1 m/s into r = 0.5 m arcs); 50 mm leaves room for noise.
+        assert!(max <= 0.050, "{name}: cross-track max {max}");
+    }
+}

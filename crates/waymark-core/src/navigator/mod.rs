@@ -62,6 +62,7 @@
 //! let spec = ProfileSpec {
 //!     cruise_mps: 0.2, accel_mps2: 0.15, decel_distance_m: 0.2,
 //!     max_wheel_speed_mps: 1.0, wheel_base_m: 0.47, max_turn_rate_radps: 2.0,
+//!     max_lateral_accel_mps2: 1.0,
 //! };
 //! let profile = SpeedProfile::new(&route, &spec).unwrap();
 //! let magnets = [Point::new(1.0, 0.0)];

@@ -34,6 +34,7 @@ fn straight() -> (Route, SpeedProfile) {
         max_wheel_speed_mps: 1.0,
         wheel_base_m: 0.47,
         max_turn_rate_radps: 2.0,
+        max_lateral_accel_mps2: 1.0,
     };
     let profile = SpeedProfile::new(&route, &spec).unwrap();
     (route, profile)
@@ -313,6 +314,7 @@ fn relocalising_sets_the_pose_and_a_new_route_starts_from_where_the_robot_is() {
         max_wheel_speed_mps: 1.0,
         wheel_base_m: 0.47,
         max_turn_rate_radps: 2.0,
+        max_lateral_accel_mps2: 1.0,
     };
     nav.set_route(20_000, &turn, SpeedProfile::new(&turn, &spec).unwrap(), &mut log);
     let step = nav.control(20_000, &mut log);

@@ -14,6 +14,7 @@ fn spec(cruise_mps: f64, accel_mps2: f64, decel_distance_m: f64) -> ProfileSpec 
         max_wheel_speed_mps: 1.0,
         wheel_base_m: 0.47,
         max_turn_rate_radps: 120f64.to_radians(),
+        max_lateral_accel_mps2: 10.0,
     }
 }
 
@@ -113,6 +114,22 @@ fn the_turn_rate_limit_bounds_tight_arcs() {
     let p = SpeedProfile::new(&route, &spec(0.8, 0.5, 0.8)).unwrap();
     let v = p.speed_at(2.0 + 0.1 * PI);
     assert!((v - 0.2 * 120f64.to_radians()).abs() < 1e-9, "v {v}");
+}
+
+#[test]
+fn the_lateral_acceleration_limit_bounds_fast_arcs() {
+    // r = 0.8 m with wheels of 1.5 m/s: the wheels allow 1.5/1.29375 = 1.159 m/s, a_lat = 1 m/s²
+    // allows √0.8 = 0.894 m/s.
+    let specs = [
+        SegmentSpec::Line { length_m: 3.0 },
+        SegmentSpec::Arc { radius_m: 0.8, turn_rad: PI / 2.0 },
+        SegmentSpec::Line { length_m: 3.0 },
+    ];
+    let route = Route::new(Pose::new(0.0, 0.0, 0.0), &specs).unwrap();
+    let s = ProfileSpec { max_wheel_speed_mps: 1.5, max_lateral_accel_mps2: 1.0, ..spec(1.0, 0.5, 1.0) };
+    let p = SpeedProfile::new(&route, &s).unwrap();
+    assert!((p.speed_at(3.0 + 0.2 * PI) - libm::sqrt(0.8)).abs() < 1e-9);
+    assert!((p.speed_at(1.0) - 1.0).abs() < 1e-9, "full speed on the line");
 }
 
 #[test]

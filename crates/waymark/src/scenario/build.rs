@@ -42,6 +42,7 @@ pub fn build_profile(s: &Scenario, route: &Route) -> Result<SpeedProfile, Profil
         max_wheel_speed_mps: s.robot.max_speed_mps,
         wheel_base_m: s.robot.wheel_base_m,
         max_turn_rate_radps: deg_to_rad(s.robot.max_turn_rate_dps),
+        max_lateral_accel_mps2: r.max_lateral_accel_mps2,
     };
     SpeedProfile::new(route, &spec)
 }

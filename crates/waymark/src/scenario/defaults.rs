@@ -32,6 +32,9 @@ pub fn max_wheel_accel_mps2() -> f64 {
 pub fn motor_time_constant_s() -> f64 {
     0.05
 }
+pub fn max_lateral_accel_mps2() -> f64 {
+    waymark_core::profile::DEFAULT_MAX_LATERAL_ACCEL_MPS2
+}
 pub fn radius_m() -> f64 {
     core().avoidance.vfh.robot_radius_m
 }

@@ -88,6 +88,8 @@ pub struct RouteSpec {
     pub cruise_speed_mps: f64,
     pub accel_mps2: f64,
     pub decel_distance_m: f64,
+    #[serde(default = "defaults::max_lateral_accel_mps2")]
+    pub max_lateral_accel_mps2: f64,
 }
 
 #[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]

@@ -107,6 +107,7 @@ fn route(s: &Scenario) -> Check {
     positive("route.cruise_speed_mps", r.cruise_speed_mps)?;
     positive("route.accel_mps2", r.accel_mps2)?;
     positive("route.decel_distance_m", r.decel_distance_m)?;
+    positive("route.max_lateral_accel_mps2", r.max_lateral_accel_mps2)?;
     if r.cruise_speed_mps > s.robot.max_speed_mps {
         return fail(
             "route.cruise_speed_mps",
