@@ -98,31 +98,34 @@ def segment_line(seg):
     return f"  {{ arc_radius_m = {seg[1]}, turn_deg = {seg[2]} }},"
 
 
+def write_world(path, name, what, segments, cruise, wheel_max, extra_time_s=30):
+    """Writes one world: the route, its magnets, its speed and wheel limit."""
+    gx, gy, magnets = walk(segments)
+    length = sum(s[1] if s[0] == "line" else s[1] * math.radians(abs(s[2])) for s in segments)
+    text = TEMPLATE.format(
+        what=what,
+        name=name,
+        max_time=round(2 * length / cruise + extra_time_s),
+        wheel_max=wheel_max,
+        segments="\n".join(segment_line(s) for s in segments),
+        gx=gx,
+        gy=gy,
+        cruise=cruise,
+        accel=max(0.15, cruise / 2),
+        decel=max(0.2, cruise),
+        magnets="\n".join(
+            f'  {{ name = "M{i}", x_m = {mx:.6f}, y_m = {my:.6f} }},' for i, (mx, my) in enumerate(magnets)
+        ),
+    )
+    with open(path, "w") as f:
+        f.write(text)
+
+
 def main():
     for route, segments in ROUTES.items():
-        gx, gy, magnets = walk(segments)
-        length = sum(s[1] if s[0] == "line" else s[1] * math.radians(abs(s[2])) for s in segments)
         for cruise, wheel_max in SPEEDS:
-            accel = max(0.15, cruise / 2)
-            decel = max(0.2, cruise)
             name = f"{route}-v{cruise:.1f}-w{wheel_max:.1f}"
-            text = TEMPLATE.format(
-                what=f"{route}, cruise {cruise} m/s, wheels {wheel_max} m/s",
-                name=name,
-                max_time=round(2 * length / cruise + 30),
-                wheel_max=wheel_max,
-                segments="\n".join(segment_line(s) for s in segments),
-                gx=gx,
-                gy=gy,
-                cruise=cruise,
-                accel=accel,
-                decel=decel,
-                magnets="\n".join(
-                    f'  {{ name = "M{i}", x_m = {mx:.6f}, y_m = {my:.6f} }},' for i, (mx, my) in enumerate(magnets)
-                ),
-            )
-            with open(f"{name}.toml", "w") as f:
-                f.write(text)
+            write_world(f"{name}.toml", name, f"{route}, cruise {cruise} m/s, wheels {wheel_max} m/s", segments, cruise, wheel_max)
 
 
 if __name__ == "__main__":

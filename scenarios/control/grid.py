@@ -7,7 +7,6 @@ Run from this folder: `python3 grid.py`. Each route: a line of 1.5-4 m, then one
 the paper-lab robot and sensors as in `generate.py`. Nothing here was tuned on: it is the check
 that the profile and the controller hold on routes nobody chose.
 """
-import math
 import random
 
 import generate as g
@@ -25,26 +24,8 @@ def main():
         cruise = random.choice([0.3, 0.5, 0.8, 1.0])
         wheel = random.choice([1.0, 1.2, 1.5])
         cruise = min(cruise, wheel)
-        gx, gy, magnets = g.walk(segs)
-        length = sum(s[1] if s[0] == "line" else s[1] * math.radians(abs(s[2])) for s in segs)
         name = f"grid-{k:02d}"
-        text = g.TEMPLATE.format(
-            what=f"random route {k}",
-            name=name,
-            max_time=round(2 * length / cruise + 40),
-            wheel_max=wheel,
-            segments="\n".join(g.segment_line(s) for s in segs),
-            gx=gx,
-            gy=gy,
-            cruise=cruise,
-            accel=max(0.15, cruise / 2),
-            decel=max(0.2, cruise),
-            magnets="\n".join(
-                f'  {{ name = "M{i}", x_m = {mx:.6f}, y_m = {my:.6f} }},' for i, (mx, my) in enumerate(magnets)
-            ),
-        )
-        with open(f"grid/{name}.toml", "w") as f:
-            f.write(text)
+        g.write_world(f"grid/{name}.toml", name, f"random route {k}", segs, cruise, wheel, extra_time_s=40)
 
 
 if __name__ == "__main__":

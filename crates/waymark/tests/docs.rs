@@ -5,32 +5,6 @@ use serde_json::Value;
 use std::collections::BTreeSet;
 use std::path::PathBuf;
 
-/// A scenario with only the required keys.
-const MINIMAL: &str = r#"
-name = "minimal"
-seed = 1
-dt_s = 0.01
-max_time_s = 60.0
-[robot]
-wheel_base_m = 0.47
-wheel_diameter_m = 0.15
-max_speed_mps = 1.0
-[route]
-start = { x_m = 0.0, y_m = 0.0 }
-segments = [{ line_m = 2.0 }]
-goal = { x_m = 2.0, y_m = 0.0 }
-cruise_speed_mps = 0.2
-accel_mps2 = 0.15
-decel_distance_m = 0.2
-[sensors.encoders]
-ticks_per_rev = 4096
-rate_hz = 100
-[sensors.imu]
-rate_hz = 100
-[sensors.hall_bar]
-rate_hz = 100
-"#;
-
 /// The (dotted key, stated default) pairs of the page's table that state a value.
 fn stated_defaults(page: &str) -> Vec<(String, String)> {
     waymark::scenario::keys::documented_keys(page)
@@ -76,7 +50,7 @@ fn the_scenario_page_states_every_default_the_loader_gives() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
     let page = std::fs::read_to_string(root.join("docs/scenarios.md")).unwrap();
     assert_eq!(page, waymark::scenario::keys::SCENARIO_DOCS, "the built-in copy is the page");
-    let scenario = waymark::load_str(MINIMAL, "minimal", &[]).unwrap();
+    let scenario = waymark::load_str(waymark::scenario::keys::STARTER_TOML, "starter", &[]).unwrap();
     let defaults = serde_json::to_value(&scenario).unwrap();
     let stated = stated_defaults(&page);
     assert!(stated.len() > 60, "{} defaults stated", stated.len());
@@ -86,6 +60,13 @@ fn the_scenario_page_states_every_default_the_loader_gives() {
             .map(|t: toml::Table| t["v"].clone())
             .unwrap_or_else(|e| panic!("`{key}`: default `{text}` is not a TOML value: {e}"));
         let stated_json = serde_json::to_value(value).unwrap();
+        if key == "map.magnets" {
+            // The starter scenario maps its magnets: the default is the empty map's.
+            let empty = serde_json::to_value(waymark::scenario::MapSpec::default()).unwrap();
+            assert!(same(&stated_json, &empty["magnets"]), "`map.magnets`: the page says {text}");
+            covered.insert(key.clone());
+            continue;
+        }
         let actual = at(&defaults, key).unwrap_or_else(|| panic!("`{key}` is not a scenario key"));
         assert!(same(&stated_json, actual), "`{key}`: the page says {text}, the loader gives {actual}");
         covered.insert(key.clone());

@@ -25,9 +25,9 @@ fn config(mode: EstimatorMode) -> NavigatorConfig {
     }
 }
 
-fn straight() -> (Route, SpeedProfile) {
-    let route = Route::new(Pose::new(0.0, 0.0, 0.0), &[SegmentSpec::Line { length_m: 3.0 }]).unwrap();
-    let spec = crate::profile::ProfileSpec {
+/// The lab's speeds on the test drive (0.2 m/s, 0.15 m/s², 0.2 m).
+fn profile_spec() -> crate::profile::ProfileSpec {
+    crate::profile::ProfileSpec {
         cruise_mps: 0.2,
         accel_mps2: 0.15,
         decel_distance_m: 0.2,
@@ -35,7 +35,12 @@ fn straight() -> (Route, SpeedProfile) {
         wheel_base_m: 0.47,
         max_turn_rate_radps: 2.0,
         max_lateral_accel_mps2: 1.0,
-    };
+    }
+}
+
+fn straight() -> (Route, SpeedProfile) {
+    let route = Route::new(Pose::new(0.0, 0.0, 0.0), &[SegmentSpec::Line { length_m: 3.0 }]).unwrap();
+    let spec = profile_spec();
     let profile = SpeedProfile::new(&route, &spec).unwrap();
     (route, profile)
 }
@@ -307,15 +312,7 @@ fn relocalising_sets_the_pose_and_a_new_route_starts_from_where_the_robot_is() {
     // A new route from (1.5, 0): 1 m to the left of the robot's heading... the robot is at its
     // start, so the reference starts at s = 0.
     let turn = Route::new(Pose::new(1.5, 0.0, 0.0), &[SegmentSpec::Line { length_m: 2.0 }]).unwrap();
-    let spec = crate::profile::ProfileSpec {
-        cruise_mps: 0.2,
-        accel_mps2: 0.15,
-        decel_distance_m: 0.2,
-        max_wheel_speed_mps: 1.0,
-        wheel_base_m: 0.47,
-        max_turn_rate_radps: 2.0,
-        max_lateral_accel_mps2: 1.0,
-    };
+    let spec = profile_spec();
     nav.set_route(20_000, &turn, SpeedProfile::new(&turn, &spec).unwrap(), &mut log);
     let step = nav.control(20_000, &mut log);
     assert_eq!(step.mode, Mode::Tracking);

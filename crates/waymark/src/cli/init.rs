@@ -7,42 +7,7 @@ use super::{bad, Failure, Printer};
 use anyhow::Context as _;
 use std::path::Path;
 use toml_edit::{DocumentMut, Item, Table};
-use waymark::scenario::keys::{documented_keys, KeyDoc, SCENARIO_DOCS};
-
-/// The required keys, for a 5.07 m route: 2 m, a 90° left arc of r = 1 m, 1.5 m, with five
-/// magnets on the straights. Every other key is filled in from the defaults.
-const REQUIRED: &str = r#"
-name = "my-route"
-seed = 1
-dt_s = 0.01
-max_time_s = 60.0
-[robot]
-wheel_base_m = 0.47
-wheel_diameter_m = 0.15
-max_speed_mps = 1.0
-[route]
-start = { x_m = 0.0, y_m = 0.0, heading_deg = 0.0 }
-segments = [{ line_m = 2.0 }, { arc_radius_m = 1.0, turn_deg = 90.0 }, { line_m = 1.5 }]
-goal = { x_m = 3.0, y_m = 2.5 }
-cruise_speed_mps = 0.2
-accel_mps2 = 0.15
-decel_distance_m = 0.2
-[map]
-magnets = [
-  { name = "A", x_m = 0.5, y_m = 0.0 },
-  { name = "B", x_m = 1.0, y_m = 0.0 },
-  { name = "C", x_m = 1.5, y_m = 0.0 },
-  { name = "D", x_m = 3.0, y_m = 1.5 },
-  { name = "E", x_m = 3.0, y_m = 2.0 },
-]
-[sensors.encoders]
-ticks_per_rev = 4096
-rate_hz = 100
-[sensors.imu]
-rate_hz = 100
-[sensors.hall_bar]
-rate_hz = 100
-"#;
+use waymark::scenario::keys::{documented_keys, KeyDoc, SCENARIO_DOCS, STARTER_TOML};
 
 const HEADER: &str = "# Written by `waymark init`: every scenario key with its default, explained as in\n\
 # docs/scenarios.md. Units are SI and named in every key (angles in degrees); frames follow\n\
@@ -63,7 +28,7 @@ pub fn init(file: &Path, print: Printer) -> Result<(), Failure> {
 
 /// The scenario text `init` writes.
 pub fn commented_scenario() -> Result<String, String> {
-    let scenario = waymark::load_str(REQUIRED, "<init>", &[]).map_err(|e| e.to_string())?;
+    let scenario = waymark::load_str(STARTER_TOML, "<init>", &[]).map_err(|e| e.to_string())?;
     let mut doc: DocumentMut = toml_edit::ser::to_document(&scenario).map_err(|e| e.to_string())?;
     let docs = documented_keys(SCENARIO_DOCS)?;
     expand(doc.as_table_mut(), 0);

@@ -5,6 +5,42 @@
 /// `docs/scenarios.md`, built in.
 pub const SCENARIO_DOCS: &str = include_str!("../../../../docs/scenarios.md");
 
+/// A scenario with only the required keys, for a 5.07 m route (2 m, a 90° left arc of
+/// r = 1 m, 1.5 m) with five magnets on the straights: what `waymark init` fills in from the
+/// defaults, and what the test of this page loads to read them.
+pub const STARTER_TOML: &str = r#"
+name = "my-route"
+seed = 1
+dt_s = 0.01
+max_time_s = 60.0
+[robot]
+wheel_base_m = 0.47
+wheel_diameter_m = 0.15
+max_speed_mps = 1.0
+[route]
+start = { x_m = 0.0, y_m = 0.0, heading_deg = 0.0 }
+segments = [{ line_m = 2.0 }, { arc_radius_m = 1.0, turn_deg = 90.0 }, { line_m = 1.5 }]
+goal = { x_m = 3.0, y_m = 2.5 }
+cruise_speed_mps = 0.2
+accel_mps2 = 0.15
+decel_distance_m = 0.2
+[map]
+magnets = [
+  { name = "A", x_m = 0.5, y_m = 0.0 },
+  { name = "B", x_m = 1.0, y_m = 0.0 },
+  { name = "C", x_m = 1.5, y_m = 0.0 },
+  { name = "D", x_m = 3.0, y_m = 1.5 },
+  { name = "E", x_m = 3.0, y_m = 2.0 },
+]
+[sensors.encoders]
+ticks_per_rev = 4096
+rate_hz = 100
+[sensors.imu]
+rate_hz = 100
+[sensors.hall_bar]
+rate_hz = 100
+"#;
+
 /// One documented key.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct KeyDoc {
