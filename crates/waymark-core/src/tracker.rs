@@ -176,7 +176,8 @@ mod tests {
     fn converges_at_speed_on_an_arc_when_damped() {
         // Reference: r = 1 m circle at 1 m/s (ω_r = 1 rad/s); robot starts 5 cm outside it.
         let dt = 0.001;
-        for (gains, bound) in [(GAINS.damped(1.0, 0.7), 0.2), (GAINS, 0.5)] {
+        let mut overshoots = [0.0; 2];
+        for (i, gains) in [GAINS.damped(1.0, 0.7), GAINS].into_iter().enumerate() {
             let mut pose = Pose::new(0.0, -0.05, 0.0);
             let mut worst_after_overshoot: f64 = 0.0;
             let mut crossed = false;
@@ -195,10 +196,13 @@ mod tests {
             let reference = Pose::new(libm::sin(8.0), 1.0 - libm::cos(8.0), 8.0);
             let e = TrackingError::between(pose, reference);
             assert!(libm::hypot(e.along_m, e.lateral_m) < 1e-4, "residual {e:?}");
-            // Overshoot past the reference, as a share of the 5 cm start: ζ = 0.7 gives 4.6 %
-            // for a second-order loop, ζ = 0.3 gives 37 %.
-            assert!(worst_after_overshoot < bound * 0.05, "overshoot {worst_after_overshoot} with {gains:?}");
+            overshoots[i] = worst_after_overshoot / 0.05;
         }
+        // Overshoot past the reference as a share of the 5 cm start. The linearised loop's closed
+        // form exp(−πζ/√(1 − ζ²)) gives 4.6 % at ζ = 0.7 and 37 % at the fixed gains' ζ = 0.3;
+        // the full loop (e1 and e3 coupled) measured 9.6 % and 38 %.
+        assert!(overshoots[0] < 0.12, "damped overshoot {}", overshoots[0]);
+        assert!(overshoots[1] > 0.30, "undamped overshoot {}", overshoots[1]);
     }
 
     #[test]
