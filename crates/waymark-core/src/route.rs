@@ -219,7 +219,8 @@ impl Route {
                 continue;
             }
             let lo = (from - seg.start_s_m).max(0.0);
-            let hi = (to - seg.start_s_m).min(seg.length_m);
+            // Never below lo, even where rounding puts a tiny segment's end before `from`.
+            let hi = (to - seg.start_s_m).min(seg.length_m).max(lo);
             let local = seg.nearest_local(p, lo, hi);
             let pose = seg.pose_at_local(local);
             let (forward, left) = pose.to_body(p);

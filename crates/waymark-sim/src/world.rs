@@ -61,8 +61,11 @@ impl Obstacle {
     }
 }
 
-/// Size of a bucket of the spatial index, m.
+/// Size of a bucket of the spatial index, m, where the obstacles' extent allows it…
 const BUCKET_M: f64 = 1.0;
+/// …and the most buckets along a side: far-apart obstacles get larger buckets, so the index's
+/// memory is bounded (at most 512² buckets) whatever the world's extent.
+const MAX_BUCKETS_PER_SIDE: f64 = 512.0;
 
 /// The obstacles with a bucket grid over their bounding circles.
 #[derive(Clone, Debug, Default)]
@@ -71,6 +74,7 @@ pub struct World {
     origin: (f64, f64),
     columns: usize,
     rows: usize,
+    bucket_m: f64,
     buckets: Vec<Vec<u32>>,
 }
 
@@ -88,20 +92,21 @@ impl World {
             x1 = x1.max(c.x_m + r);
             y1 = y1.max(c.y_m + r);
         }
-        let columns = ((x1 - x0) / BUCKET_M).floor() as usize + 1;
-        let rows = ((y1 - y0) / BUCKET_M).floor() as usize + 1;
+        let bucket_m = BUCKET_M.max((x1 - x0).max(y1 - y0) / MAX_BUCKETS_PER_SIDE);
+        let side = |extent: f64| ((extent / bucket_m).floor().min(MAX_BUCKETS_PER_SIDE) as usize) + 1;
+        let (columns, rows) = (side(x1 - x0), side(y1 - y0));
         let mut buckets = vec![Vec::new(); columns * rows];
         for (index, o) in obstacles.iter().enumerate() {
             let (c, r) = (o.centre(), o.bounding_radius_m());
-            let (i0, j0) = (((c.x_m - r - x0) / BUCKET_M) as usize, ((c.y_m - r - y0) / BUCKET_M) as usize);
-            let (i1, j1) = (((c.x_m + r - x0) / BUCKET_M) as usize, ((c.y_m + r - y0) / BUCKET_M) as usize);
+            let (i0, j0) = (((c.x_m - r - x0) / bucket_m) as usize, ((c.y_m - r - y0) / bucket_m) as usize);
+            let (i1, j1) = (((c.x_m + r - x0) / bucket_m) as usize, ((c.y_m + r - y0) / bucket_m) as usize);
             for j in j0..=j1.min(rows - 1) {
                 for i in i0..=i1.min(columns - 1) {
                     buckets[j * columns + i].push(index as u32);
                 }
             }
         }
-        Self { obstacles, origin: (x0, y0), columns, rows, buckets }
+        Self { obstacles, origin: (x0, y0), columns, rows, bucket_m, buckets }
     }
 
     pub fn obstacles(&self) -> &[Obstacle] {
@@ -125,7 +130,8 @@ impl World {
         if self.obstacles.is_empty() {
             return;
         }
-        let to_index = |v: f64, o: f64, n: usize| (((v - o) / BUCKET_M).floor().max(0.0) as usize).min(n - 1);
+        let bucket_m = self.bucket_m;
+        let to_index = |v: f64, o: f64, n: usize| (((v - o) / bucket_m).floor().max(0.0) as usize).min(n - 1);
         let (ox, oy) = self.origin;
         if high.x_m < ox || high.y_m < oy {
             return;

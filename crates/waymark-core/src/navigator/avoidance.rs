@@ -465,7 +465,8 @@ impl Avoider {
                 let error = wrap_angle(self.vfh.sector_heading(sector) - pose.heading_rad);
                 let clearance = self.clearance(config, pose.position());
                 let v_c = config.cruise_speed_mps;
-                let ratio = (clearance / config.slow_clearance_m).clamp(config.min_speed_mps / v_c, 1.0);
+                let floor = (config.min_speed_mps / v_c).min(1.0);
+                let ratio = (clearance / config.slow_clearance_m).clamp(floor, 1.0);
                 let v_mps = v_c * ratio * libm::cos(error).max(0.0) * at.speed_ratio;
                 Decision::Steer(Twist { v_mps, omega_radps: config.heading_gain_per_s * error })
             }

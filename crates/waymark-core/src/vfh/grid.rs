@@ -119,8 +119,10 @@ impl HistogramGrid {
         let n = self.n;
         let h = n / 2;
         // The part of the window inside the grid, in world cells.
-        let (i0, i1) = ((centre.0 - half).max(self.centre.0 - h), (centre.0 + half).min(self.centre.0 + h));
-        let (j0, j1) = ((centre.1 - half).max(self.centre.1 - h), (centre.1 + half).min(self.centre.1 + h));
+        let (i0, i1) =
+            (centre.0.saturating_sub(half).max(self.centre.0 - h), centre.0.saturating_add(half).min(self.centre.0 + h));
+        let (j0, j1) =
+            (centre.1.saturating_sub(half).max(self.centre.1 - h), centre.1.saturating_add(half).min(self.centre.1 + h));
         if i0 > i1 || j0 > j1 {
             return;
         }
@@ -224,10 +226,17 @@ impl HistogramGrid {
 
     /// Calls `f` once for every cell the ray from `from` along its heading crosses before
     /// `length_m` (Amanatides & Woo's traversal: each cell once, in order, none skipped).
+    ///
+    /// Only the grid's cells matter: the ray is cut at the grid's diagonal, and it takes at most
+    /// two steps a cell of that length (so that no input, however far from the origin, makes it
+    /// loop where floating point stops advancing).
     fn for_each_cell_on_ray(&mut self, from: Pose, length_m: f64, f: &mut impl FnMut(&mut Self, (i32, i32))) {
-        if length_m <= 0.0 {
+        let diagonal_m = self.n as f64 * self.cell_m * core::f64::consts::SQRT_2;
+        let length_m = length_m.min(diagonal_m);
+        if !(length_m > 0.0) {
             return;
         }
+        let mut steps_left = 2 * (length_m / self.cell_m) as u32 + 4;
         let (sin, cos) = libm::sincos(from.heading_rad);
         let (mut i, mut j) = self.cell_of(from.position());
         let cell = self.cell_m;
@@ -245,7 +254,8 @@ impl HistogramGrid {
         loop {
             f(self, (i, j));
             let t = next_x.min(next_y);
-            if t >= length_m {
+            steps_left = steps_left.saturating_sub(1);
+            if t >= length_m || steps_left == 0 {
                 return;
             }
             if next_x < next_y {

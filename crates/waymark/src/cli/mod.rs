@@ -225,16 +225,17 @@ fn single_overrides(set: &[String]) -> Result<Vec<Override>, Failure> {
 /// The scenario named on the command line (or the built-in one when `builtin` allows), with
 /// `--seed` and `--set` applied and every check passed.
 fn load(args: &CommonArgs, builtin: bool) -> Result<Prepared, Failure> {
-    let mut overrides = single_overrides(&args.set)?;
-    if let Some(seed) = args.seed {
-        overrides.push(Override { key: "seed".into(), value: seed.to_string() });
-    }
-    let scenario: Scenario = match &args.scenario {
+    let overrides = single_overrides(&args.set)?;
+    let mut scenario: Scenario = match &args.scenario {
         Some(path) => waymark::load_file(path, &overrides),
         None if builtin => waymark::load_str(PAPER_LAB_TOML, PAPER_LAB, &overrides),
         None => return Err(bad("a scenario file is needed".into())),
     }
     .map_err(|e| Failure::BadInput(e.into()))?;
+    // Any u64 is a seed: set on the checked scenario, not through TOML (whose integers are i64).
+    if let Some(seed) = args.seed {
+        scenario.seed = seed;
+    }
     Prepared::new(scenario).map_err(|e| Failure::BadInput(e.into()))
 }
 

@@ -28,9 +28,16 @@ pub struct ScenarioError {
 impl fmt::Display for ScenarioError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let key = if self.key.is_empty() { String::new() } else { format!(" `{}`:", self.key) };
+        // Line 0: no place in a file (a file that cannot be read, a value from a flag).
+        if self.line == 0 {
+            return write!(f, "{}:{} {}", self.file, key, self.expected);
+        }
         write!(f, "{}:{}:{}:{} {}", self.file, self.line, self.column, key, self.expected)
     }
 }
+
+/// The most a scenario file may hold, bytes (the largest shipped is under 10 kB).
+pub const MAX_FILE_BYTES: u64 = 16 << 20;
 
 /// A `--set KEY=VALUE` given on the command line.
 #[derive(Clone, Debug, PartialEq)]
@@ -51,19 +58,35 @@ impl Override {
 /// Reads and checks the scenario at `path`, with `overrides` applied.
 pub fn load_file(path: &Path, overrides: &[Override]) -> Result<Scenario, ScenarioError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
-        file: file.clone(),
-        line: 0,
-        column: 0,
-        key: String::new(),
-        expected: format!("a readable scenario file ({e})"),
-    })?;
+    let refuse = |expected: String| ScenarioError { file: file.clone(), line: 0, column: 0, key: String::new(), expected };
+    let text = read_bounded(path).map_err(refuse)?;
     load_str(&text, &file, overrides)
+}
+
+/// The file's text, if it is a regular file of at most [`MAX_FILE_BYTES`] in UTF-8.
+fn read_bounded(path: &Path) -> Result<String, String> {
+    use std::io::Read as _;
+    let file = std::fs::File::open(path).map_err(|e| format!("a readable scenario file ({e})"))?;
+    let meta = file.metadata().map_err(|e| format!("a readable scenario file ({e})"))?;
+    if !meta.is_file() {
+        return Err("a scenario file (this is not a regular file)".into());
+    }
+    let mut bytes = Vec::new();
+    file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes).map_err(|e| format!("a readable scenario file ({e})"))?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(format!("a scenario file of at most {} MiB", MAX_FILE_BYTES >> 20));
+    }
+    String::from_utf8(bytes).map_err(|_| "a scenario file in UTF-8".into())
 }
 
 /// Checks the scenario `text` (labelled `file` in errors), with `overrides` applied.
 pub fn load_str(text: &str, file: &str, overrides: &[Override]) -> Result<Scenario, ScenarioError> {
     let at = |text: &str, key: &str, span: Option<std::ops::Range<usize>>, expected: String| {
+        // A value that came from a flag is reported at the flag, not at a line of the file.
+        if let Some(o) = overrides.iter().find(|o| bracketed(&o.key) == key) {
+            let file = format!("--set {}={}", o.key, o.value);
+            return ScenarioError { file, line: 0, column: 0, key: key.to_string(), expected };
+        }
         let (line, column) = span.map_or((1, 1), |s| line_column(text, s.start));
         ScenarioError { file: file.to_string(), line, column, key: key.to_string(), expected }
     };
@@ -72,7 +95,12 @@ pub fn load_str(text: &str, file: &str, overrides: &[Override]) -> Result<Scenar
     let doc = ImDocument::parse(text.clone())
         .map_err(|e| at(&text, "", e.span(), format!("valid TOML: {}", e.message())))?;
     if let Some((key, span)) = non_finite(&doc) {
-        return Err(at(&text, &key, Some(span), "a finite number (NaN and ±inf are refused)".into()));
+        return Err(at(
+            &text,
+            &key,
+            Some(span),
+            "a finite number of at most 1e12 in magnitude (NaN, ±inf and denormals are refused)".into(),
+        ));
     }
     let scenario: Scenario =
         serde_path_to_error::deserialize(toml::Deserializer::new(&text)).map_err(|e| {
@@ -84,6 +112,22 @@ pub fn load_str(text: &str, file: &str, overrides: &[Override]) -> Result<Scenar
         })?;
     validate(&scenario).map_err(|(key, expected)| at(&text, &key, span_of(&doc, &key), expected))?;
     Ok(scenario)
+}
+
+/// `route.segments.0.line_m` as errors name it: `route.segments[0].line_m`.
+fn bracketed(key: &str) -> String {
+    let mut out = String::new();
+    for part in key.split('.') {
+        if part.parse::<usize>().is_ok() {
+            out.push_str(&format!("[{part}]"));
+        } else {
+            if !out.is_empty() {
+                out.push('.');
+            }
+            out.push_str(part);
+        }
+    }
+    out
 }
 
 type OverrideError = (String, Option<std::ops::Range<usize>>, String);
@@ -98,14 +142,10 @@ fn apply_overrides(text: &str, overrides: &[Override]) -> Result<String, Overrid
     for o in overrides {
         let parts: Vec<&str> = o.key.split('.').collect();
         if parts.iter().any(|p| p.is_empty()) {
-            return Err((
-                o.key.clone(),
-                None,
-                format!("--set {}={}: KEY=VALUE with a dotted KEY", o.key, o.value),
-            ));
+            return Err((bracketed(&o.key), None, "KEY=VALUE with a dotted KEY".into()));
         }
         set_in_table(doc.as_table_mut(), &parts, parse_value(&o.value))
-            .map_err(|why| (o.key.clone(), None, format!("--set {}={}: {why}", o.key, o.value)))?;
+            .map_err(|why| (bracketed(&o.key), None, why))?;
     }
     Ok(doc.to_string())
 }

@@ -83,11 +83,24 @@ pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
     (line, column)
 }
 
-/// Every non-finite float in the document, with its dotted path.
+/// The largest magnitude a number in a scenario may have: far beyond every physical bound
+/// (`bounds.rs`), so that no arithmetic on inputs overflows before those bounds are checked.
+pub const MAX_MAGNITUDE: f64 = 1e12;
+
+/// Whether a float is one a scenario may hold: finite, not subnormal (a denormal passes as
+/// "> 0" and then underflows to NaN), and within [`MAX_MAGNITUDE`].
+pub fn acceptable(v: f64) -> bool {
+    v.is_finite() && !v.is_subnormal() && v.abs() <= MAX_MAGNITUDE
+}
+
+/// The first float of the document that is not [`acceptable`], with its dotted path.
 pub fn non_finite(doc: &ImDocument<String>) -> Option<(String, Range<usize>)> {
     fn walk_value(v: &Value, path: String) -> Option<(String, Range<usize>)> {
         match v {
-            Value::Float(f) if !f.value().is_finite() => Some((path, f.span().unwrap_or(0..0))),
+            Value::Float(f) if !acceptable(*f.value()) => Some((path, f.span().unwrap_or(0..0))),
+            Value::Integer(i) if (*i.value() as f64).abs() > MAX_MAGNITUDE && !path.ends_with("seed") => {
+                Some((path, i.span().unwrap_or(0..0)))
+            }
             Value::Array(a) => a.iter().enumerate().find_map(|(i, v)| walk_value(v, format!("{path}[{i}]"))),
             Value::InlineTable(t) => t.iter().find_map(|(k, v)| walk_value(v, join(&path, k))),
             _ => None,

@@ -3,6 +3,7 @@
 //! Units are SI and named in every key; angles are degrees in the file and radians once built.
 //! Every key a fixture omits has a default here, documented in `docs/scenarios.md`.
 
+pub mod bounds;
 mod build;
 pub mod keys;
 mod load;

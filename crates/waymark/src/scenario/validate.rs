@@ -45,16 +45,10 @@ pub fn validate(s: &Scenario) -> Check {
         return fail("dt_s", format!("a whole number of microseconds, found {}", s.dt_s));
     }
     robot(s)?;
-    route(s)?;
-    for (i, m) in s.map.magnets.iter().enumerate() {
-        if s.map.magnets[..i].iter().any(|o| o.name == m.name) {
-            return fail(
-                format!("map.magnets[{i}].name"),
-                format!("a unique magnet name, `{}` is used twice", m.name),
-            );
-        }
-    }
     sensors(s)?;
+    // The bounds come before anything is built from the values (the route, its profile).
+    super::bounds::check(s)?;
+    route(s)?;
     estimator(s)?;
     let c = &s.controller;
     positive("controller.k1", c.k1)?;
