@@ -60,13 +60,26 @@ impl OwnedDir {
         &self.root
     }
 
-    /// Writes `contents` to `relative` inside the folder (creating its parents) and records it.
+    /// Writes `contents` to `relative` inside the folder (creating its parents) and records it:
+    /// whole or not at all, through a temporary file renamed into place (so a symlink there is
+    /// replaced, never followed).
     pub fn write(&mut self, relative: &str, contents: &str) -> io::Result<()> {
         let path = self.root.join(relative);
-        if let Some(parent) = path.parent() {
-            std::fs::create_dir_all(parent)?;
-        }
-        std::fs::write(&path, contents)?;
+        let parent = path.parent().unwrap_or(&self.root).to_path_buf();
+        std::fs::create_dir_all(&parent)?;
+        let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+        let temporary = parent.join(format!(".{name}.partial"));
+        std::fs::write(&temporary, contents)?;
+        std::fs::rename(&temporary, &path)?;
+        self.record([path]);
+        Ok(())
+    }
+
+    /// Moves a finished file written elsewhere in the folder (a stream's temporary file) to
+    /// `relative`, replacing what is there (a symlink itself, never its target), and records it.
+    pub fn adopt(&mut self, written: &Path, relative: &str) -> io::Result<()> {
+        let path = self.root.join(relative);
+        std::fs::rename(written, &path)?;
         self.record([path]);
         Ok(())
     }

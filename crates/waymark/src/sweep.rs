@@ -49,6 +49,8 @@ pub struct SweepSummary {
     pub arrived_rate: f64,
     pub reached_goal_rate: f64,
     pub collisions: usize,
+    /// Runs per outcome (`arrived`, `collided`, `timed_out`, …), in name order.
+    pub outcomes: std::collections::BTreeMap<String, usize>,
     pub final_position_error_m: Option<ErrorStats>,
     pub cross_track_rmse_m: Option<ErrorStats>,
     pub estimation_rmse_m: Option<ErrorStats>,
@@ -96,48 +98,112 @@ fn clearance_stats(values: impl Iterator<Item = f64>) -> Option<ClearanceStats> 
     })
 }
 
-/// The summary of runs (in seed order).
-pub fn summarise(scenario: &str, estimator: &str, runs: &[Summary]) -> SweepSummary {
-    let n = runs.len().max(1) as f64;
-    let mut worst: Vec<&Summary> = runs.iter().collect();
-    worst.sort_by(|a, b| {
-        b.collided.cmp(&a.collided).then(b.final_position_error_m.total_cmp(&a.final_position_error_m))
-    });
-    SweepSummary {
-        scenario: scenario.to_string(),
-        estimator: estimator.to_string(),
-        runs: runs.len(),
-        arrived_rate: round(runs.iter().filter(|s| s.arrived).count() as f64 / n),
-        reached_goal_rate: round(runs.iter().filter(|s| s.reached_goal).count() as f64 / n),
-        collisions: runs.iter().filter(|s| s.collided).count(),
-        final_position_error_m: error_stats(runs.iter().map(|s| s.final_position_error_m)),
-        cross_track_rmse_m: error_stats(runs.iter().map(|s| s.cross_track.rmse_m)),
-        estimation_rmse_m: error_stats(runs.iter().map(|s| s.estimation.rmse_m)),
-        min_clearance_m: clearance_stats(runs.iter().filter_map(|s| s.min_clearance_m)),
-        worst: worst
-            .iter()
-            .take(5)
-            .map(|s| WorstRun {
-                seed: s.seed,
-                final_position_error_m: s.final_position_error_m,
-                reached_goal: s.reached_goal,
-                collided: s.collided,
-            })
-            .collect(),
+/// The few numbers each run contributes to a sweep's statistics (32 bytes a run, so that a
+/// sweep of 10⁶ runs keeps 32 MB, not its summaries), the counts, and the five worst runs.
+#[derive(Clone, Debug, Default)]
+pub struct Accumulator {
+    runs: usize,
+    arrived: usize,
+    reached: usize,
+    collisions: usize,
+    outcomes: std::collections::BTreeMap<&'static str, usize>,
+    final_error: Vec<f64>,
+    cross_track: Vec<f64>,
+    estimation: Vec<f64>,
+    clearance: Vec<f64>,
+    worst: Vec<WorstRun>,
+}
+
+/// Worse first: collisions, then the larger final error, then the smaller seed.
+fn worse(a: &WorstRun, b: &WorstRun) -> std::cmp::Ordering {
+    b.collided
+        .cmp(&a.collided)
+        .then(b.final_position_error_m.total_cmp(&a.final_position_error_m))
+        .then(a.seed.cmp(&b.seed))
+}
+
+impl Accumulator {
+    /// Adds one run (in seed order).
+    pub fn add(&mut self, s: &Summary) {
+        self.runs += 1;
+        self.arrived += s.arrived as usize;
+        self.reached += s.reached_goal as usize;
+        self.collisions += s.collided as usize;
+        *self.outcomes.entry(s.outcome.name()).or_default() += 1;
+        self.final_error.push(s.final_position_error_m);
+        self.cross_track.push(s.cross_track.rmse_m);
+        self.estimation.push(s.estimation.rmse_m);
+        if let Some(c) = s.min_clearance_m {
+            self.clearance.push(c);
+        }
+        self.worst.push(WorstRun {
+            seed: s.seed,
+            final_position_error_m: s.final_position_error_m,
+            reached_goal: s.reached_goal,
+            collided: s.collided,
+        });
+        self.worst.sort_by(worse);
+        self.worst.truncate(5);
+    }
+
+    /// The final errors and cross-track RMSEs, in seed order (for the distribution plots).
+    pub fn curves(&self) -> (&[f64], &[f64]) {
+        (&self.final_error, &self.cross_track)
+    }
+
+    /// `sweep.json`.
+    pub fn summary(&self, scenario: &str, estimator: &str) -> SweepSummary {
+        let n = self.runs.max(1) as f64;
+        SweepSummary {
+            scenario: scenario.to_string(),
+            estimator: estimator.to_string(),
+            runs: self.runs,
+            arrived_rate: round(self.arrived as f64 / n),
+            reached_goal_rate: round(self.reached as f64 / n),
+            collisions: self.collisions,
+            outcomes: self.outcomes.iter().map(|(k, v)| (k.to_string(), *v)).collect(),
+            final_position_error_m: error_stats(self.final_error.iter().copied()),
+            cross_track_rmse_m: error_stats(self.cross_track.iter().copied()),
+            estimation_rmse_m: error_stats(self.estimation.iter().copied()),
+            min_clearance_m: clearance_stats(self.clearance.iter().copied()),
+            worst: self.worst.clone(),
+        }
     }
 }
 
-/// Runs `prepared` once per seed on the current rayon pool, results in seed order; `tick` is
-/// called once per finished run (for a progress bar).
-pub fn run_seeds(prepared: &Prepared, seeds: &[u64], tick: &(dyn Fn() + Sync)) -> Vec<Summary> {
+/// The summary of runs (in seed order).
+pub fn summarise(scenario: &str, estimator: &str, runs: &[Summary]) -> SweepSummary {
+    let mut acc = Accumulator::default();
+    for s in runs {
+        acc.add(s);
+    }
+    acc.summary(scenario, estimator)
+}
+
+/// Runs `prepared` once per seed of `seeds` on the current rayon pool, results in seed order;
+/// `tick` is called once per finished run (for a progress bar). A run that panics is caught at
+/// its boundary and returned as that seed's error, so one bad combination cannot take a sweep
+/// down.
+pub fn run_seeds(
+    prepared: &Prepared,
+    seeds: std::ops::RangeInclusive<u64>,
+    tick: &(dyn Fn() + Sync),
+) -> Vec<Result<Summary, String>> {
     seeds
-        .par_iter()
-        .map(|&seed| {
+        .into_par_iter()
+        .map(|seed| {
             let mut p = prepared.clone();
             p.scenario.seed = seed;
-            let summary = run(&p, RunOptions::default()).summary;
+            let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(&p, RunOptions::default())));
             tick();
-            summary
+            result.map(|r| r.summary).map_err(|panic| {
+                let message = panic
+                    .downcast_ref::<&str>()
+                    .map(|s| s.to_string())
+                    .or_else(|| panic.downcast_ref::<String>().cloned())
+                    .unwrap_or_else(|| "a panic".into());
+                format!("seed {seed}: {message}")
+            })
         })
         .collect()
 }
@@ -148,7 +214,7 @@ pub fn runs_csv_header(swept_keys: &[String]) -> String {
     for k in swept_keys {
         let _ = write!(h, ",{k}");
     }
-    h.push_str(",seed,arrived,reached_goal,collided,sim_time_s,final_position_error_m,cross_track_rmse_m,cross_track_max_m,estimation_rmse_m,estimation_max_m,final_estimation_error_m,heading_rmse_deg,magnets_crossed,magnets_detected,magnets_accepted,magnets_heading_fixes,min_clearance_m,route_length_m,driven_length_m\n");
+    h.push_str(",seed,outcome,arrived,reached_goal,collided,sim_time_s,final_position_error_m,cross_track_rmse_m,cross_track_max_m,estimation_rmse_m,estimation_max_m,final_estimation_error_m,heading_rmse_deg,magnets_crossed,magnets_detected,magnets_accepted,magnets_heading_fixes,min_clearance_m,route_length_m,driven_length_m\n");
     h
 }
 
@@ -162,8 +228,9 @@ pub fn runs_csv_rows(out: &mut String, mode: &str, values: &[String], runs: &[Su
         let clearance = s.min_clearance_m.map_or(String::new(), |c| c.to_string());
         let _ = writeln!(
             out,
-            ",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            ",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             s.seed,
+            s.outcome.name(),
             s.arrived,
             s.reached_goal,
             s.collided,

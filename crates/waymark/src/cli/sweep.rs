@@ -5,7 +5,7 @@ use anyhow::Context as _;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
-use waymark::sweep::{run_seeds, runs_csv_header, runs_csv_rows, summarise, SweepSummary};
+use waymark::sweep::{run_seeds, runs_csv_header, runs_csv_rows, Accumulator, SweepSummary};
 use waymark::{plots, Override, Prepared};
 use waymark_core::navigator::EstimatorMode;
 
@@ -39,9 +39,14 @@ pub struct SweepArgs {
     set: Vec<String>,
 }
 
-fn seeds(args: &SweepArgs) -> Result<Vec<u64>, Failure> {
+/// The most runs one sweep may ask for (seeds × combinations).
+const MAX_RUNS: u128 = 1_000_000_000;
+/// Seeds run (in parallel) between two writes of `runs.csv`: memory is O(this), not O(runs).
+const CHUNK: u64 = 4096;
+
+fn seeds(args: &SweepArgs) -> Result<std::ops::RangeInclusive<u64>, Failure> {
     match (&args.runs, &args.seeds) {
-        (Some(n), None) if *n > 0 => Ok((1..=*n).collect()),
+        (Some(n), None) if *n > 0 => Ok(1..=*n),
         (None, Some(range)) => {
             let (a, b) =
                 range.split_once("..").ok_or_else(|| bad(format!("--seeds {range}: expected A..B")))?;
@@ -52,7 +57,7 @@ fn seeds(args: &SweepArgs) -> Result<Vec<u64>, Failure> {
             if a > b {
                 return Err(bad(format!("--seeds {range}: A must not exceed B")));
             }
-            Ok((a..=b).collect())
+            Ok(a..=b)
         }
         _ => Err(bad("sweep needs --runs N (N > 0) or --seeds A..B".into())),
     }
@@ -78,6 +83,13 @@ impl Combination {
         dir
     }
 
+    fn label(&self) -> String {
+        std::iter::once(self.mode.name().to_string())
+            .chain(self.values.iter().map(|(k, v)| format!("{k}={v}")))
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
+
     fn rerun_flags(&self) -> String {
         let mut flags = format!(" --estimator {}", self.mode.name());
         for (k, v) in &self.values {
@@ -101,42 +113,68 @@ fn swept(text: &str) -> Result<(String, Vec<String>), Failure> {
     Ok((o.key, values))
 }
 
-fn combinations(args: &SweepArgs) -> Result<Vec<Combination>, Failure> {
-    let sets = args.set.iter().map(|s| swept(s)).collect::<Result<Vec<_>, _>>()?;
-    let mut products: Vec<Vec<(String, String)>> = vec![Vec::new()];
-    for (key, values) in &sets {
-        products = products
-            .iter()
-            .flat_map(|p| values.iter().map(move |v| [p.clone(), vec![(key.clone(), v.clone())]].concat()))
-            .collect();
+/// The swept keys with their values, and the mode names, with nothing built yet.
+struct Plan {
+    sets: Vec<(String, Vec<String>)>,
+    modes: Vec<String>,
+}
+
+impl Plan {
+    fn new(args: &SweepArgs, base_mode: &str) -> Result<Self, Failure> {
+        let sets = args.set.iter().map(|s| swept(s)).collect::<Result<Vec<_>, _>>()?;
+        let modes: Vec<String> = if args.all_modes {
+            EstimatorMode::ALL.into_iter().map(|m| m.name().to_string()).collect()
+        } else {
+            vec![args.estimator.map_or_else(|| base_mode.to_string(), |m| m.mode().name().to_string())]
+        };
+        Ok(Self { sets, modes })
     }
-    let base = waymark::load_file(&args.scenario, &[]).map_err(|e| Failure::BadInput(e.into()))?;
-    // The mode names to run: every mode, the one asked for, or the scenario's own.
-    let modes: Vec<String> = if args.all_modes {
-        EstimatorMode::ALL.into_iter().map(|m| m.name().to_string()).collect()
-    } else {
-        vec![args.estimator.map_or_else(|| base.estimator.mode.clone(), |m| m.mode().name().to_string())]
-    };
-    let mut out = Vec::new();
-    for mode_name in &modes {
-        for values in &products {
-            let mut overrides: Vec<Override> =
-                values.iter().map(|(k, v)| Override { key: k.clone(), value: v.clone() }).collect();
-            overrides.push(Override { key: "estimator.mode".into(), value: format!("\"{mode_name}\"") });
-            let scenario =
-                waymark::load_file(&args.scenario, &overrides).map_err(|e| Failure::BadInput(e.into()))?;
-            let prepared = Prepared::new(scenario).map_err(|e| bad(e.to_string()))?;
-            out.push(Combination { mode: prepared.mode, values: values.clone(), prepared });
+
+    /// Combinations, counted without building them (saturating: 40 keys of 2 values is 2⁴⁰).
+    fn count(&self) -> u128 {
+        self.sets.iter().fold(self.modes.len() as u128, |n, (_, v)| n.saturating_mul(v.len() as u128))
+    }
+
+    /// Combination `index` (modes outermost, then each key in order, the last fastest).
+    fn values(&self, mut index: u128) -> (String, Vec<(String, String)>) {
+        let mut values = Vec::with_capacity(self.sets.len());
+        for (key, options) in self.sets.iter().rev() {
+            let n = options.len() as u128;
+            values.push((key.clone(), options[(index % n) as usize].clone()));
+            index /= n;
         }
+        values.reverse();
+        (self.modes[(index as usize).min(self.modes.len() - 1)].clone(), values)
     }
-    Ok(out)
+}
+
+fn combination(args: &SweepArgs, mode_name: &str, values: Vec<(String, String)>) -> Result<Combination, Failure> {
+    let mut overrides: Vec<Override> =
+        values.iter().map(|(k, v)| Override { key: k.clone(), value: v.clone() }).collect();
+    overrides.push(Override { key: "estimator.mode".into(), value: format!("\"{mode_name}\"") });
+    let scenario = waymark::load_file(&args.scenario, &overrides).map_err(|e| Failure::BadInput(e.into()))?;
+    let prepared = Prepared::new(scenario).map_err(|e| bad(e.to_string()))?;
+    Ok(Combination { mode: prepared.mode, values, prepared })
 }
 
 pub fn sweep(args: SweepArgs, print: Printer) -> Result<(), Failure> {
     let seeds = seeds(&args)?;
-    let combos = combinations(&args)?;
+    let base = waymark::load_file(&args.scenario, &[]).map_err(|e| Failure::BadInput(e.into()))?;
+    let plan = Plan::new(&args, &base.estimator.mode)?;
+    let combos = plan.count();
+    let per_combo = (*seeds.end() - *seeds.start()) as u128 + 1;
+    if combos.saturating_mul(per_combo) > MAX_RUNS {
+        return Err(bad(format!(
+            "at most {MAX_RUNS} runs a sweep: {per_combo} seeds × {combos} combinations asked for"
+        )));
+    }
+    // Every combination is checked before the first run, one at a time (nothing is kept).
+    for index in 0..combos {
+        let (mode, values) = plan.values(index);
+        combination(&args, &mode, values)?;
+    }
     let nested = args.all_modes || !args.set.is_empty();
-    let name = combos.first().map(|c| c.prepared.scenario.name.clone()).unwrap_or_default();
+    let name = base.name.clone();
     let root = args.out.clone().unwrap_or_else(|| Path::new("out").join(path_component(&name)).join("sweep"));
     let mut out = own(&root)?;
     let mut pool = rayon::ThreadPoolBuilder::new();
@@ -144,53 +182,64 @@ pub fn sweep(args: SweepArgs, print: Printer) -> Result<(), Failure> {
         pool = pool.num_threads(jobs as usize);
     }
     let pool = pool.build().context("cannot start the worker threads")?;
-    let bar = ProgressBar::new((seeds.len() * combos.len()) as u64);
+    let bar = ProgressBar::new((per_combo * combos) as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} elapsed, ~{eta} left")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let results: Vec<Vec<waymark::Summary>> =
-        pool.install(|| combos.iter().map(|c| run_seeds(&c.prepared, &seeds, &|| bar.inc(1))).collect());
-    bar.finish_and_clear();
-
-    let keys: Vec<String> =
-        args.set.iter().filter_map(|s| s.split_once('=').map(|(k, _)| k.trim().to_string())).collect();
-    let mut csv = runs_csv_header(&keys);
-    let mut summaries: Vec<(String, SweepSummary, Vec<waymark::Summary>)> = Vec::new();
-    for (combo, runs) in combos.iter().zip(results) {
-        let summary = summarise(&name, combo.mode.name(), &runs);
+    let keys: Vec<String> = plan.sets.iter().map(|(k, _)| k.clone()).collect();
+    let csv_path = root.join(".runs.csv.partial");
+    let mut csv = std::io::BufWriter::new(
+        std::fs::File::create(&csv_path).with_context(|| format!("cannot write {}", csv_path.display()))?,
+    );
+    use std::io::Write as _;
+    csv.write_all(runs_csv_header(&keys).as_bytes()).context("cannot write runs.csv")?;
+    let mut failures: Vec<String> = Vec::new();
+    let mut curves: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
+    let mut figures: Vec<serde_json::Value> = Vec::new();
+    for index in 0..combos {
+        let (mode, values) = plan.values(index);
+        let combo = combination(&args, &mode, values)?;
+        let mut acc = Accumulator::default();
+        let mut first = *seeds.start();
+        loop {
+            let last = first.saturating_add(CHUNK - 1).min(*seeds.end());
+            let results = pool.install(|| run_seeds(&combo.prepared, first..=last, &|| bar.inc(1)));
+            let mut rows = String::new();
+            let ok: Vec<waymark::Summary> = results
+                .into_iter()
+                .filter_map(|r| r.map_err(|e| failures.push(format!("{}: {e}", combo.label()))).ok())
+                .collect();
+            let value_texts: Vec<String> = combo.values.iter().map(|(_, v)| v.clone()).collect();
+            runs_csv_rows(&mut rows, combo.mode.name(), &value_texts, &ok);
+            csv.write_all(rows.as_bytes()).context("cannot write runs.csv")?;
+            ok.iter().for_each(|s| acc.add(s));
+            if last == *seeds.end() {
+                break;
+            }
+            first = last + 1;
+        }
+        let summary = acc.summary(&name, combo.mode.name());
         let relative = combo.dir(Path::new(""), nested).join("sweep.json");
         let json = serde_json::to_string_pretty(&summary).context("cannot serialise sweep.json")? + "\n";
         out.write(&relative.to_string_lossy(), &json)
             .with_context(|| format!("cannot write {}", root.join(&relative).display()))?;
-        let values: Vec<String> = combo.values.iter().map(|(_, v)| v.clone()).collect();
-        runs_csv_rows(&mut csv, combo.mode.name(), &values, &runs);
-        let label = std::iter::once(combo.mode.name().to_string())
-            .chain(combo.values.iter().map(|(k, v)| format!("{k}={v}")))
-            .collect::<Vec<_>>()
-            .join(" ");
-        report(print, &label, &summary, &args.scenario, &combo.rerun_flags());
-        summaries.push((label, summary, runs));
+        report(print, &combo.label(), &summary, &args.scenario, &combo.rerun_flags());
+        let (final_error, cross_track) = acc.curves();
+        curves.push((combo.label(), final_error.to_vec(), cross_track.to_vec()));
+        figures.push(serde_json::json!({ "combination": combo.label(), "sweep": summary }));
     }
-    out.write("runs.csv", &csv).context("cannot write runs.csv")?;
-    let curves: Vec<(String, Vec<f64>, Vec<f64>)> = summaries
-        .iter()
-        .map(|(label, _, runs)| {
-            (
-                label.clone(),
-                runs.iter().map(|s| s.final_position_error_m).collect(),
-                runs.iter().map(|s| s.cross_track.rmse_m).collect(),
-            )
-        })
-        .collect();
+    bar.finish_and_clear();
+    csv.flush().context("cannot write runs.csv")?;
+    drop(csv);
+    out.adopt(&csv_path, "runs.csv").context("cannot write runs.csv")?;
     out.record(plots::sweep_distributions(&root, &name, &curves).map_err(anyhow::Error::from)?);
     out.finish().with_context(|| format!("cannot finish {}", root.display()))?;
     print.line(&format!("wrote {}", root.display()));
-    let figures: Vec<serde_json::Value> = summaries
-        .iter()
-        .map(|(label, summary, _)| serde_json::json!({ "combination": label, "sweep": summary }))
-        .collect();
     print.json(&figures);
+    if !failures.is_empty() {
+        return Err(Failure::Other(anyhow::anyhow!("{} runs failed:\n{}", failures.len(), failures.join("\n"))));
+    }
     Ok(())
 }
 
