@@ -12,6 +12,10 @@ fn main() -> ExitCode {
             eprintln!("error: {e:#}");
             ExitCode::from(2)
         }
+        Err(cli::Failure::Interrupted) => {
+            eprintln!("interrupted");
+            ExitCode::from(130)
+        }
         Err(cli::Failure::Other(e)) => {
             eprintln!("error: {e:#}");
             ExitCode::from(1)

@@ -26,49 +26,59 @@ pub fn trajectory_csv(rows: &[TrajectoryRow]) -> String {
     out.push_str(TRAJECTORY_HEADER);
     out.push('\n');
     for r in rows {
-        let deg = rad_to_deg;
-        let cells = [
-            r.true_x_m,
-            r.true_y_m,
-            deg(r.true_heading_rad),
-            r.est_x_m,
-            r.est_y_m,
-            deg(r.est_heading_rad),
-            r.est_x_std_m,
-            r.est_y_std_m,
-            deg(r.est_heading_std_rad),
-            deg(r.gyro_bias_est_radps),
-            r.ref_x_m,
-            r.ref_y_m,
-            deg(r.ref_heading_rad),
-            r.ref_v_mps,
-            deg(r.ref_omega_radps),
-            r.cmd_v_mps,
-            deg(r.cmd_omega_radps),
-            r.cmd_left_mps,
-            r.cmd_right_mps,
-            r.true_v_mps,
-            deg(r.true_omega_radps),
-            r.err_along_m,
-            r.err_lateral_m,
-            deg(r.err_heading_rad),
-            r.cross_track_m,
-            r.estimation_error_m,
-        ];
-        let _ = write!(out, "{:.2}", r.t_s);
-        for c in cells {
-            let _ = write!(out, ",{c:.6}");
-        }
-        out.push('\n');
+        trajectory_csv_row(&mut out, r);
     }
     out
+}
+
+/// One line of `trajectory.csv`, appended to `out`.
+pub fn trajectory_csv_row(out: &mut String, r: &TrajectoryRow) {
+    let deg = rad_to_deg;
+    let cells = [
+        r.true_x_m,
+        r.true_y_m,
+        deg(r.true_heading_rad),
+        r.est_x_m,
+        r.est_y_m,
+        deg(r.est_heading_rad),
+        r.est_x_std_m,
+        r.est_y_std_m,
+        deg(r.est_heading_std_rad),
+        deg(r.gyro_bias_est_radps),
+        r.ref_x_m,
+        r.ref_y_m,
+        deg(r.ref_heading_rad),
+        r.ref_v_mps,
+        deg(r.ref_omega_radps),
+        r.cmd_v_mps,
+        deg(r.cmd_omega_radps),
+        r.cmd_left_mps,
+        r.cmd_right_mps,
+        r.true_v_mps,
+        deg(r.true_omega_radps),
+        r.err_along_m,
+        r.err_lateral_m,
+        deg(r.err_heading_rad),
+        r.cross_track_m,
+        r.estimation_error_m,
+    ];
+    let _ = write!(out, "{:.2}", r.t_s);
+    for c in cells {
+        let _ = write!(out, ",{c:.6}");
+    }
+    out.push('\n');
+}
+
+/// One line of `events.jsonl`, appended to `out`.
+pub fn events_jsonl_line(out: &mut String, e: &EventRecord) {
+    out.push_str(&e.json.to_string());
+    out.push('\n');
 }
 
 pub fn events_jsonl(events: &[EventRecord]) -> String {
     let mut out = String::new();
     for e in events {
-        out.push_str(&e.json.to_string());
-        out.push('\n');
+        events_jsonl_line(&mut out, e);
     }
     out
 }

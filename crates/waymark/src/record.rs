@@ -1,7 +1,6 @@
 //! Per-tick rows (`trajectory.csv`) and stamped events (`events.jsonl`).
 
 use crate::metrics::Metrics;
-use crate::runner::RunOptions;
 use crate::scenario::Prepared;
 use serde_json::{json, Value};
 use waymark_core::angle::rad_to_deg;
@@ -51,26 +50,29 @@ pub struct EventRecord {
 }
 
 pub struct Recorder {
-    options: RunOptions,
-    rows: Vec<TrajectoryRow>,
     magnet_names: Vec<String>,
 }
 
 impl Recorder {
-    pub fn new(prepared: &Prepared, options: RunOptions) -> Self {
+    pub fn new(prepared: &Prepared) -> Self {
         let magnet_names = prepared.scenario.map.magnets.iter().map(|m| m.name.clone()).collect();
-        Self { options, rows: Vec::new(), magnet_names }
+        Self { magnet_names }
     }
 
-    pub fn row(&mut self, now: Stamp, robot: &TrueRobot, ekf: &Ekf, step: &ControlStep, metrics: &Metrics) {
-        if !self.options.trajectory {
-            return;
-        }
+    /// This tick's row.
+    pub fn row(
+        &self,
+        now: Stamp,
+        robot: &TrueRobot,
+        ekf: &Ekf,
+        step: &ControlStep,
+        metrics: &Metrics,
+    ) -> TrajectoryRow {
         let truth = robot.pose();
         let est = ekf.pose();
         let (sx, sy, sth) = ekf.pose_std();
         let (v, omega) = robot.twist();
-        self.rows.push(TrajectoryRow {
+        TrajectoryRow {
             t_s: now as f64 * 1e-6,
             true_x_m: truth.x_m,
             true_y_m: truth.y_m,
@@ -98,25 +100,16 @@ impl Recorder {
             err_heading_rad: step.error.heading_rad,
             cross_track_m: metrics.cross_track_m(),
             estimation_error_m: metrics.estimation_error_m(),
-        });
-    }
-
-    pub fn into_rows(self) -> Vec<TrajectoryRow> {
-        self.rows
+        }
     }
 
     fn magnet(&self, index: u16) -> Value {
         self.magnet_names.get(index as usize).map_or(Value::Null, |n| Value::from(n.as_str()))
     }
 
-    /// The events as JSON objects, in the order they happened.
-    pub fn events(&self, raw: &[(Stamp, Event)]) -> Vec<EventRecord> {
-        raw.iter()
-            .map(|&(stamp, event)| EventRecord {
-                t_s: stamp as f64 * 1e-6,
-                json: self.event_json(stamp, event),
-            })
-            .collect()
+    /// One event as a JSON object.
+    pub fn event(&self, stamp: Stamp, event: Event) -> EventRecord {
+        EventRecord { t_s: stamp as f64 * 1e-6, json: self.event_json(stamp, event) }
     }
 
     fn event_json(&self, stamp: Stamp, event: Event) -> Value {

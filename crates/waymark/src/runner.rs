@@ -61,12 +61,38 @@ pub struct RunOutput {
     pub histograms: Option<HistogramSnapshot>,
 }
 
-struct Sink<'r> {
-    keep: bool,
-    events: &'r mut Vec<(Stamp, Event)>,
+/// What a run hands over as it goes: one row a tick (if asked for) and each event as it
+/// happens, so that a long run's memory does not grow with its length.
+pub trait RunSink {
+    /// One tick's row.
+    fn row(&mut self, row: &TrajectoryRow);
+    /// One event, in the order they happened.
+    fn event(&mut self, event: EventRecord);
 }
 
-impl EventSink for Sink<'_> {
+/// Keeps everything (what [`run`] returns).
+#[derive(Default)]
+struct Collect {
+    rows: Vec<TrajectoryRow>,
+    events: Vec<EventRecord>,
+}
+
+impl RunSink for Collect {
+    fn row(&mut self, row: &TrajectoryRow) {
+        self.rows.push(*row);
+    }
+    fn event(&mut self, event: EventRecord) {
+        self.events.push(event);
+    }
+}
+
+/// The navigator's events of one tick, handed to the run's sink after it.
+struct TickEvents {
+    keep: bool,
+    events: Vec<(Stamp, Event)>,
+}
+
+impl EventSink for TickEvents {
     fn emit(&mut self, stamp: Stamp, event: Event) {
         if self.keep {
             self.events.push((stamp, event));
@@ -80,8 +106,21 @@ const STILL_OMEGA_RADPS: f64 = 0.01;
 const STILL_FOR_US: u64 = 500_000;
 const ARRIVED_WITHIN_M: f64 = 0.02;
 
-/// Runs `prepared` with its scenario's seed.
+/// Runs `prepared` with its scenario's seed, keeping every row and event asked for.
 pub fn run(prepared: &Prepared, options: RunOptions) -> RunOutput {
+    let mut collect = Collect::default();
+    let (summary, histograms) = run_into(prepared, options, &mut collect, None);
+    RunOutput { summary, trajectory: collect.rows, events: collect.events, histograms }
+}
+
+/// Runs `prepared`, handing rows and events to `sink` as they happen; stops at the next tick
+/// once `interrupt` is set (the outcome is then `interrupted`).
+pub fn run_into(
+    prepared: &Prepared,
+    options: RunOptions,
+    sink: &mut dyn RunSink,
+    interrupt: Option<&std::sync::atomic::AtomicBool>,
+) -> (Summary, Option<HistogramSnapshot>) {
     let s = &prepared.scenario;
     let seed = s.seed;
     let start = prepared.route.start_pose();
@@ -100,8 +139,9 @@ pub fn run(prepared: &Prepared, options: RunOptions) -> RunOutput {
     let mut navigator =
         Navigator::new(prepared.navigator, &prepared.route, prepared.profile, &prepared.magnets);
     let mut metrics = Metrics::new(prepared);
-    let mut recorder = Recorder::new(prepared, options);
-    let mut raw_events = Vec::new();
+    let recorder = Recorder::new(prepared);
+    let mut tick_events = TickEvents { keep: options.events, events: Vec::new() };
+    let mut interrupted = false;
     let dt_us = prepared.dt_us;
     let dt_s = dt_us as f64 * 1e-6;
     let last_tick = (s.max_time_s * 1e6 / dt_us as f64).floor() as u64;
@@ -112,35 +152,43 @@ pub fn run(prepared: &Prepared, options: RunOptions) -> RunOutput {
     for tick in 0..=last_tick {
         let now = tick * dt_us;
         end_stamp = now;
-        let mut sink = Sink { keep: options.events, events: &mut raw_events };
+        if interrupt.is_some_and(|flag| flag.load(std::sync::atomic::Ordering::Relaxed)) {
+            interrupted = true;
+            break;
+        }
+        let events = &mut tick_events;
         let truth = robot.pose();
         if let Some(g) = gyro.sample(now, robot.twist().1) {
-            navigator
-                .handle(Reading::Gyro { stamp: g.stamp_us, yaw_rate_radps: g.yaw_rate_radps }, &mut sink);
+            navigator.handle(Reading::Gyro { stamp: g.stamp_us, yaw_rate_radps: g.yaw_rate_radps }, events);
         }
         if let Some(e) = encoders.sample(now, robot.wheel_angles_rad()) {
             let reading =
                 Reading::Encoders { stamp: e.stamp_us, left_ticks: e.left_ticks, right_ticks: e.right_ticks };
-            navigator.handle(reading, &mut sink);
+            navigator.handle(reading, events);
         }
         if let Some(h) = hall.sample(now, truth) {
-            navigator.handle(Reading::HallBar { stamp: h.stamp_us, pattern: h.pattern }, &mut sink);
+            navigator.handle(Reading::HallBar { stamp: h.stamp_us, pattern: h.pattern }, events);
         }
         if use_sonars {
             sonar_buffer.clear();
             sonars.sample(now, truth, world, &mut sonar_buffer);
             for r in &sonar_buffer {
                 let reading = Reading::Range { stamp: r.stamp_us, sensor: r.sensor, range_m: r.range_m };
-                navigator.handle(reading, &mut sink);
+                navigator.handle(reading, events);
             }
         }
-        let step = navigator.control(now, &mut sink);
+        let step = navigator.control(now, events);
         if histograms.is_none() && options.histograms_at_us.is_some_and(|at| now >= at) {
             histograms = snapshot(&navigator, now);
         }
         let estimate = navigator.estimate();
         metrics.observe(truth, estimate.pose());
-        recorder.row(now, &robot, estimate, &step, &metrics);
+        if options.trajectory {
+            sink.row(&recorder.row(now, &robot, estimate, &step, &metrics));
+        }
+        for (stamp, event) in tick_events.events.drain(..) {
+            sink.event(recorder.event(stamp, event));
+        }
 
         let (v, omega) = robot.twist();
         let still = v.abs() < STILL_V_MPS && omega.abs() < STILL_OMEGA_RADPS;
@@ -179,8 +227,10 @@ pub fn run(prepared: &Prepared, options: RunOptions) -> RunOutput {
     summary.reached_goal &= !collided;
     summary.arrived &= !collided;
     summary.min_clearance_m = (!world.is_empty()).then(|| crate::metrics::round(min_clearance.max(0.0)));
-    let events = recorder.events(&raw_events);
-    RunOutput { summary, trajectory: recorder.into_rows(), events, histograms }
+    if interrupted {
+        summary.outcome = crate::metrics::Outcome::Interrupted;
+    }
+    (summary, histograms)
 }
 
 fn snapshot(navigator: &Navigator, now: Stamp) -> Option<HistogramSnapshot> {

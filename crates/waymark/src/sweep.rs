@@ -194,7 +194,8 @@ pub fn run_seeds(
         .map(|seed| {
             let mut p = prepared.clone();
             p.scenario.seed = seed;
-            let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(&p, RunOptions::default())));
+            let result =
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(&p, RunOptions::default())));
             tick();
             result.map(|r| r.summary).map_err(|panic| {
                 let message = panic

@@ -119,10 +119,14 @@ impl HistogramGrid {
         let n = self.n;
         let h = n / 2;
         // The part of the window inside the grid, in world cells.
-        let (i0, i1) =
-            (centre.0.saturating_sub(half).max(self.centre.0 - h), centre.0.saturating_add(half).min(self.centre.0 + h));
-        let (j0, j1) =
-            (centre.1.saturating_sub(half).max(self.centre.1 - h), centre.1.saturating_add(half).min(self.centre.1 + h));
+        let (i0, i1) = (
+            centre.0.saturating_sub(half).max(self.centre.0 - h),
+            centre.0.saturating_add(half).min(self.centre.0 + h),
+        );
+        let (j0, j1) = (
+            centre.1.saturating_sub(half).max(self.centre.1 - h),
+            centre.1.saturating_add(half).min(self.centre.1 + h),
+        );
         if i0 > i1 || j0 > j1 {
             return;
         }
@@ -233,7 +237,7 @@ impl HistogramGrid {
     fn for_each_cell_on_ray(&mut self, from: Pose, length_m: f64, f: &mut impl FnMut(&mut Self, (i32, i32))) {
         let diagonal_m = self.n as f64 * self.cell_m * core::f64::consts::SQRT_2;
         let length_m = length_m.min(diagonal_m);
-        if !(length_m > 0.0) {
+        if length_m.is_nan() || length_m <= 0.0 {
             return;
         }
         let mut steps_left = 2 * (length_m / self.cell_m) as u32 + 4;

@@ -2,6 +2,7 @@
 
 mod init;
 mod run;
+mod stream;
 mod sweep;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -11,10 +12,24 @@ use waymark::scenario::{PAPER_LAB, PAPER_LAB_TOML};
 use waymark::{Override, Prepared, Scenario};
 use waymark_core::navigator::EstimatorMode;
 
-/// How a command failed: bad input (exit 2) or anything else (exit 1).
+/// How a command failed: bad input (exit 2), interrupted (SIGINT, exit 130) or anything else
+/// (exit 1).
 pub enum Failure {
     BadInput(anyhow::Error),
+    Interrupted,
     Other(anyhow::Error),
+}
+
+/// Set by SIGINT: runs stop at their next tick and write what they have, saying so.
+pub fn interrupt_flag() -> &'static std::sync::atomic::AtomicBool {
+    static FLAG: std::sync::OnceLock<std::sync::Arc<std::sync::atomic::AtomicBool>> =
+        std::sync::OnceLock::new();
+    FLAG.get_or_init(|| {
+        let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        // Without the handler SIGINT ends the process, which leaves no summary: still safe.
+        let _ = signal_hook::flag::register(signal_hook::consts::SIGINT, std::sync::Arc::clone(&flag));
+        flag
+    })
 }
 
 impl From<anyhow::Error> for Failure {
@@ -183,6 +198,7 @@ pub fn main() -> Result<(), Failure> {
         }
     };
     let print = Printer { quiet: cli.quiet, json: cli.json };
+    interrupt_flag();
     match cli.command {
         Command::Run(args) => {
             if args.histograms_at.is_some_and(|t| !(t.is_finite() && t >= 0.0)) {

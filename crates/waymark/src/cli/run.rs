@@ -1,11 +1,12 @@
 //! `waymark run` and `waymark compare`.
 
+use super::stream::RunFiles;
 use super::{own, Failure, Printer};
 use anyhow::Context as _;
 use std::path::Path;
 use waymark::outdir::OwnedDir;
 use waymark::plots::{self, Scene, Series};
-use waymark::{output, runner, Prepared, RunOptions, RunOutput};
+use waymark::{output, runner, Prepared, RunOptions};
 use waymark_core::navigator::EstimatorMode;
 
 const ALL: RunOptions = RunOptions { trajectory: true, events: true, histograms_at_us: None };
@@ -18,45 +19,44 @@ pub fn run(
 ) -> Result<(), Failure> {
     let mut out = own(dir)?;
     let histograms_at_us = histograms_at_s.map(|t| (t * 1e6).round() as u64);
-    let result = runner::run(&prepared, RunOptions { histograms_at_us, ..ALL });
-    write_run(&mut out, "", &result)?;
+    let (summary, rows, histograms) =
+        stream_run(&prepared, RunOptions { histograms_at_us, ..ALL }, &mut out, "")?;
     let title =
         format!("{} ({}, seed {})", prepared.scenario.name, prepared.mode.name(), prepared.scenario.seed);
-    let series = [Series { label: prepared.mode.name(), rows: &result.trajectory }];
+    let series = [Series { label: prepared.mode.name(), rows: &rows }];
     out.record(
         plots::trajectory(dir, "trajectory", &title, &scene(&prepared), &series)
             .map_err(anyhow::Error::from)?,
     );
-    out.record(plots::time_plots(dir, &title, &result.trajectory).map_err(anyhow::Error::from)?);
-    match (&result.histograms, histograms_at_s) {
+    out.record(plots::time_plots(dir, &title, &rows).map_err(anyhow::Error::from)?);
+    match (&histograms, histograms_at_s) {
         (Some(snapshot), _) => out.record(plots::histograms(dir, snapshot).map_err(anyhow::Error::from)?),
         (None, Some(t)) => {
             print.line(&format!("no VFH+ histograms at t = {t} s: avoidance is off, or the run ended before"))
         }
         (None, None) => {}
     }
+    // summary.json last: a folder holding one holds every other file of the run.
+    write_summary(&mut out, "", &summary)?;
     out.finish().with_context(|| format!("cannot finish {}", dir.display()))?;
-    print.line(&summary_line(&result));
+    print.line(&summary_line(&summary));
     print.line(&format!("wrote {}", dir.display()));
-    print.json(&result.summary);
-    Ok(())
+    print.json(&summary);
+    interrupted(&summary)
 }
 
 pub fn compare(prepared: Prepared, dir: &Path, print: Printer) -> Result<(), Failure> {
     let mut out = own(dir)?;
-    let runs: Vec<(EstimatorMode, RunOutput)> = EstimatorMode::ALL
-        .into_iter()
-        .map(|mode| {
-            let p = prepared.clone().with_mode(mode);
-            (mode, runner::run(&p, ALL))
-        })
-        .collect();
-    for (mode, r) in &runs {
-        write_run(&mut out, mode.name(), r)?;
-        print.line(&summary_line(r));
+    let mut runs = Vec::new();
+    for mode in EstimatorMode::ALL {
+        let p = prepared.clone().with_mode(mode);
+        let (summary, rows, _) = stream_run(&p, ALL, &mut out, mode.name())?;
+        write_summary(&mut out, mode.name(), &summary)?;
+        print.line(&summary_line(&summary));
+        interrupted(&summary)?;
+        runs.push((mode, summary, rows));
     }
-    let series: Vec<Series> =
-        runs.iter().map(|(m, r)| Series { label: m.name(), rows: &r.trajectory }).collect();
+    let series: Vec<Series> = runs.iter().map(|(m, _, rows)| Series { label: m.name(), rows }).collect();
     let title = format!("{} (seed {}): three estimators", prepared.scenario.name, prepared.scenario.seed);
     out.record(
         plots::trajectory(dir, "compare_trajectory", &title, &scene(&prepared), &series)
@@ -65,8 +65,43 @@ pub fn compare(prepared: Prepared, dir: &Path, print: Printer) -> Result<(), Fai
     out.record(plots::compare_errors(dir, &title, &series).map_err(anyhow::Error::from)?);
     out.finish().with_context(|| format!("cannot finish {}", dir.display()))?;
     print.line(&format!("wrote {}", dir.display()));
-    print.json(&runs.iter().map(|(_, r)| &r.summary).collect::<Vec<_>>());
+    print.json(&runs.iter().map(|(_, s, _)| s).collect::<Vec<_>>());
     Ok(())
+}
+
+/// A run's summary, the rows kept for its plots, and the histograms asked for.
+type Streamed = (waymark::Summary, Vec<waymark::record::TrajectoryRow>, Option<waymark::HistogramSnapshot>);
+
+/// One run streamed into `out` (under `sub`).
+fn stream_run(
+    prepared: &Prepared,
+    options: RunOptions,
+    out: &mut OwnedDir,
+    sub: &str,
+) -> anyhow::Result<Streamed> {
+    let dir = out.root().join(sub);
+    let s = &prepared.scenario;
+    let ticks = (s.max_time_s / s.dt_s).ceil() as u64 + 1;
+    let mut files =
+        RunFiles::create(&dir, ticks).with_context(|| format!("cannot write in {}", dir.display()))?;
+    let (summary, histograms) =
+        runner::run_into(prepared, options, &mut files, Some(super::interrupt_flag()));
+    let rows = files.finish(out, sub).with_context(|| format!("cannot write in {}", dir.display()))?;
+    Ok((summary, rows, histograms))
+}
+
+fn write_summary(out: &mut OwnedDir, sub: &str, summary: &waymark::Summary) -> anyhow::Result<()> {
+    let relative = if sub.is_empty() { "summary.json".to_string() } else { format!("{sub}/summary.json") };
+    out.write(&relative, &output::summary_json(summary))
+        .with_context(|| format!("cannot write {}", out.root().join(&relative).display()))
+}
+
+/// An interrupted run has written its files and a summary saying so; the command exits 130.
+fn interrupted(summary: &waymark::Summary) -> Result<(), Failure> {
+    match summary.outcome {
+        waymark::metrics::Outcome::Interrupted => Err(Failure::Interrupted),
+        _ => Ok(()),
+    }
 }
 
 fn scene(prepared: &Prepared) -> Scene<'_> {
@@ -82,23 +117,8 @@ fn scene(prepared: &Prepared) -> Scene<'_> {
     Scene { route: &prepared.route, magnets, obstacles }
 }
 
-fn write_run(out: &mut OwnedDir, sub: &str, result: &RunOutput) -> anyhow::Result<()> {
-    let files = [
-        ("summary.json", output::summary_json(&result.summary)),
-        ("trajectory.csv", output::trajectory_csv(&result.trajectory)),
-        ("events.jsonl", output::events_jsonl(&result.events)),
-    ];
-    for (name, text) in files {
-        let relative = if sub.is_empty() { name.to_string() } else { format!("{sub}/{name}") };
-        out.write(&relative, &text)
-            .with_context(|| format!("cannot write {}", out.root().join(&relative).display()))?;
-    }
-    Ok(())
-}
-
 /// The one-line summary of a run: how it ended, and its figures.
-fn summary_line(result: &RunOutput) -> String {
-    let s = &result.summary;
+fn summary_line(s: &waymark::Summary) -> String {
     let clearance = s.min_clearance_m.map_or("-".to_string(), |c| format!("{c:.3} m"));
     format!(
         "{:<17} outcome={} reached_goal={} collided={} min_clearance={} final_error={:.4} m cross_track_rmse={:.4} m estimation_rmse={:.4} m magnets {}/{}/{} t={:.2} s",

@@ -148,7 +148,11 @@ impl Plan {
     }
 }
 
-fn combination(args: &SweepArgs, mode_name: &str, values: Vec<(String, String)>) -> Result<Combination, Failure> {
+fn combination(
+    args: &SweepArgs,
+    mode_name: &str,
+    values: Vec<(String, String)>,
+) -> Result<Combination, Failure> {
     let mut overrides: Vec<Override> =
         values.iter().map(|(k, v)| Override { key: k.clone(), value: v.clone() }).collect();
     overrides.push(Override { key: "estimator.mode".into(), value: format!("\"{mode_name}\"") });
@@ -214,6 +218,12 @@ pub fn sweep(args: SweepArgs, print: Printer) -> Result<(), Failure> {
             runs_csv_rows(&mut rows, combo.mode.name(), &value_texts, &ok);
             csv.write_all(rows.as_bytes()).context("cannot write runs.csv")?;
             ok.iter().for_each(|s| acc.add(s));
+            if super::interrupt_flag().load(std::sync::atomic::Ordering::Relaxed) {
+                bar.finish_and_clear();
+                drop(csv);
+                let _ = std::fs::remove_file(&csv_path);
+                return Err(Failure::Interrupted);
+            }
             if last == *seeds.end() {
                 break;
             }
@@ -238,7 +248,11 @@ pub fn sweep(args: SweepArgs, print: Printer) -> Result<(), Failure> {
     print.line(&format!("wrote {}", root.display()));
     print.json(&figures);
     if !failures.is_empty() {
-        return Err(Failure::Other(anyhow::anyhow!("{} runs failed:\n{}", failures.len(), failures.join("\n"))));
+        return Err(Failure::Other(anyhow::anyhow!(
+            "{} runs failed:\n{}",
+            failures.len(),
+            failures.join("\n")
+        )));
     }
     Ok(())
 }

@@ -77,7 +77,10 @@ pub fn check(s: &Scenario) -> Check {
     if a.min_speed_mps > s.route.cruise_speed_mps {
         return Err((
             "avoidance.min_speed_mps".into(),
-            format!("at most route.cruise_speed_mps = {}, found {}", s.route.cruise_speed_mps, a.min_speed_mps),
+            format!(
+                "at most route.cruise_speed_mps = {}, found {}",
+                s.route.cruise_speed_mps, a.min_speed_mps
+            ),
         ));
     }
     for (key, v) in [
@@ -96,7 +99,10 @@ pub fn check(s: &Scenario) -> Check {
     }
     let standstill = s.estimator.start_standstill_s;
     if standstill > s.max_time_s {
-        return Err(("estimator.start_standstill_s".into(), format!("at most max_time_s = {}", s.max_time_s)));
+        return Err((
+            "estimator.start_standstill_s".into(),
+            format!("at most max_time_s = {}", s.max_time_s),
+        ));
     }
     Ok(())
 }
@@ -122,7 +128,10 @@ fn geometry(s: &Scenario) -> Check {
     at_most("route.accel_mps2", r.accel_mps2, 100.0, "10 g")?;
     at_most("route.max_lateral_accel_mps2", r.max_lateral_accel_mps2, 100.0, "10 g")?;
     if s.map.magnets.len() > MAX_MAGNETS {
-        return Err(("map.magnets".into(), format!("at most {MAX_MAGNETS} magnets, found {}", s.map.magnets.len())));
+        return Err((
+            "map.magnets".into(),
+            format!("at most {MAX_MAGNETS} magnets, found {}", s.map.magnets.len()),
+        ));
     }
     let mut names = std::collections::BTreeSet::new();
     for (i, m) in s.map.magnets.iter().enumerate() {
@@ -135,7 +144,10 @@ fn geometry(s: &Scenario) -> Check {
         }
     }
     if s.obstacles.len() > MAX_OBSTACLES {
-        return Err(("obstacles".into(), format!("at most {MAX_OBSTACLES} obstacles, found {}", s.obstacles.len())));
+        return Err((
+            "obstacles".into(),
+            format!("at most {MAX_OBSTACLES} obstacles, found {}", s.obstacles.len()),
+        ));
     }
     for (i, o) in s.obstacles.iter().enumerate() {
         let key = |k: &str| format!("obstacles[{i}].{k}");
@@ -164,16 +176,36 @@ fn hardware(s: &Scenario) -> Check {
         ("robot.motor_time_constant_s", r.motor_time_constant_s, 10.0, "a motor"),
         ("robot.radius_m", r.radius_m, 10.0, "a vehicle"),
         ("sensors.encoders.slip_std", s.sensors.encoders.slip_std, 0.5, "a wheel that still grips"),
-        ("sensors.encoders.diameter_error[0]", s.sensors.encoders.diameter_error[0], 0.5, "a ratio of the wheel"),
-        ("sensors.encoders.diameter_error[1]", s.sensors.encoders.diameter_error[1], 0.5, "a ratio of the wheel"),
+        (
+            "sensors.encoders.diameter_error[0]",
+            s.sensors.encoders.diameter_error[0],
+            0.5,
+            "a ratio of the wheel",
+        ),
+        (
+            "sensors.encoders.diameter_error[1]",
+            s.sensors.encoders.diameter_error[1],
+            0.5,
+            "a ratio of the wheel",
+        ),
         ("sensors.imu.gyro_noise_std_dps", s.sensors.imu.gyro_noise_std_dps, 100.0, "a gyro"),
         ("sensors.imu.gyro_bias_dps", s.sensors.imu.gyro_bias_dps, 100.0, "a gyro"),
-        ("sensors.imu.gyro_bias_walk_dps_per_sqrt_s", s.sensors.imu.gyro_bias_walk_dps_per_sqrt_s, 10.0, "a gyro"),
+        (
+            "sensors.imu.gyro_bias_walk_dps_per_sqrt_s",
+            s.sensors.imu.gyro_bias_walk_dps_per_sqrt_s,
+            10.0,
+            "a gyro",
+        ),
         ("sensors.hall_bar.pitch_m", s.sensors.hall_bar.pitch_m, 0.1, "a Hall bar"),
         ("sensors.hall_bar.field_radius_m", s.sensors.hall_bar.field_radius_m, 0.1, "a floor magnet"),
         ("sensors.hall_bar.mount_forward_m", s.sensors.hall_bar.mount_forward_m, 10.0, "a vehicle"),
         ("sensors.ultrasonic.mount_radius_m", s.sensors.ultrasonic.mount_radius_m, 10.0, "a vehicle"),
-        ("sensors.ultrasonic.max_range_m", s.sensors.ultrasonic.max_range_m, MAX_SONAR_RANGE_M, "sound in air"),
+        (
+            "sensors.ultrasonic.max_range_m",
+            s.sensors.ultrasonic.max_range_m,
+            MAX_SONAR_RANGE_M,
+            "sound in air",
+        ),
         ("sensors.ultrasonic.noise_std_m", s.sensors.ultrasonic.noise_std_m, 1.0, "a sonar"),
     ] {
         at_most(key, v, max, why)?;

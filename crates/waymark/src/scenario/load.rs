@@ -58,7 +58,13 @@ impl Override {
 /// Reads and checks the scenario at `path`, with `overrides` applied.
 pub fn load_file(path: &Path, overrides: &[Override]) -> Result<Scenario, ScenarioError> {
     let file = path.display().to_string();
-    let refuse = |expected: String| ScenarioError { file: file.clone(), line: 0, column: 0, key: String::new(), expected };
+    let refuse = |expected: String| ScenarioError {
+        file: file.clone(),
+        line: 0,
+        column: 0,
+        key: String::new(),
+        expected,
+    };
     let text = read_bounded(path).map_err(refuse)?;
     load_str(&text, &file, overrides)
 }
@@ -72,7 +78,9 @@ fn read_bounded(path: &Path) -> Result<String, String> {
         return Err("a scenario file (this is not a regular file)".into());
     }
     let mut bytes = Vec::new();
-    file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes).map_err(|e| format!("a readable scenario file ({e})"))?;
+    file.take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| format!("a readable scenario file ({e})"))?;
     if bytes.len() as u64 > MAX_FILE_BYTES {
         return Err(format!("a scenario file of at most {} MiB", MAX_FILE_BYTES >> 20));
     }
