@@ -59,15 +59,19 @@ trait Figure {
 /// The files a plot wrote.
 pub type Written = Vec<PathBuf>;
 
-/// Writes `stem.png` and `stem.svg` in `dir`.
+/// Writes `stem.png` and `stem.svg` in `dir`, each whole: drawn to a temporary file and
+/// renamed into place (so that a symlink there is replaced, never followed).
 fn both(dir: &Path, stem: &str, figure: &impl Figure) -> Result<Written, PlotError> {
     register_font();
     let png = dir.join(format!("{stem}.png"));
-    render(BitMapBackend::new(&png, SIZE).into_drawing_area(), figure)
-        .map_err(|message| PlotError { file: png.display().to_string(), message })?;
+    let png_partial = dir.join(format!(".{stem}.partial.png"));
+    let fail = |file: &Path, message: String| PlotError { file: file.display().to_string(), message };
+    render(BitMapBackend::new(&png_partial, SIZE).into_drawing_area(), figure).map_err(|m| fail(&png, m))?;
+    std::fs::rename(&png_partial, &png).map_err(|e| fail(&png, e.to_string()))?;
     let svg = dir.join(format!("{stem}.svg"));
-    render(SVGBackend::new(&svg, SIZE).into_drawing_area(), figure)
-        .map_err(|message| PlotError { file: svg.display().to_string(), message })?;
+    let svg_partial = dir.join(format!(".{stem}.partial.svg"));
+    render(SVGBackend::new(&svg_partial, SIZE).into_drawing_area(), figure).map_err(|m| fail(&svg, m))?;
+    std::fs::rename(&svg_partial, &svg).map_err(|e| fail(&svg, e.to_string()))?;
     Ok(vec![png, svg])
 }
 
