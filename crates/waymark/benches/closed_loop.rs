@@ -18,10 +18,10 @@ fn bench_run(c: &mut Criterion, what: &str, prepared: &Prepared) {
 }
 
 fn closed_loop(c: &mut Criterion) {
-    let lab = waymark::load_str(PAPER_LAB_TOML, PAPER_LAB, &[]).expect("built-in scenario");
+    let lab = waymark::load_str(PAPER_LAB_TOML, PAPER_LAB, &[]).expect("built-in scenario").scenario;
     bench_run(c, "paper-lab run, encoder+imu+hall", &Prepared::new(lab).expect("built-in scenario builds"));
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper-obstacles.toml");
-    let obstacles = waymark::load_file(&path, &[]).expect("fixture loads");
+    let obstacles = waymark::load_file(&path, &[]).expect("fixture loads").scenario;
     bench_run(c, "paper-obstacles run, sonars + VFH+", &Prepared::new(obstacles).expect("fixture builds"));
 }
 

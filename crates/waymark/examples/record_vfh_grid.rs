@@ -4,12 +4,12 @@
 //! `cargo run --release -p waymark --example record_vfh_grid [T_S]` (default 6 s) prints the
 //! fixture: a header line `x_m y_m heading_rad speed_mps`, then one `i j certainty` line a cell.
 
-use waymark::{run, Prepared, RunOptions};
+use waymark::{run, RunOptions};
 
 fn main() -> anyhow::Result<()> {
     let t_s: f64 = std::env::args().nth(1).map(|a| a.parse()).transpose()?.unwrap_or(6.0);
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper-obstacles.toml");
-    let prepared = Prepared::new(waymark::load_file(&path, &[])?).map_err(anyhow::Error::msg)?;
+    let prepared = waymark::load_file(&path, &[])?;
     let options = RunOptions { trajectory: false, events: false, histograms_at_us: Some((t_s * 1e6) as u64) };
     let snapshot =
         run(&prepared, options).histograms.ok_or_else(|| anyhow::anyhow!("no VFH+ state at {t_s} s"))?;

@@ -44,8 +44,7 @@ fn scenario(obstacles: usize, straight_m: f64) -> anyhow::Result<Prepared> {
         ));
         placed += 1;
     }
-    let s = waymark::load_str(&text, "scaling", &[Override { key: "seed".into(), value: "1".into() }])?;
-    Prepared::new(s).map_err(anyhow::Error::msg)
+    Ok(waymark::load_str(&text, "scaling", &[Override { key: "seed".into(), value: "1".into() }])?)
 }
 
 fn ticks_per_second(p: &Prepared) -> (f64, u64) {

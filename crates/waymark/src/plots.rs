@@ -431,13 +431,21 @@ impl Figure for HistogramFigure<'_> {
 pub fn sweep_distributions(
     dir: &Path,
     name: &str,
-    curves: &[(String, Vec<f64>, Vec<f64>)],
+    curves: &[(String, &[f64], &[f64])],
 ) -> Result<Written, PlotError> {
+    // At most 2000 points a curve (the empirical CDF at evenly spaced ranks, the last kept), so
+    // that a sweep of a million runs plots in what a thousand take.
     let cdf = |values: &[f64]| -> Vec<(f64, f64)> {
         let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
         v.sort_by(f64::total_cmp);
-        let n = v.len() as f64;
-        v.iter().enumerate().map(|(i, x)| (*x, (i as f64 + 1.0) / n)).collect()
+        let n = v.len();
+        let stride = n.div_ceil(2000).max(1);
+        let mut points: Vec<(f64, f64)> =
+            (0..n).step_by(stride).map(|i| (v[i], (i as f64 + 1.0) / n as f64)).collect();
+        if n > 0 && (n - 1) % stride != 0 {
+            points.push((v[n - 1], 1.0));
+        }
+        points
     };
     let finals = curves.iter().map(|(label, f, _)| (label.clone(), cdf(f))).collect();
     let cross = curves.iter().map(|(label, _, c)| (label.clone(), cdf(c))).collect();

@@ -10,7 +10,7 @@ const SEEDS: u64 = 50;
 
 fn sweep(world: &str) -> Vec<Summary> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/control").join(world);
-    let scenario = waymark::load_file(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
+    let scenario = waymark::load_file(&path, &[]).unwrap_or_else(|e| panic!("{e}")).scenario;
     (1..=SEEDS)
         .into_par_iter()
         .map(|seed| {
@@ -64,7 +64,7 @@ fn on_sixty_random_routes_every_run_arrives_close_to_its_route() {
     worlds.sort();
     assert_eq!(worlds.len(), 60);
     for path in worlds {
-        let scenario = waymark::load_file(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
+        let scenario = waymark::load_file(&path, &[]).unwrap_or_else(|e| panic!("{e}")).scenario;
         let runs: Vec<Summary> = (1..=10u64)
             .into_par_iter()
             .map(|seed| {

@@ -50,7 +50,7 @@ fn the_scenario_page_states_every_default_the_loader_gives() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
     let page = std::fs::read_to_string(root.join("docs/scenarios.md")).unwrap();
     assert_eq!(page, waymark::scenario::keys::SCENARIO_DOCS, "the built-in copy is the page");
-    let scenario = waymark::load_str(waymark::scenario::keys::STARTER_TOML, "starter", &[]).unwrap();
+    let scenario = waymark::load_str(waymark::scenario::keys::STARTER_TOML, "starter", &[]).unwrap().scenario;
     let defaults = serde_json::to_value(&scenario).unwrap();
     let stated = stated_defaults(&page);
     assert!(stated.len() > 60, "{} defaults stated", stated.len());

@@ -10,8 +10,9 @@ fn repo() -> PathBuf {
 fn repository_scenarios_load() {
     for name in ["paper-lab.toml", "paper-obstacles.toml"] {
         let path = repo().join("scenarios").join(name);
-        let s = waymark::load_file(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
-        waymark::Prepared::new(s).unwrap();
+        // Loading checks and builds: a built scenario builds again the same from its parts.
+        let prepared = waymark::load_file(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
+        waymark::Prepared::new(prepared.scenario).unwrap();
     }
 }
 
@@ -26,7 +27,6 @@ fn shared_fixtures_are_the_repository_copies() {
         let theirs = std::fs::read(shared.join(name)).unwrap();
         let ours = std::fs::read(repo().join("scenarios").join(name)).unwrap();
         assert_eq!(theirs, ours, "{name} differs from the shared fixture");
-        let s = waymark::load_file(&shared.join(name), &[]).unwrap_or_else(|e| panic!("{e}"));
-        waymark::Prepared::new(s).unwrap();
+        waymark::load_file(&shared.join(name), &[]).unwrap_or_else(|e| panic!("{e}"));
     }
 }

@@ -6,7 +6,7 @@ use waymark_core::navigator::EstimatorMode;
 
 fn lab(seed: u64, mode: EstimatorMode) -> Prepared {
     let seed = Override { key: "seed".into(), value: seed.to_string() };
-    let scenario = waymark::load_str(PAPER_LAB_TOML, PAPER_LAB, &[seed]).unwrap();
+    let scenario = waymark::load_str(PAPER_LAB_TOML, PAPER_LAB, &[seed]).unwrap().scenario;
     Prepared::new(scenario).unwrap().with_mode(mode)
 }
 

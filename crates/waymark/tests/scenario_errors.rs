@@ -123,7 +123,7 @@ fn set_overrides_are_checked_like_the_file() {
     let set = |k: &str, v: &str| waymark::Override { key: k.into(), value: v.into() };
     let s =
         waymark::load_str(PAPER_LAB_TOML, "lab.toml", &[set("sensors.imu.gyro_bias_dps", "0.1")]).unwrap();
-    assert_eq!(s.sensors.imu.gyro_bias_dps, 0.1);
+    assert_eq!(s.scenario.sensors.imu.gyro_bias_dps, 0.1);
     let e = waymark::load_str(PAPER_LAB_TOML, "lab.toml", &[set("robot.radius_m", "-1")]).unwrap_err();
     assert_eq!(e.key, "robot.radius_m");
 }

@@ -9,7 +9,7 @@ fn root() -> PathBuf {
 }
 
 fn run_file(path: &std::path::Path) -> RunOutput {
-    let scenario = waymark::load_file(path, &[]).unwrap_or_else(|e| panic!("{e}"));
+    let scenario = waymark::load_file(path, &[]).unwrap_or_else(|e| panic!("{e}")).scenario;
     run(
         &Prepared::new(scenario).unwrap(),
         RunOptions { trajectory: false, events: true, histograms_at_us: None },
@@ -66,7 +66,7 @@ fn every_suite_world_is_collision_free_and_every_passable_one_reaches_its_goal()
         if name.starts_with("faults") {
             // NaN readings are dropped and said so, never used.
             let path = root().join("scenarios/suite").join(format!("{name}.toml"));
-            let nan = waymark::load_file(&path, &[]).unwrap().sensors.ultrasonic.nan_probability;
+            let nan = waymark::load_file(&path, &[]).unwrap().scenario.sensors.ultrasonic.nan_probability;
             let dropped = out
                 .events
                 .iter()

@@ -29,7 +29,7 @@ pub fn init(file: &Path, print: Printer) -> Result<(), Failure> {
 /// The scenario text `init` writes.
 pub fn commented_scenario() -> Result<String, String> {
     let scenario = waymark::load_str(STARTER_TOML, "<init>", &[]).map_err(|e| e.to_string())?;
-    let mut doc: DocumentMut = toml_edit::ser::to_document(&scenario).map_err(|e| e.to_string())?;
+    let mut doc: DocumentMut = toml_edit::ser::to_document(&scenario.scenario).map_err(|e| e.to_string())?;
     let docs = documented_keys(SCENARIO_DOCS)?;
     expand(doc.as_table_mut(), 0);
     comment_table(doc.as_table_mut(), "", &docs);

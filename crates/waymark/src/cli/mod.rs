@@ -9,7 +9,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
 use waymark::outdir::{OutDirError, OwnedDir};
 use waymark::scenario::{PAPER_LAB, PAPER_LAB_TOML};
-use waymark::{Override, Prepared, Scenario};
+use waymark::{Override, Prepared};
 use waymark_core::navigator::EstimatorMode;
 
 /// How a command failed: bad input (exit 2), interrupted (SIGINT, exit 130) or anything else
@@ -242,17 +242,17 @@ fn single_overrides(set: &[String]) -> Result<Vec<Override>, Failure> {
 /// `--seed` and `--set` applied and every check passed.
 fn load(args: &CommonArgs, builtin: bool) -> Result<Prepared, Failure> {
     let overrides = single_overrides(&args.set)?;
-    let mut scenario: Scenario = match &args.scenario {
+    let mut prepared = match &args.scenario {
         Some(path) => waymark::load_file(path, &overrides),
         None if builtin => waymark::load_str(PAPER_LAB_TOML, PAPER_LAB, &overrides),
         None => return Err(bad("a scenario file is needed".into())),
     }
     .map_err(|e| Failure::BadInput(e.into()))?;
-    // Any u64 is a seed: set on the checked scenario, not through TOML (whose integers are i64).
+    // Any u64 is a seed: set on the built scenario, not through TOML (whose integers are i64).
     if let Some(seed) = args.seed {
-        scenario.seed = seed;
+        prepared.scenario.seed = seed;
     }
-    Prepared::new(scenario).map_err(|e| Failure::BadInput(e.into()))
+    Ok(prepared)
 }
 
 fn check(args: &CheckArgs, print: Printer) -> Result<(), Failure> {

@@ -156,15 +156,14 @@ fn combination(
     let mut overrides: Vec<Override> =
         values.iter().map(|(k, v)| Override { key: k.clone(), value: v.clone() }).collect();
     overrides.push(Override { key: "estimator.mode".into(), value: format!("\"{mode_name}\"") });
-    let scenario = waymark::load_file(&args.scenario, &overrides).map_err(|e| Failure::BadInput(e.into()))?;
-    let prepared = Prepared::new(scenario).map_err(|e| bad(e.to_string()))?;
+    let prepared = waymark::load_file(&args.scenario, &overrides).map_err(|e| Failure::BadInput(e.into()))?;
     Ok(Combination { mode: prepared.mode, values, prepared })
 }
 
 pub fn sweep(args: SweepArgs, print: Printer) -> Result<(), Failure> {
     let seeds = seeds(&args)?;
     let base = waymark::load_file(&args.scenario, &[]).map_err(|e| Failure::BadInput(e.into()))?;
-    let plan = Plan::new(&args, &base.estimator.mode)?;
+    let plan = Plan::new(&args, base.scenario.estimator.mode.name())?;
     let combos = plan.count();
     let per_combo = (*seeds.end() - *seeds.start()) as u128 + 1;
     if combos.saturating_mul(per_combo) > MAX_RUNS {
@@ -178,7 +177,7 @@ pub fn sweep(args: SweepArgs, print: Printer) -> Result<(), Failure> {
         combination(&args, &mode, values)?;
     }
     let nested = args.all_modes || !args.set.is_empty();
-    let name = base.name.clone();
+    let name = base.scenario.name.clone();
     let root = args.out.clone().unwrap_or_else(|| Path::new("out").join(path_component(&name)).join("sweep"));
     let mut out = own(&root)?;
     let mut pool = rayon::ThreadPoolBuilder::new();
@@ -199,7 +198,7 @@ pub fn sweep(args: SweepArgs, print: Printer) -> Result<(), Failure> {
     use std::io::Write as _;
     csv.write_all(runs_csv_header(&keys).as_bytes()).context("cannot write runs.csv")?;
     let mut failures: Vec<String> = Vec::new();
-    let mut curves: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
+    let mut accumulators: Vec<(String, Accumulator)> = Vec::new();
     let mut figures: Vec<serde_json::Value> = Vec::new();
     for index in 0..combos {
         let (mode, values) = plan.values(index);
@@ -235,14 +234,20 @@ pub fn sweep(args: SweepArgs, print: Printer) -> Result<(), Failure> {
         out.write(&relative.to_string_lossy(), &json)
             .with_context(|| format!("cannot write {}", root.join(&relative).display()))?;
         report(print, &combo.label(), &summary, &args.scenario, &combo.rerun_flags());
-        let (final_error, cross_track) = acc.curves();
-        curves.push((combo.label(), final_error.to_vec(), cross_track.to_vec()));
         figures.push(serde_json::json!({ "combination": combo.label(), "sweep": summary }));
+        accumulators.push((combo.label(), acc));
     }
     bar.finish_and_clear();
     csv.flush().context("cannot write runs.csv")?;
     drop(csv);
     out.adopt(&csv_path, "runs.csv").context("cannot write runs.csv")?;
+    let curves: Vec<(String, &[f64], &[f64])> = accumulators
+        .iter()
+        .map(|(label, acc)| {
+            let (final_error, cross_track) = acc.curves();
+            (label.clone(), final_error, cross_track)
+        })
+        .collect();
     out.record(plots::sweep_distributions(&root, &name, &curves).map_err(anyhow::Error::from)?);
     out.finish().with_context(|| format!("cannot finish {}", root.display()))?;
     print.line(&format!("wrote {}", root.display()));

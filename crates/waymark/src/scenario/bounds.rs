@@ -2,7 +2,7 @@
 //! and memory. Each is listed with its reason in `docs/scenarios.md` ("Bounds"); a value outside
 //! is refused with the usual message (file, key, line:column, what was expected).
 
-use super::Scenario;
+use super::{ObstacleSpec, Scenario, Segment};
 
 type Check = Result<(), (String, String)>;
 
@@ -115,14 +115,16 @@ fn geometry(s: &Scenario) -> Check {
     at_most("route.start.heading_deg", r.start.heading_deg, MAX_TURN_DEG, "ten turns")?;
     for (i, seg) in r.segments.iter().enumerate() {
         let key = |k: &str| format!("route.segments[{i}].{k}");
-        for (k, v) in [("line_m", seg.line_m), ("arc_radius_m", seg.arc_radius_m)] {
-            // Values ≤ 0 are refused by the route's own check, with its message.
-            if let Some(v) = v.filter(|v| *v > 0.0 && !(SEGMENT_M.0..=SEGMENT_M.1).contains(v)) {
-                return Err((key(k), format!("from {} to {} m, found {v}", SEGMENT_M.0, SEGMENT_M.1)));
+        let (k, v) = match *seg {
+            Segment::Line { line_m } => ("line_m", line_m),
+            Segment::Arc { arc_radius_m, turn_deg } => {
+                at_most(&key("turn_deg"), turn_deg, MAX_TURN_DEG, "ten turns")?;
+                ("arc_radius_m", arc_radius_m)
             }
-        }
-        if let Some(turn) = seg.turn_deg {
-            at_most(&key("turn_deg"), turn, MAX_TURN_DEG, "ten turns")?;
+        };
+        // Values ≤ 0 are refused by the route's own check, with its message.
+        if v > 0.0 && !(SEGMENT_M.0..=SEGMENT_M.1).contains(&v) {
+            return Err((key(k), format!("from {} to {} m, found {v}", SEGMENT_M.0, SEGMENT_M.1)));
         }
     }
     at_most("route.accel_mps2", r.accel_mps2, 100.0, "10 g")?;
@@ -151,10 +153,9 @@ fn geometry(s: &Scenario) -> Check {
     }
     for (i, o) in s.obstacles.iter().enumerate() {
         let key = |k: &str| format!("obstacles[{i}].{k}");
-        let (x, y, sizes) = match (o.circle, o.box_) {
-            (Some(c), _) => (c.x_m, c.y_m, [c.radius_m, 0.0]),
-            (_, Some(b)) => (b.x_m, b.y_m, [b.width_m, b.depth_m]),
-            _ => continue,
+        let (x, y, sizes) = match *o {
+            ObstacleSpec::Circle(c) => (c.x_m, c.y_m, [c.radius_m, 0.0]),
+            ObstacleSpec::Box(b) => (b.x_m, b.y_m, [b.width_m, b.depth_m]),
         };
         at_most(&key("x_m"), x, MAX_COORDINATE_M, "a site of 20 km square")?;
         at_most(&key("y_m"), y, MAX_COORDINATE_M, "a site of 20 km square")?;

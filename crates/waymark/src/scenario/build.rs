@@ -2,7 +2,7 @@
 //! radians, the route and its profile are built, and the estimator gets only what it may know
 //! (nominal geometry and its own noise model, never the simulator's error keys).
 
-use super::{RouteSpec, Scenario};
+use super::{ObstacleSpec, RouteSpec, Scenario, Segment};
 use waymark_core::angle::deg_to_rad;
 use waymark_core::geometry::{Point, Pose};
 use waymark_core::hall::BarGeometry;
@@ -23,10 +23,11 @@ pub fn build_route(r: &RouteSpec) -> Result<Route, RouteError> {
     let specs: Vec<SegmentSpec> = r
         .segments
         .iter()
-        .map(|s| match (s.line_m, s.arc_radius_m, s.turn_deg) {
-            (Some(length_m), _, _) => SegmentSpec::Line { length_m },
-            (_, Some(radius_m), Some(turn)) => SegmentSpec::Arc { radius_m, turn_rad: deg_to_rad(turn) },
-            _ => SegmentSpec::Line { length_m: 0.0 },
+        .map(|s| match *s {
+            Segment::Line { line_m } => SegmentSpec::Line { length_m: line_m },
+            Segment::Arc { arc_radius_m, turn_deg } => {
+                SegmentSpec::Arc { radius_m: arc_radius_m, turn_rad: deg_to_rad(turn_deg) }
+            }
         })
         .collect();
     let start = Pose::new(r.start.x_m, r.start.y_m, deg_to_rad(r.start.heading_deg));
@@ -53,6 +54,29 @@ pub fn profile_key(e: &ProfileError) -> &'static str {
         ProfileError::NotPositive => "route.cruise_speed_mps",
         ProfileError::BrakingAboveAccel { .. } => "route.decel_distance_m",
         ProfileError::TooShort { .. } => "route.segments",
+    }
+}
+
+/// The goal must lie this close to the segments' end (CONTRACT.md), m.
+const GOAL_WITHIN_M: f64 = 1e-3;
+
+impl BuildError {
+    /// The scenario key the error is about.
+    pub fn key(&self) -> String {
+        match self {
+            Self::Invalid { key, .. } => key.clone(),
+            Self::Route(_) => "route.segments".into(),
+            Self::Profile(e) => profile_key(e).into(),
+        }
+    }
+
+    /// What was expected there.
+    pub fn expected(&self) -> String {
+        match self {
+            Self::Invalid { expected, .. } => expected.clone(),
+            Self::Route(e) => e.to_string(),
+            Self::Profile(e) => e.to_string(),
+        }
     }
 }
 
@@ -192,30 +216,41 @@ fn avoidance_config(s: &Scenario) -> AvoidanceConfig {
 fn obstacles(s: &Scenario) -> Vec<Obstacle> {
     s.obstacles
         .iter()
-        .filter_map(|o| match (o.circle, o.box_) {
-            (Some(c), _) => Some(Obstacle::Circle { centre: Point::new(c.x_m, c.y_m), radius_m: c.radius_m }),
-            (_, Some(b)) => Some(Obstacle::Box {
+        .map(|o| match *o {
+            ObstacleSpec::Circle(c) => {
+                Obstacle::Circle { centre: Point::new(c.x_m, c.y_m), radius_m: c.radius_m }
+            }
+            ObstacleSpec::Box(b) => Obstacle::Box {
                 pose: Pose::new(b.x_m, b.y_m, deg_to_rad(b.heading_deg)),
                 width_m: b.width_m,
                 depth_m: b.depth_m,
-            }),
-            _ => None,
+            },
         })
         .collect()
 }
 
 impl Prepared {
-    /// Builds a checked scenario (see [`super::load_str`]); errors only on an unchecked one.
+    /// Checks and builds a scenario, once: the value checks (`validate.rs`, `bounds.rs`), then
+    /// the route, its goal and its profile. [`super::load_str`] and [`super::load_file`] call it
+    /// and place its errors in the file.
     pub fn new(scenario: Scenario) -> Result<Self, BuildError> {
         super::validate::validate(&scenario)
             .map_err(|(key, expected)| BuildError::Invalid { key, expected })?;
         let route = build_route(&scenario.route)?;
+        let (end, goal) = (route.end_pose(), scenario.route.goal);
+        let off = (end.x_m - goal.x_m).hypot(end.y_m - goal.y_m);
+        if off > GOAL_WITHIN_M {
+            return Err(BuildError::Invalid {
+                key: "route.goal".into(),
+                expected: format!(
+                    "the end of the segments within 1 mm: they end at ({:.4}, {:.4}), {:.4} m away",
+                    end.x_m, end.y_m, off
+                ),
+            });
+        }
         let profile = build_profile(&scenario, &route)?;
         let s = &scenario;
-        let mode = EstimatorMode::from_name(&s.estimator.mode).ok_or_else(|| BuildError::Invalid {
-            key: "estimator.mode".into(),
-            expected: "an estimator mode".into(),
-        })?;
+        let mode = s.estimator.mode;
         let navigator = navigator_config(s, mode);
         let u = &s.sensors.ultrasonic;
         let sonar = SonarModel {
@@ -277,7 +312,7 @@ impl Prepared {
     pub fn with_mode(mut self, mode: EstimatorMode) -> Self {
         self.mode = mode;
         self.navigator.estimator.mode = mode;
-        self.scenario.estimator.mode = mode.name().to_string();
+        self.scenario.estimator.mode = mode;
         self
     }
 }

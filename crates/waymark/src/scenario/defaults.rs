@@ -74,7 +74,7 @@ impl Default for EstimatorSpec {
         let c = core();
         let e = c.estimator;
         Self {
-            mode: e.mode.name().into(),
+            mode: e.mode,
             wheel_travel_std_ratio: e.wheel_travel_std_ratio,
             gyro_rate_std_dps: degrees(e.gyro_rate_std_radps),
             gyro_bias_walk_dps_per_sqrt_s: degrees(e.gyro_bias_walk_radps_per_sqrt_s),

@@ -4,8 +4,7 @@
 //! expected. Nothing is run or written before a scenario has passed every check.
 
 use super::locate::{line_column, non_finite, span_of};
-use super::validate::validate;
-use super::Scenario;
+use super::{Prepared, Scenario};
 use std::fmt;
 use std::path::Path;
 use toml_edit::{DocumentMut, ImDocument, Item, TableLike, Value};
@@ -55,8 +54,8 @@ impl Override {
     }
 }
 
-/// Reads and checks the scenario at `path`, with `overrides` applied.
-pub fn load_file(path: &Path, overrides: &[Override]) -> Result<Scenario, ScenarioError> {
+/// Reads, checks and builds the scenario at `path`, with `overrides` applied.
+pub fn load_file(path: &Path, overrides: &[Override]) -> Result<Prepared, ScenarioError> {
     let file = path.display().to_string();
     let refuse = |expected: String| ScenarioError {
         file: file.clone(),
@@ -87,8 +86,10 @@ fn read_bounded(path: &Path) -> Result<String, String> {
     String::from_utf8(bytes).map_err(|_| "a scenario file in UTF-8".into())
 }
 
-/// Checks the scenario `text` (labelled `file` in errors), with `overrides` applied.
-pub fn load_str(text: &str, file: &str, overrides: &[Override]) -> Result<Scenario, ScenarioError> {
+/// Parses, checks and builds the scenario `text` (labelled `file` in errors), with `overrides`
+/// applied: one pass (text → document → `--set` values → typed [`Scenario`] → checks → built
+/// [`Prepared`]), every error placed in the file or at its flag.
+pub fn load_str(text: &str, file: &str, overrides: &[Override]) -> Result<Prepared, ScenarioError> {
     let at = |text: &str, key: &str, span: Option<std::ops::Range<usize>>, expected: String| {
         // A value that came from a flag is reported at the flag, not at a line of the file.
         if let Some(o) = overrides.iter().find(|o| bracketed(&o.key) == key) {
@@ -118,8 +119,10 @@ pub fn load_str(text: &str, file: &str, overrides: &[Override]) -> Result<Scenar
             let span = inner.span().or_else(|| span_of(&doc, &key));
             at(&text, &key, span, in_words(inner.message().trim()))
         })?;
-    validate(&scenario).map_err(|(key, expected)| at(&text, &key, span_of(&doc, &key), expected))?;
-    Ok(scenario)
+    Prepared::new(scenario).map_err(|e| {
+        let key = e.key();
+        at(&text, &key, span_of(&doc, &key), e.expected())
+    })
 }
 
 /// `route.segments.0.line_m` as errors name it: `route.segments[0].line_m`.

@@ -70,21 +70,58 @@ pub struct PointSpec {
     pub y_m: f64,
 }
 
-/// `{ line_m }` or `{ arc_radius_m, turn_deg }`: checked in validation, so that a wrong mix gets
-/// a precise message.
+/// A route segment: `{ line_m }` or `{ arc_radius_m, turn_deg }` in a file.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(try_from = "SegmentToml", into = "SegmentToml")]
+pub enum Segment {
+    /// A straight line of this length, m.
+    Line { line_m: f64 },
+    /// An arc of this radius (m) turning this much (degrees, positive = left).
+    Arc { arc_radius_m: f64, turn_deg: f64 },
+}
+
+/// A segment as written: its keys, each optional, so that a wrong mix gets a precise message.
 #[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SegmentToml {
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub line_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub arc_radius_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub turn_deg: Option<f64>,
+}
+
+impl TryFrom<SegmentToml> for Segment {
+    type Error = String;
+
+    fn try_from(t: SegmentToml) -> Result<Self, String> {
+        match (t.line_m, t.arc_radius_m, t.turn_deg) {
+            (Some(line_m), None, None) => Ok(Self::Line { line_m }),
+            (None, Some(arc_radius_m), Some(turn_deg)) => Ok(Self::Arc { arc_radius_m, turn_deg }),
+            (None, Some(_), None) => Err("`turn_deg` with `arc_radius_m`".into()),
+            (None, None, Some(_)) => Err("`arc_radius_m` with `turn_deg`".into()),
+            _ => Err("either { line_m } or { arc_radius_m, turn_deg }".into()),
+        }
+    }
+}
+
+impl From<Segment> for SegmentToml {
+    fn from(s: Segment) -> Self {
+        match s {
+            Segment::Line { line_m } => Self { line_m: Some(line_m), ..Self::default() },
+            Segment::Arc { arc_radius_m, turn_deg } => {
+                Self { arc_radius_m: Some(arc_radius_m), turn_deg: Some(turn_deg), ..Self::default() }
+            }
+        }
+    }
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RouteSpec {
     pub start: PoseSpec,
-    pub segments: Vec<SegmentToml>,
+    pub segments: Vec<Segment>,
     pub goal: PointSpec,
     pub cruise_speed_mps: f64,
     pub accel_mps2: f64,
@@ -177,7 +214,8 @@ pub struct UltrasonicSpec {
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct EstimatorSpec {
-    pub mode: String,
+    #[serde(with = "mode_name")]
+    pub mode: waymark_core::navigator::EstimatorMode,
     pub wheel_travel_std_ratio: f64,
     pub gyro_rate_std_dps: f64,
     pub gyro_bias_walk_dps_per_sqrt_s: f64,
@@ -247,12 +285,45 @@ pub struct AvoidanceSpec {
     pub end_of_route_m: f64,
 }
 
+/// An obstacle: `circle = { .. }` or `box = { .. }` in a file.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(try_from = "ObstacleToml", into = "ObstacleToml")]
+pub enum ObstacleSpec {
+    /// A disc.
+    Circle(CircleSpec),
+    /// A rectangle.
+    Box(BoxSpec),
+}
+
+/// An obstacle as written, so that a wrong mix gets a precise message.
 #[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
-pub struct ObstacleSpec {
+pub struct ObstacleToml {
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub circle: Option<CircleSpec>,
-    #[serde(rename = "box")]
+    #[serde(rename = "box", skip_serializing_if = "Option::is_none")]
     pub box_: Option<BoxSpec>,
+}
+
+impl TryFrom<ObstacleToml> for ObstacleSpec {
+    type Error = String;
+
+    fn try_from(t: ObstacleToml) -> Result<Self, String> {
+        match (t.circle, t.box_) {
+            (Some(c), None) => Ok(Self::Circle(c)),
+            (None, Some(b)) => Ok(Self::Box(b)),
+            _ => Err("exactly one of `circle` or `box`".into()),
+        }
+    }
+}
+
+impl From<ObstacleSpec> for ObstacleToml {
+    fn from(o: ObstacleSpec) -> Self {
+        match o {
+            ObstacleSpec::Circle(c) => Self { circle: Some(c), box_: None },
+            ObstacleSpec::Box(b) => Self { circle: None, box_: Some(b) },
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
@@ -275,3 +346,23 @@ pub struct BoxSpec {
 }
 
 mod defaults;
+
+/// `estimator.mode` as its name in files (`encoder`, `encoder+imu`, `encoder+imu+hall`): a
+/// typed mode from the moment it is read.
+mod mode_name {
+    use serde::{Deserialize, Deserializer, Serializer};
+    use waymark_core::navigator::EstimatorMode;
+
+    pub fn serialize<S: Serializer>(mode: &EstimatorMode, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(mode.name())
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<EstimatorMode, D::Error> {
+        let name = String::deserialize(d)?;
+        EstimatorMode::from_name(&name).ok_or_else(|| {
+            serde::de::Error::custom(format!(
+                "one of \"encoder\", \"encoder+imu\", \"encoder+imu+hall\", found \"{name}\""
+            ))
+        })
+    }
+}

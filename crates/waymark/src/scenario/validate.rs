@@ -1,10 +1,9 @@
 //! The checks a scenario must pass before anything runs (CONTRACT.md, "Refused before anything
 //! runs"). Each failure names the key's dotted path and what was expected.
 
-use super::build::{build_profile, build_route, profile_key};
-use super::Scenario;
+use super::{ObstacleSpec, Scenario, Segment};
 use waymark_core::hall::MAX_BAR_SENSORS;
-use waymark_core::navigator::{EstimatorMode, MAX_RANGE_SENSORS};
+use waymark_core::navigator::MAX_RANGE_SENSORS;
 use waymark_core::vfh::grid::MAX_GRID_CELLS;
 use waymark_core::vfh::polar::MAX_WINDOW_CELLS;
 
@@ -80,21 +79,13 @@ fn route(s: &Scenario) -> Check {
     }
     for (i, seg) in r.segments.iter().enumerate() {
         let key = |k: &str| format!("route.segments[{i}].{k}");
-        match (seg.line_m, seg.arc_radius_m, seg.turn_deg) {
-            (Some(l), None, None) => positive(&key("line_m"), l)?,
-            (None, Some(radius), Some(turn)) => {
-                positive(&key("arc_radius_m"), radius)?;
-                if turn == 0.0 {
+        match *seg {
+            Segment::Line { line_m } => positive(&key("line_m"), line_m)?,
+            Segment::Arc { arc_radius_m, turn_deg } => {
+                positive(&key("arc_radius_m"), arc_radius_m)?;
+                if turn_deg == 0.0 {
                     return fail(key("turn_deg"), "a turn ≠ 0 (positive = left)");
                 }
-            }
-            (None, Some(_), None) => return fail(key("turn_deg"), "`turn_deg` with `arc_radius_m`"),
-            (None, None, Some(_)) => return fail(key("arc_radius_m"), "`arc_radius_m` with `turn_deg`"),
-            _ => {
-                return fail(
-                    format!("route.segments[{i}]"),
-                    "either { line_m } or { arc_radius_m, turn_deg }",
-                )
             }
         }
     }
@@ -108,19 +99,9 @@ fn route(s: &Scenario) -> Check {
             format!("at most robot.max_speed_mps = {}", s.robot.max_speed_mps),
         );
     }
-    let built = build_route(r).map_err(|e| ("route.segments".to_string(), e.to_string()))?;
-    let end = built.end_pose();
-    let off = ((end.x_m - r.goal.x_m).powi(2) + (end.y_m - r.goal.y_m).powi(2)).sqrt();
-    if off > 1e-3 {
-        return fail(
-            "route.goal",
-            format!(
-                "the end of the segments within 1 mm: they end at ({:.4}, {:.4}), {:.4} m away",
-                end.x_m, end.y_m, off
-            ),
-        );
-    }
-    build_profile(s, &built).map(|_| ()).map_err(|e| (profile_key(&e).to_string(), e.to_string()))
+    // The route's own checks (the goal at its end, the profile) come when it is built, once,
+    // in `Prepared::new`.
+    Ok(())
 }
 
 fn sensors(s: &Scenario) -> Check {
@@ -180,12 +161,6 @@ fn sensors(s: &Scenario) -> Check {
 
 fn estimator(s: &Scenario) -> Check {
     let e = &s.estimator;
-    if EstimatorMode::from_name(&e.mode).is_none() {
-        return fail(
-            "estimator.mode",
-            format!("one of \"encoder\", \"encoder+imu\", \"encoder+imu+hall\", found \"{}\"", e.mode),
-        );
-    }
     for (key, v) in [
         ("wheel_travel_std_ratio", e.wheel_travel_std_ratio),
         ("gyro_rate_std_dps", e.gyro_rate_std_dps),
@@ -276,13 +251,12 @@ fn avoidance(s: &Scenario) -> Check {
 fn obstacles(s: &Scenario) -> Check {
     for (i, o) in s.obstacles.iter().enumerate() {
         let key = |k: &str| format!("obstacles[{i}].{k}");
-        match (o.circle, o.box_) {
-            (Some(c), None) => positive(&key("circle.radius_m"), c.radius_m)?,
-            (None, Some(b)) => {
+        match *o {
+            ObstacleSpec::Circle(c) => positive(&key("circle.radius_m"), c.radius_m)?,
+            ObstacleSpec::Box(b) => {
                 positive(&key("box.width_m"), b.width_m)?;
                 positive(&key("box.depth_m"), b.depth_m)?;
             }
-            _ => return fail(format!("obstacles[{i}]"), "exactly one of `circle` or `box`"),
         }
     }
     Ok(())
