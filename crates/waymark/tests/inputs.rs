@@ -147,3 +147,27 @@ rate_hz = 1000
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn magnets_beyond_the_sixteen_bit_index_are_refused_and_far_ones_change_nothing() {
+    let with = |n: usize| {
+        let extra: String = (0..n)
+            .map(|k| format!("  {{ name = \"Z{k}\", x_m = {:.2}, y_m = 5.0 }},\n", 10.0 + k as f64 * 0.01))
+            .collect();
+        PAPER_LAB_TOML.replacen("magnets = [\n", &format!("magnets = [\n{extra}"), 1)
+    };
+    let e = waymark::load_str(&with(65_530), "many.toml", &[]).unwrap_err();
+    assert_eq!(e.key, "map.magnets", "{e}");
+    // 20,000 mapped magnets far from the route, listed first: the paper's A..H keep their
+    // fixes (once, the indices wrapped past 65,535 and heading fixes used the wrong pair).
+    let far = waymark::run(
+        &waymark::load_str(&with(20_000), "far.toml", &[]).unwrap(),
+        waymark::RunOptions::default(),
+    );
+    let lab = waymark::run(
+        &waymark::load_str(PAPER_LAB_TOML, "lab.toml", &[]).unwrap(),
+        waymark::RunOptions::default(),
+    );
+    assert_eq!(far.summary.final_position_error_m, lab.summary.final_position_error_m);
+    assert_eq!(far.summary.magnets, lab.summary.magnets);
+}

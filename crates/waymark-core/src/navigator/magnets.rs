@@ -26,6 +26,10 @@ use crate::hall::{bar_measurement, heading_from_pair, Crossing, CrossingStep};
 use crate::Stamp;
 use nalgebra::{Matrix1, Matrix2, RowVector4, SMatrix, Vector1, Vector2};
 
+/// Most mapped magnets the estimator uses: events name a magnet by a `u16` index, so those
+/// beyond the first 65,536 of the slice are never associated.
+pub const MAX_MAGNETS: usize = u16::MAX as usize + 1;
+
 /// A straight's travel between two magnets may exceed their distance by this ratio (the path
 /// between them is not exactly the chord: lateral wander and wheel noise)…
 pub const STRAIGHT_TRAVEL_RATIO: f64 = 1.02;
@@ -111,7 +115,7 @@ impl Estimator<'_> {
         let r = Matrix2::from_diagonal(&Vector2::new(sq(e.hall_along_std_m), sq(e.hall_lateral_std_m)));
         let mut best: Option<Candidate> = None;
         let mut second_in_gate: Option<u16> = None;
-        for (index, &magnet) in self.magnets.iter().enumerate() {
+        for (index, &magnet) in self.magnets.iter().enumerate().take(MAX_MAGNETS) {
             if pose.position().distance_to(magnet) > e.magnet_search_radius_m {
                 continue;
             }

@@ -36,7 +36,7 @@
 //!   forward; the gyro's rate is counter-clockwise positive (REP-103); a Hall pattern's bit i is
 //!   sensor i, bit 0 the rightmost; a range reading's `sensor` is its index in
 //!   [`RangeSensors::angles_rad`]. Magnets in events (`u16`) are indices into the slice of
-//!   magnets given to [`Navigator::new`].
+//!   magnets given to [`Navigator::new`]; only its first 65,536 are used.
 //! - **Memory**: a `Navigator` is a plain value of about 79 kB (`docs/design.md`; the VFH+
 //!   grid, the route's segments and the profile's pieces inline) and allocates nothing. Put it
 //!   where the caller wants: [`Navigator::new_in`] builds it in storage the caller owns (a

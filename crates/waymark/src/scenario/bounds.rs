@@ -16,8 +16,8 @@ pub const MAX_OBSTACLE_SIZE_M: f64 = 1e3;
 pub const SEGMENT_M: (f64, f64) = (1e-3, 1e4);
 /// An arc's turn, degrees: ten full turns.
 pub const MAX_TURN_DEG: f64 = 3600.0;
-/// Magnets in the map, obstacles in the world.
-pub const MAX_MAGNETS: usize = 100_000;
+/// Magnets in the map (the navigator names a magnet by a 16-bit index), obstacles in the world.
+pub const MAX_MAGNETS: usize = 65_536;
 /// See [`MAX_MAGNETS`].
 pub const MAX_OBSTACLES: usize = 100_000;
 /// A scenario's and a magnet's name, characters.
