@@ -1,20 +1,11 @@
 //! The command line as a user types it (issue #13): init → check → run arrives; each command
 //! owns its default folder and leaves no stale file; --json, --quiet, --help; bad flags exit 2.
 
+mod common;
+
+use common::{fresh, waymark};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn waymark(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_waymark")).current_dir(dir).args(args).output().unwrap()
-}
-
-fn fresh(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("waymark-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn files(dir: &Path) -> BTreeSet<String> {
     let mut out = BTreeSet::new();

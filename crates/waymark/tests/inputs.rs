@@ -2,7 +2,10 @@
 //! message naming its key, or runs to a sane end; writes stay inside --out, whole; SIGINT leaves
 //! a summary that says so.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use common::{fresh, waymark};
+use std::path::PathBuf;
 use std::process::Command;
 use waymark::scenario::PAPER_LAB_TOML;
 
@@ -51,17 +54,6 @@ fn a_speed_floor_above_cruise_is_refused_and_a_slow_route_runs() {
     let prepared = waymark::load_str(&far, "far.toml", &[set("max_time_s", "20")]).unwrap();
     let out = waymark::run(&prepared, waymark::RunOptions::default());
     assert!(out.summary.sim_time_s > 0.0 && out.summary.final_position_error_m.is_finite());
-}
-
-fn waymark(dir: &Path, args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_waymark")).current_dir(dir).args(args).output().unwrap()
-}
-
-fn fresh(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("waymark-inputs-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 #[test]
