@@ -5,6 +5,7 @@ use crate::Stamp;
 
 /// The kind of sensor a reading came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize), serde(rename_all = "snake_case"))]
 pub enum Sensor {
     /// The wheel encoders.
     Encoders,
@@ -18,6 +19,7 @@ pub enum Sensor {
 
 /// Why a reading was not used.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize), serde(rename_all = "snake_case"))]
 pub enum DropReason {
     /// NaN or ±Inf where a finite number is required.
     NonFinite,
@@ -56,6 +58,7 @@ pub enum MagnetRejection {
 
 /// Why a heading fix from two crossings was not made.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize), serde(rename_all = "snake_case"))]
 pub enum HeadingFixSkip {
     /// The robot turned (or detoured) between the two magnets.
     NotStraight,
@@ -65,6 +68,7 @@ pub enum HeadingFixSkip {
 
 /// Why the robot stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize), serde(rename_all = "snake_case"))]
 pub enum StopReason {
     /// The encoders' readings went stale: the robot cannot know where it is.
     EncodersStale,
@@ -86,6 +90,7 @@ pub enum StopReason {
 
 /// Why the robot slows down.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize), serde(rename_all = "snake_case"))]
 pub enum SlowReason {
     /// The gyro went stale in a mode that uses it: heading from the encoders meanwhile.
     GyroStale,

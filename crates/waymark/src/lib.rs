@@ -6,6 +6,7 @@
 //! measure and keep what happened; [`output`] and [`plots`] write it as JSON, CSV and PNG/SVG.
 //! Only this crate sees both sides.
 
+pub mod event_line;
 pub mod metrics;
 pub mod outdir;
 pub mod output;

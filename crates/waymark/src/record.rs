@@ -1,52 +1,109 @@
 //! Per-tick rows (`trajectory.csv`) and stamped events (`events.jsonl`).
+//!
+//! [`TrajectoryRow`] is the one type of `trajectory.csv`: the file's header is its serde names,
+//! with units in every name. It keeps radians in memory; the file has degrees (REP-103 angles
+//! are radians inside, degrees in files). Numbers are rounded to 10⁻⁶ of their unit and written
+//! as the shortest decimal that reads back as that number; `t_s` is exact at any `dt_s`, and
+//! `t_us` is the integer stamp beside it.
 
+use crate::event_line::{seconds, EventLine, EventNamer};
 use crate::metrics::Metrics;
 use crate::scenario::Prepared;
-use serde_json::{json, Value};
+use serde::{Serialize, Serializer};
 use waymark_core::angle::rad_to_deg;
 use waymark_core::ekf::Ekf;
-use waymark_core::events::Event;
-use waymark_core::navigator::ControlStep;
+use waymark_core::events::{Event, StopReason};
+use waymark_core::navigator::{ControlStep, Manoeuvre, Mode};
 use waymark_core::Stamp;
 use waymark_sim::TrueRobot;
 
-/// One tick of a run.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TrajectoryRow {
-    pub t_s: f64,
-    pub true_x_m: f64,
-    pub true_y_m: f64,
-    pub true_heading_rad: f64,
-    pub est_x_m: f64,
-    pub est_y_m: f64,
-    pub est_heading_rad: f64,
-    pub est_x_std_m: f64,
-    pub est_y_std_m: f64,
-    pub est_heading_std_rad: f64,
-    pub gyro_bias_est_radps: f64,
-    pub ref_x_m: f64,
-    pub ref_y_m: f64,
-    pub ref_heading_rad: f64,
-    pub ref_v_mps: f64,
-    pub ref_omega_radps: f64,
-    pub cmd_v_mps: f64,
-    pub cmd_omega_radps: f64,
-    pub cmd_left_mps: f64,
-    pub cmd_right_mps: f64,
-    pub true_v_mps: f64,
-    pub true_omega_radps: f64,
-    pub err_along_m: f64,
-    pub err_lateral_m: f64,
-    pub err_heading_rad: f64,
-    pub cross_track_m: f64,
-    pub estimation_error_m: f64,
+/// A number rounded to 10⁻⁶, empty if not finite (no NaN in any output).
+fn micro<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+    crate::event_line::decimals(*x, 6).serialize(s)
 }
 
-/// One event, stamped, ready for `events.jsonl`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct EventRecord {
+/// Radians as degrees, rounded to 10⁻⁶ °.
+fn deg<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+    micro(&rad_to_deg(*x), s)
+}
+
+/// The supervisor's mode as one snake_case word (`avoiding_steering`, `stopped`, …).
+pub fn mode_name(mode: Mode) -> &'static str {
+    match mode {
+        Mode::Calibrating => "calibrating",
+        Mode::Tracking => "tracking",
+        Mode::Avoiding(Manoeuvre::Steering) => "avoiding_steering",
+        Mode::Avoiding(Manoeuvre::Spinning { .. }) => "avoiding_spinning",
+        Mode::Avoiding(Manoeuvre::BackingUp { .. }) => "avoiding_backing_up",
+        Mode::Settling => "settling",
+        Mode::Arrived => "arrived",
+        Mode::Stopped(_) => "stopped",
+    }
+}
+
+/// One tick of a run: a line of `trajectory.csv`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct TrajectoryRow {
+    /// Seconds from the start, exact (`t_us` / 10⁶).
     pub t_s: f64,
-    pub json: Value,
+    /// The tick's stamp, µs.
+    pub t_us: u64,
+    /// The supervisor's mode after this tick's control step ([`mode_name`]).
+    pub mode: &'static str,
+    /// For `stopped`, why (snake_case); else empty.
+    pub stop_reason: Option<StopReason>,
+    #[serde(serialize_with = "micro")]
+    pub true_x_m: f64,
+    #[serde(serialize_with = "micro")]
+    pub true_y_m: f64,
+    #[serde(rename = "true_heading_deg", serialize_with = "deg")]
+    pub true_heading_rad: f64,
+    #[serde(serialize_with = "micro")]
+    pub est_x_m: f64,
+    #[serde(serialize_with = "micro")]
+    pub est_y_m: f64,
+    #[serde(rename = "est_heading_deg", serialize_with = "deg")]
+    pub est_heading_rad: f64,
+    #[serde(serialize_with = "micro")]
+    pub est_x_std_m: f64,
+    #[serde(serialize_with = "micro")]
+    pub est_y_std_m: f64,
+    #[serde(rename = "est_heading_std_deg", serialize_with = "deg")]
+    pub est_heading_std_rad: f64,
+    #[serde(rename = "gyro_bias_est_dps", serialize_with = "deg")]
+    pub gyro_bias_est_radps: f64,
+    #[serde(serialize_with = "micro")]
+    pub ref_x_m: f64,
+    #[serde(serialize_with = "micro")]
+    pub ref_y_m: f64,
+    #[serde(rename = "ref_heading_deg", serialize_with = "deg")]
+    pub ref_heading_rad: f64,
+    #[serde(serialize_with = "micro")]
+    pub ref_v_mps: f64,
+    #[serde(rename = "ref_omega_dps", serialize_with = "deg")]
+    pub ref_omega_radps: f64,
+    #[serde(serialize_with = "micro")]
+    pub cmd_v_mps: f64,
+    #[serde(rename = "cmd_omega_dps", serialize_with = "deg")]
+    pub cmd_omega_radps: f64,
+    #[serde(serialize_with = "micro")]
+    pub cmd_left_mps: f64,
+    #[serde(serialize_with = "micro")]
+    pub cmd_right_mps: f64,
+    #[serde(serialize_with = "micro")]
+    pub true_v_mps: f64,
+    #[serde(rename = "true_omega_dps", serialize_with = "deg")]
+    pub true_omega_radps: f64,
+    #[serde(serialize_with = "micro")]
+    pub err_along_m: f64,
+    #[serde(serialize_with = "micro")]
+    pub err_lateral_m: f64,
+    #[serde(rename = "err_heading_deg", serialize_with = "deg")]
+    pub err_heading_rad: f64,
+    #[serde(serialize_with = "micro")]
+    pub cross_track_m: f64,
+    #[serde(serialize_with = "micro")]
+    pub estimation_error_m: f64,
 }
 
 pub struct Recorder {
@@ -73,7 +130,13 @@ impl Recorder {
         let (sx, sy, sth) = ekf.pose_std();
         let (v, omega) = robot.twist();
         TrajectoryRow {
-            t_s: now as f64 * 1e-6,
+            t_s: seconds(now),
+            t_us: now,
+            mode: mode_name(step.mode),
+            stop_reason: match step.mode {
+                Mode::Stopped(reason) => Some(reason),
+                _ => None,
+            },
             true_x_m: truth.x_m,
             true_y_m: truth.y_m,
             true_heading_rad: truth.heading_rad,
@@ -103,72 +166,8 @@ impl Recorder {
         }
     }
 
-    fn magnet(&self, index: u16) -> Value {
-        self.magnet_names.get(index as usize).map_or(Value::Null, |n| Value::from(n.as_str()))
-    }
-
-    /// One event as a JSON object.
-    pub fn event(&self, stamp: Stamp, event: Event) -> EventRecord {
-        EventRecord { t_s: stamp as f64 * 1e-6, json: self.event_json(stamp, event) }
-    }
-
-    fn event_json(&self, stamp: Stamp, event: Event) -> Value {
-        let t_s = crate::metrics::round(stamp as f64 * 1e-6);
-        let body = match event {
-            Event::ReadingDropped { sensor, reason } => {
-                json!({"event": "reading_dropped", "sensor": format!("{sensor:?}"), "reason": format!("{reason:?}")})
-            }
-            Event::MagnetAccepted { magnet, offset_m, mahalanobis2 } => json!({
-                "event": "magnet_accepted", "magnet": self.magnet(magnet),
-                "offset_m": round_or_null(offset_m), "mahalanobis2": round_or_null(mahalanobis2)
-            }),
-            Event::MagnetRejected { offset_m, reason } => {
-                json!({"event": "magnet_rejected", "offset_m": round_or_null(offset_m), "reason": format!("{reason:?}")})
-            }
-            Event::HeadingFixed { from, to, heading_rad } => json!({
-                "event": "heading_fixed", "from": self.magnet(from), "to": self.magnet(to),
-                "heading_deg": round_or_null(rad_to_deg(heading_rad))
-            }),
-            Event::HeadingFixSkipped { from, to, reason } => json!({
-                "event": "heading_fix_skipped", "from": self.magnet(from), "to": self.magnet(to), "reason": format!("{reason:?}")
-            }),
-            Event::GyroBiasCalibrated { bias_radps } => {
-                json!({"event": "gyro_bias_calibrated", "bias_dps": round_or_null(rad_to_deg(bias_radps))})
-            }
-            Event::ReferenceFinished => json!({"event": "reference_finished"}),
-            Event::Arrived => json!({"event": "arrived"}),
-            Event::Slowed { reason } => json!({"event": "slowed", "reason": format!("{reason:?}")}),
-            Event::Recovered { reason } => {
-                json!({"event": "recovered", "reason": format!("{reason:?}")})
-            }
-            Event::Stopped { reason } => {
-                json!({"event": "stopped", "reason": format!("{reason:?}")})
-            }
-            Event::Resumed { from } => json!({"event": "resumed", "from": format!("{from:?}")}),
-            Event::Started => json!({"event": "started"}),
-            Event::RecoveryDone => json!({"event": "recovery_done"}),
-            Event::Relocalised { x_m, y_m, heading_rad } => json!({
-                "event": "relocalised", "x_m": round_or_null(x_m), "y_m": round_or_null(y_m),
-                "heading_deg": round_or_null(rad_to_deg(heading_rad))
-            }),
-            Event::RouteChanged => json!({"event": "route_changed"}),
-            Event::AvoidanceEntered => json!({"event": "avoidance_entered"}),
-            Event::AvoidanceLeft => json!({"event": "avoidance_left"}),
-            Event::BackingUp => json!({"event": "backing_up"}),
-            Event::LookingRound => json!({"event": "looking_round"}),
-        };
-        let mut out = json!({ "t_s": t_s });
-        if let (Some(o), Value::Object(b)) = (out.as_object_mut(), body) {
-            o.extend(b);
-        }
-        out
-    }
-}
-
-fn round_or_null(x: f64) -> Value {
-    if x.is_finite() {
-        Value::from(crate::metrics::round(x))
-    } else {
-        Value::Null
+    /// One event as a line of `events.jsonl`.
+    pub fn event(&self, stamp: Stamp, event: Event) -> EventLine {
+        EventNamer { magnets: &self.magnet_names }.line(stamp, event)
     }
 }

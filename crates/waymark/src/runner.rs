@@ -6,8 +6,9 @@
 //! navigator; the navigator's control step gives wheel commands; metrics and rows are recorded;
 //! the arrival rule is checked; the true robot moves for one period under the commands.
 
+use crate::event_line::{EventBody, EventLine};
 use crate::metrics::{Metrics, Summary};
-use crate::record::{EventRecord, Recorder, TrajectoryRow};
+use crate::record::{Recorder, TrajectoryRow};
 use crate::scenario::Prepared;
 use waymark_core::events::{Event, EventSink};
 use waymark_core::navigator::{Navigator, Reading};
@@ -57,7 +58,7 @@ pub struct HistogramSnapshot {
 pub struct RunOutput {
     pub summary: Summary,
     pub trajectory: Vec<TrajectoryRow>,
-    pub events: Vec<EventRecord>,
+    pub events: Vec<EventLine>,
     pub histograms: Option<HistogramSnapshot>,
 }
 
@@ -67,21 +68,21 @@ pub trait RunSink {
     /// One tick's row.
     fn row(&mut self, row: &TrajectoryRow);
     /// One event, in the order they happened.
-    fn event(&mut self, event: EventRecord);
+    fn event(&mut self, event: EventLine);
 }
 
 /// Keeps everything (what [`run`] returns).
 #[derive(Default)]
 struct Collect {
     rows: Vec<TrajectoryRow>,
-    events: Vec<EventRecord>,
+    events: Vec<EventLine>,
 }
 
 impl RunSink for Collect {
     fn row(&mut self, row: &TrajectoryRow) {
         self.rows.push(*row);
     }
-    fn event(&mut self, event: EventRecord) {
+    fn event(&mut self, event: EventLine) {
         self.events.push(event);
     }
 }
@@ -229,6 +230,13 @@ pub fn run_into(
     summary.min_clearance_m = (!world.is_empty()).then(|| crate::metrics::round(min_clearance.max(0.0)));
     if interrupted {
         summary.outcome = crate::metrics::Outcome::Interrupted;
+    }
+    if options.events {
+        let outcome = summary.outcome;
+        sink.event(EventLine {
+            t_s: crate::event_line::seconds(end_stamp),
+            event: EventBody::RunEnded { outcome },
+        });
     }
     (summary, histograms)
 }

@@ -11,7 +11,6 @@ use crate::metrics::{round, Summary};
 use crate::{run, Prepared, RunOptions};
 use rayon::prelude::*;
 use serde::Serialize;
-use std::fmt::Write as _;
 
 /// `{ mean, p50, p95, max }` of an error figure.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -209,48 +208,95 @@ pub fn run_seeds(
         .collect()
 }
 
-/// The header of `runs.csv`, with a column for the mode and one per swept key.
-pub fn runs_csv_header(swept_keys: &[String]) -> String {
-    let mut h = String::from("mode");
-    for k in swept_keys {
-        let _ = write!(h, ",{k}");
-    }
-    h.push_str(",seed,outcome,arrived,reached_goal,collided,sim_time_s,final_position_error_m,cross_track_rmse_m,cross_track_max_m,estimation_rmse_m,estimation_max_m,final_estimation_error_m,heading_rmse_deg,magnets_crossed,magnets_detected,magnets_accepted,magnets_heading_fixes,min_clearance_m,route_length_m,driven_length_m\n");
-    h
+/// One line of `runs.csv` after its mode and swept-key columns: the one type of its columns.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct RunRow {
+    pub seed: u64,
+    pub outcome: &'static str,
+    pub arrived: bool,
+    pub reached_goal: bool,
+    pub collided: bool,
+    pub sim_time_s: f64,
+    pub final_position_error_m: f64,
+    pub cross_track_rmse_m: f64,
+    pub cross_track_max_m: f64,
+    pub estimation_rmse_m: f64,
+    pub estimation_max_m: f64,
+    pub final_estimation_error_m: f64,
+    pub heading_rmse_deg: f64,
+    pub magnets_crossed: u32,
+    pub magnets_detected: u32,
+    pub magnets_accepted: u32,
+    pub magnets_heading_fixes: u32,
+    pub min_clearance_m: Option<f64>,
+    pub route_length_m: f64,
+    pub driven_length_m: f64,
 }
 
-/// One `runs.csv` row per run.
-pub fn runs_csv_rows(out: &mut String, mode: &str, values: &[String], runs: &[Summary]) {
-    for s in runs {
-        out.push_str(mode);
-        for v in values {
-            let _ = write!(out, ",{v}");
+impl From<&Summary> for RunRow {
+    fn from(s: &Summary) -> Self {
+        Self {
+            seed: s.seed,
+            outcome: s.outcome.name(),
+            arrived: s.arrived,
+            reached_goal: s.reached_goal,
+            collided: s.collided,
+            sim_time_s: s.sim_time_s,
+            final_position_error_m: s.final_position_error_m,
+            cross_track_rmse_m: s.cross_track.rmse_m,
+            cross_track_max_m: s.cross_track.max_m,
+            estimation_rmse_m: s.estimation.rmse_m,
+            estimation_max_m: s.estimation.max_m,
+            final_estimation_error_m: s.estimation.final_m,
+            heading_rmse_deg: s.estimation.heading_rmse_deg,
+            magnets_crossed: s.magnets.crossed,
+            magnets_detected: s.magnets.detected,
+            magnets_accepted: s.magnets.accepted,
+            magnets_heading_fixes: s.magnets.heading_fixes,
+            min_clearance_m: s.min_clearance_m,
+            route_length_m: s.route_length_m,
+            driven_length_m: s.driven_length_m,
         }
-        let clearance = s.min_clearance_m.map_or(String::new(), |c| c.to_string());
-        let _ = writeln!(
-            out,
-            ",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            s.seed,
-            s.outcome.name(),
-            s.arrived,
-            s.reached_goal,
-            s.collided,
-            s.sim_time_s,
-            s.final_position_error_m,
-            s.cross_track.rmse_m,
-            s.cross_track.max_m,
-            s.estimation.rmse_m,
-            s.estimation.max_m,
-            s.estimation.final_m,
-            s.estimation.heading_rmse_deg,
-            s.magnets.crossed,
-            s.magnets.detected,
-            s.magnets.accepted,
-            s.magnets.heading_fixes,
-            clearance,
-            s.route_length_m,
-            s.driven_length_m
-        );
+    }
+}
+
+/// The column names serde gives a row type (from one serialised sample).
+fn column_names<T: Serialize>(sample: &T) -> Vec<String> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    // A plain struct into memory: serialising it cannot fail.
+    let _ = w.serialize(sample);
+    let bytes = w.into_inner().unwrap_or_default();
+    let mut reader = csv::Reader::from_reader(bytes.as_slice());
+    reader.headers().map(|h| h.iter().map(str::to_string).collect()).unwrap_or_default()
+}
+
+/// `runs.csv` as it is written: a column for the mode, one per swept key, then [`RunRow`]'s.
+pub struct RunsCsv<W: std::io::Write> {
+    writer: csv::Writer<W>,
+}
+
+impl<W: std::io::Write> RunsCsv<W> {
+    /// Starts the file, header first.
+    pub fn new(out: W, swept_keys: &[String]) -> csv::Result<Self> {
+        let mut writer = csv::WriterBuilder::new().has_headers(false).from_writer(out);
+        let mut header = vec!["mode".to_string()];
+        header.extend(swept_keys.iter().cloned());
+        header.extend(column_names(&RunRow::default()));
+        writer.write_record(&header)?;
+        Ok(Self { writer })
+    }
+
+    /// One row per run, under `mode` and the swept `values`.
+    pub fn rows(&mut self, mode: &str, values: &[String], runs: &[Summary]) -> csv::Result<()> {
+        for s in runs {
+            self.writer.serialize((mode, values, RunRow::from(s)))?;
+        }
+        Ok(())
+    }
+
+    /// Flushes and hands back the output.
+    pub fn finish(self) -> std::io::Result<W> {
+        self.writer.into_inner().map_err(|e| e.into_error())
     }
 }
 

@@ -91,13 +91,14 @@ fn trajectory_rows_are_consistent_with_the_summary() {
     let rmse =
         (rows.iter().map(|r| r.cross_track_m * r.cross_track_m).sum::<f64>() / rows.len() as f64).sqrt();
     assert!((rmse - out.summary.cross_track.rmse_m).abs() < 2e-6);
-    let accepted = out.events.iter().filter(|e| e.json["event"] == "magnet_accepted").count();
-    assert_eq!(accepted as u32, out.summary.magnets.accepted);
     let names: Vec<&str> = out
         .events
         .iter()
-        .filter(|e| e.json["event"] == "magnet_accepted")
-        .map(|e| e.json["magnet"].as_str().unwrap())
+        .filter_map(|e| match &e.event {
+            waymark::event_line::EventBody::MagnetAccepted { magnet, .. } => magnet.as_deref(),
+            _ => None,
+        })
         .collect();
+    assert_eq!(names.len() as u32, out.summary.magnets.accepted);
     assert_eq!(names, ["A", "B", "C", "D", "E", "F", "G", "H"]);
 }

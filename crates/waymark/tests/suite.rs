@@ -2,7 +2,9 @@
 
 use rayon::prelude::*;
 use std::path::PathBuf;
+use waymark::event_line::EventBody;
 use waymark::{run, Prepared, RunOptions, RunOutput};
+use waymark_core::events::{Sensor, StopReason};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -24,8 +26,8 @@ fn the_paper_obstacle_run_reaches_the_goal_with_room_to_spare() {
     let clearance = s.min_clearance_m.unwrap();
     assert!(clearance >= 0.05, "min clearance {clearance}");
     assert!(s.final_position_error_m <= 0.020, "final error {}", s.final_position_error_m);
-    assert!(out.events.iter().any(|e| e.json["event"] == "avoidance_entered"));
-    assert!(out.events.iter().any(|e| e.json["event"] == "avoidance_left"));
+    assert!(out.events.iter().any(|e| e.event == EventBody::AvoidanceEntered));
+    assert!(out.events.iter().any(|e| e.event == EventBody::AvoidanceLeft));
 }
 
 #[test]
@@ -56,7 +58,7 @@ fn every_suite_world_is_collision_free_and_every_passable_one_reaches_its_goal()
         } else if name.starts_with("dead-end") {
             // No way through: the robot must stop short of the wall and say why.
             let blocked =
-                out.events.iter().any(|e| e.json["event"] == "stopped" && e.json["reason"] == "Blocked");
+                out.events.iter().any(|e| e.event == EventBody::Stopped { reason: StopReason::Blocked });
             if s.arrived || !blocked || s.min_clearance_m.unwrap_or(0.0) <= 0.0 {
                 failures.push(format!("{name}: did not stop safely ({s:?})"));
             }
@@ -70,7 +72,7 @@ fn every_suite_world_is_collision_free_and_every_passable_one_reaches_its_goal()
             let dropped = out
                 .events
                 .iter()
-                .filter(|e| e.json["event"] == "reading_dropped" && e.json["sensor"] == "Range")
+                .filter(|e| matches!(e.event, EventBody::ReadingDropped { sensor: Sensor::Range, .. }))
                 .count();
             if nan > 0.0 && dropped == 0 {
                 failures.push(format!("{name}: NaN readings were not reported dropped"));

@@ -5,9 +5,9 @@
 use std::fs::File;
 use std::io::{self, BufWriter, Write as _};
 use std::path::{Path, PathBuf};
+use waymark::event_line::{to_jsonl, EventLine};
 use waymark::outdir::OwnedDir;
-use waymark::output::{events_jsonl_line, trajectory_csv_row, TRAJECTORY_HEADER};
-use waymark::record::{EventRecord, TrajectoryRow};
+use waymark::record::TrajectoryRow;
 use waymark::runner::RunSink;
 
 /// Rows kept for the plots at the most (a decimated run; every row is in `trajectory.csv`).
@@ -15,9 +15,8 @@ const PLOT_ROWS: u64 = 20_000;
 
 pub struct RunFiles {
     dir: PathBuf,
-    trajectory: BufWriter<File>,
+    trajectory: csv::Writer<BufWriter<File>>,
     events: BufWriter<File>,
-    line: String,
     stride: u64,
     seen: u64,
     last: Option<TrajectoryRow>,
@@ -34,28 +33,19 @@ impl RunFiles {
     /// Starts the two streams in `dir` for a run of at most `ticks` rows.
     pub fn create(dir: &Path, ticks: u64) -> io::Result<Self> {
         std::fs::create_dir_all(dir)?;
-        let mut trajectory = BufWriter::new(File::create(partial(dir, "trajectory.csv"))?);
-        writeln!(trajectory, "{TRAJECTORY_HEADER}")?;
+        let trajectory =
+            csv::Writer::from_writer(BufWriter::new(File::create(partial(dir, "trajectory.csv"))?));
         let events = BufWriter::new(File::create(partial(dir, "events.jsonl"))?);
         Ok(Self {
             dir: dir.to_path_buf(),
             trajectory,
             events,
-            line: String::new(),
             stride: ticks.div_ceil(PLOT_ROWS).max(1),
             seen: 0,
             last: None,
             kept: Vec::new(),
             error: None,
         })
-    }
-
-    fn write(&mut self, to_trajectory: bool) {
-        let out = if to_trajectory { &mut self.trajectory } else { &mut self.events };
-        if let Err(e) = out.write_all(self.line.as_bytes()) {
-            self.error.get_or_insert(e);
-        }
-        self.line.clear();
     }
 
     /// Flushes both streams and moves them into place in `out` (under `sub`).
@@ -78,8 +68,9 @@ impl RunFiles {
 
 impl RunSink for RunFiles {
     fn row(&mut self, row: &TrajectoryRow) {
-        trajectory_csv_row(&mut self.line, row);
-        self.write(true);
+        if let Err(e) = self.trajectory.serialize(row) {
+            self.error.get_or_insert(e.into());
+        }
         if self.seen % self.stride == 0 {
             self.kept.push(*row);
         }
@@ -87,8 +78,9 @@ impl RunSink for RunFiles {
         self.last = Some(*row);
     }
 
-    fn event(&mut self, event: EventRecord) {
-        events_jsonl_line(&mut self.line, &event);
-        self.write(false);
+    fn event(&mut self, event: EventLine) {
+        if let Err(e) = self.events.write_all(to_jsonl(&event).as_bytes()) {
+            self.error.get_or_insert(e);
+        }
     }
 }

@@ -5,7 +5,7 @@ use anyhow::Context as _;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
-use waymark::sweep::{run_seeds, runs_csv_header, runs_csv_rows, Accumulator, SweepSummary};
+use waymark::sweep::{run_seeds, Accumulator, RunsCsv, SweepSummary};
 use waymark::{plots, Override, Prepared};
 use waymark_core::navigator::EstimatorMode;
 
@@ -192,11 +192,9 @@ pub fn sweep(args: SweepArgs, print: Printer) -> Result<(), Failure> {
     );
     let keys: Vec<String> = plan.sets.iter().map(|(k, _)| k.clone()).collect();
     let csv_path = root.join(".runs.csv.partial");
-    let mut csv = std::io::BufWriter::new(
-        std::fs::File::create(&csv_path).with_context(|| format!("cannot write {}", csv_path.display()))?,
-    );
-    use std::io::Write as _;
-    csv.write_all(runs_csv_header(&keys).as_bytes()).context("cannot write runs.csv")?;
+    let file =
+        std::fs::File::create(&csv_path).with_context(|| format!("cannot write {}", csv_path.display()))?;
+    let mut csv = RunsCsv::new(std::io::BufWriter::new(file), &keys).context("cannot write runs.csv")?;
     let mut failures: Vec<String> = Vec::new();
     let mut accumulators: Vec<(String, Accumulator)> = Vec::new();
     let mut figures: Vec<serde_json::Value> = Vec::new();
@@ -208,14 +206,12 @@ pub fn sweep(args: SweepArgs, print: Printer) -> Result<(), Failure> {
         loop {
             let last = first.saturating_add(CHUNK - 1).min(*seeds.end());
             let results = pool.install(|| run_seeds(&combo.prepared, first..=last, &|| bar.inc(1)));
-            let mut rows = String::new();
             let ok: Vec<waymark::Summary> = results
                 .into_iter()
                 .filter_map(|r| r.map_err(|e| failures.push(format!("{}: {e}", combo.label()))).ok())
                 .collect();
             let value_texts: Vec<String> = combo.values.iter().map(|(_, v)| v.clone()).collect();
-            runs_csv_rows(&mut rows, combo.mode.name(), &value_texts, &ok);
-            csv.write_all(rows.as_bytes()).context("cannot write runs.csv")?;
+            csv.rows(combo.mode.name(), &value_texts, &ok).context("cannot write runs.csv")?;
             ok.iter().for_each(|s| acc.add(s));
             if super::interrupt_flag().load(std::sync::atomic::Ordering::Relaxed) {
                 bar.finish_and_clear();
@@ -238,8 +234,7 @@ pub fn sweep(args: SweepArgs, print: Printer) -> Result<(), Failure> {
         accumulators.push((combo.label(), acc));
     }
     bar.finish_and_clear();
-    csv.flush().context("cannot write runs.csv")?;
-    drop(csv);
+    csv.finish().and_then(|mut w| std::io::Write::flush(&mut w)).context("cannot write runs.csv")?;
     out.adopt(&csv_path, "runs.csv").context("cannot write runs.csv")?;
     let curves: Vec<(String, &[f64], &[f64])> = accumulators
         .iter()
