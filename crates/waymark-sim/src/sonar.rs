@@ -2,7 +2,7 @@
 //! `angles[i]`, pointing outward, and returns the nearest echo inside its cone (half-angle
 //! `beam_width/2`). They fire in turn, sensor i at (n + i/count)/`rate_hz`.
 //!
-//! Readings follow REP-117: a number in [min, max] (true range plus N(0, σ) noise, clamped);
+//! Ranges are rounded to f32, as `sensor_msgs/Range` carries them. Readings follow REP-117: a number in [min, max] (true range plus N(0, σ) noise, clamped);
 //! +Inf when nothing lies within `max_range_m`; −Inf when the echo is closer than `min_range_m`;
 //! NaN for an erroneous reading. Faults, drawn per firing: a reading lost (never delivered), a
 //! NaN, or a phantom echo at a uniform range. Every firing draws the same numbers whatever
@@ -182,6 +182,9 @@ impl Sonars {
                     Some(r) => (r + noise).clamp(m.min_range_m, m.max_range_m),
                 }
             };
+            // A real sonar reports a few millimetres at best, and logs carry ranges as f32
+            // (`sensor_msgs/Range`): the reading is what an f32 holds, so a log replays exactly.
+            let range_m = f64::from(range_m as f32);
             out.push(SonarSample { stamp_us: now_us, sensor: i as u8, range_m });
         }
     }

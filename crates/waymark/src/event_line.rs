@@ -100,6 +100,8 @@ pub enum EventBody {
     RunEnded {
         outcome: crate::metrics::Outcome,
     },
+    /// Written by `replay`: the log is over.
+    ReplayEnded,
 }
 
 /// Seconds of a stamp, exact: the division is correctly rounded, so the shortest decimal that

@@ -147,6 +147,23 @@ impl Metrics {
         self.heading_sq += heading * heading;
     }
 
+    /// Cross-track error over the ticks observed.
+    pub fn cross_track(&self) -> ErrorStats {
+        let n = self.ticks.max(1) as f64;
+        ErrorStats { rmse_m: round((self.cross_sq / n).sqrt()), max_m: round(self.cross_max) }
+    }
+
+    /// Estimation error over the ticks observed.
+    pub fn estimation(&self) -> EstimationStats {
+        let n = self.ticks.max(1) as f64;
+        EstimationStats {
+            rmse_m: round((self.est_sq / n).sqrt()),
+            max_m: round(self.est_max),
+            final_m: round(self.last_estimation_m),
+            heading_rmse_deg: round(rad_to_deg((self.heading_sq / n).sqrt())),
+        }
+    }
+
     pub fn summary(
         &self,
         prepared: &Prepared,
@@ -156,7 +173,6 @@ impl Metrics {
         crossed: u32,
         counters: Counters,
     ) -> Summary {
-        let n = self.ticks.max(1) as f64;
         let goal = prepared.route.end_pose().position();
         let final_error = robot.pose().position().distance_to(goal);
         Summary {
@@ -170,16 +186,8 @@ impl Metrics {
             collided: false,
             sim_time_s: round(end_us as f64 * 1e-6),
             final_position_error_m: round(final_error),
-            cross_track: ErrorStats {
-                rmse_m: round((self.cross_sq / n).sqrt()),
-                max_m: round(self.cross_max),
-            },
-            estimation: EstimationStats {
-                rmse_m: round((self.est_sq / n).sqrt()),
-                max_m: round(self.est_max),
-                final_m: round(self.last_estimation_m),
-                heading_rmse_deg: round(rad_to_deg((self.heading_sq / n).sqrt())),
-            },
+            cross_track: self.cross_track(),
+            estimation: self.estimation(),
             magnets: MagnetStats {
                 crossed,
                 detected: counters.crossings_detected,

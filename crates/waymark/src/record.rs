@@ -13,9 +13,9 @@ use serde::{Serialize, Serializer};
 use waymark_core::angle::rad_to_deg;
 use waymark_core::ekf::Ekf;
 use waymark_core::events::{Event, StopReason};
+use waymark_core::geometry::Pose;
 use waymark_core::navigator::{ControlStep, Manoeuvre, Mode};
 use waymark_core::Stamp;
-use waymark_sim::TrueRobot;
 
 /// A number rounded to 10⁻⁶, empty if not finite (no NaN in any output).
 fn micro<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
@@ -120,15 +120,14 @@ impl Recorder {
     pub fn row(
         &self,
         now: Stamp,
-        robot: &TrueRobot,
+        truth: Pose,
+        (v, omega): (f64, f64),
         ekf: &Ekf,
         step: &ControlStep,
         metrics: &Metrics,
     ) -> TrajectoryRow {
-        let truth = robot.pose();
         let est = ekf.pose();
         let (sx, sy, sth) = ekf.pose_std();
-        let (v, omega) = robot.twist();
         TrajectoryRow {
             t_s: seconds(now),
             t_us: now,

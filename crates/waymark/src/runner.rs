@@ -7,6 +7,7 @@
 //! the arrival rule is checked; the true robot moves for one period under the commands.
 
 use crate::event_line::{EventBody, EventLine};
+use crate::log::LogTick;
 use crate::metrics::{Metrics, Summary};
 use crate::record::{Recorder, TrajectoryRow};
 use crate::scenario::Prepared;
@@ -29,6 +30,8 @@ pub struct RunOptions {
     pub events: bool,
     /// Keep the VFH+ histograms of the first tick at or after this stamp (µs).
     pub histograms_at_us: Option<u64>,
+    /// Hand every reading and a [`LogTick`] a tick to the sink (for `run --log`).
+    pub log: bool,
 }
 
 /// The VFH+ histograms at one tick (the paper's Fig. 9).
@@ -69,6 +72,10 @@ pub trait RunSink {
     fn row(&mut self, row: &TrajectoryRow);
     /// One event, in the order they happened.
     fn event(&mut self, event: EventLine);
+    /// One reading as the navigator received it (with [`RunOptions::log`]).
+    fn reading(&mut self, _reading: &Reading) {}
+    /// One tick as a log records it, after the tick's row and events (with [`RunOptions::log`]).
+    fn tick(&mut self, _tick: &LogTick) {}
 }
 
 /// Keeps everything (what [`run`] returns).
@@ -143,6 +150,7 @@ pub fn run_into(
     let recorder = Recorder::new(prepared);
     let mut tick_events = TickEvents { keep: options.events, events: Vec::new() };
     let mut interrupted = false;
+    let mut last_yaw_rate = 0.0;
     let dt_us = prepared.dt_us;
     let dt_s = dt_us as f64 * 1e-6;
     let last_tick = (s.max_time_s * 1e6 / dt_us as f64).floor() as u64;
@@ -159,23 +167,34 @@ pub fn run_into(
         }
         let events = &mut tick_events;
         let truth = robot.pose();
+        let mut deliver = |reading: Reading, navigator: &mut Navigator, sink: &mut dyn RunSink| {
+            if options.log {
+                sink.reading(&reading);
+            }
+            navigator.handle(reading, &mut *events);
+        };
         if let Some(g) = gyro.sample(now, robot.twist().1) {
-            navigator.handle(Reading::Gyro { stamp: g.stamp_us, yaw_rate_radps: g.yaw_rate_radps }, events);
+            last_yaw_rate = g.yaw_rate_radps;
+            deliver(
+                Reading::Gyro { stamp: g.stamp_us, yaw_rate_radps: g.yaw_rate_radps },
+                &mut navigator,
+                sink,
+            );
         }
         if let Some(e) = encoders.sample(now, robot.wheel_angles_rad()) {
             let reading =
                 Reading::Encoders { stamp: e.stamp_us, left_ticks: e.left_ticks, right_ticks: e.right_ticks };
-            navigator.handle(reading, events);
+            deliver(reading, &mut navigator, sink);
         }
         if let Some(h) = hall.sample(now, truth) {
-            navigator.handle(Reading::HallBar { stamp: h.stamp_us, pattern: h.pattern }, events);
+            deliver(Reading::HallBar { stamp: h.stamp_us, pattern: h.pattern }, &mut navigator, sink);
         }
         if use_sonars {
             sonar_buffer.clear();
             sonars.sample(now, truth, world, &mut sonar_buffer);
             for r in &sonar_buffer {
                 let reading = Reading::Range { stamp: r.stamp_us, sensor: r.sensor, range_m: r.range_m };
-                navigator.handle(reading, events);
+                deliver(reading, &mut navigator, sink);
             }
         }
         let step = navigator.control(now, events);
@@ -185,10 +204,13 @@ pub fn run_into(
         let estimate = navigator.estimate();
         metrics.observe(truth, estimate.pose());
         if options.trajectory {
-            sink.row(&recorder.row(now, &robot, estimate, &step, &metrics));
+            sink.row(&recorder.row(now, truth, robot.twist(), estimate, &step, &metrics));
         }
         for (stamp, event) in tick_events.events.drain(..) {
             sink.event(recorder.event(stamp, event));
+        }
+        if options.log {
+            sink.tick(&log_tick(now, &navigator, truth, robot.twist(), &step, last_yaw_rate));
         }
 
         let (v, omega) = robot.twist();
@@ -239,6 +261,32 @@ pub fn run_into(
         });
     }
     (summary, histograms)
+}
+
+/// The tick as a log records it; the estimated yaw rate is the last gyro reading less the
+/// estimated bias.
+fn log_tick(
+    now: Stamp,
+    navigator: &Navigator,
+    truth: waymark_core::geometry::Pose,
+    (true_v_mps, true_omega_radps): (f64, f64),
+    step: &waymark_core::navigator::ControlStep,
+    last_yaw_rate: f64,
+) -> LogTick {
+    let ekf = navigator.estimate();
+    let p = ekf.covariance();
+    LogTick {
+        stamp: now,
+        estimate: ekf.pose(),
+        covariance: core::array::from_fn(|i| core::array::from_fn(|j| p[(i, j)])),
+        est_v_mps: navigator.speed_mps(),
+        est_omega_radps: last_yaw_rate - ekf.gyro_bias_radps(),
+        truth,
+        true_v_mps,
+        true_omega_radps,
+        cmd_v_mps: step.twist.v_mps,
+        cmd_omega_radps: step.twist.omega_radps,
+    }
 }
 
 fn snapshot(navigator: &Navigator, now: Stamp) -> Option<HistogramSnapshot> {

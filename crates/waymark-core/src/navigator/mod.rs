@@ -158,6 +158,18 @@ pub enum Reading {
     },
 }
 
+impl Reading {
+    /// When the reading was taken, µs.
+    pub fn stamp(&self) -> Stamp {
+        match *self {
+            Reading::Encoders { stamp, .. }
+            | Reading::Gyro { stamp, .. }
+            | Reading::HallBar { stamp, .. }
+            | Reading::Range { stamp, .. } => stamp,
+        }
+    }
+}
+
 /// What one control step commanded, and from what.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ControlStep {

@@ -1,6 +1,7 @@
 //! Parsing the command line and running its commands.
 
 mod init;
+mod replay;
 mod run;
 mod stream;
 mod sweep;
@@ -81,6 +82,8 @@ enum Command {
     Check(CheckArgs),
     /// Write a commented scenario holding every key with its unit and default.
     Init(InitArgs),
+    /// A recorded log (a rosbag2 bag or the CSV log) through the navigator.
+    Replay(replay::ReplayArgs),
 }
 
 /// An estimator mode, as written in scenarios and on the command line.
@@ -134,6 +137,31 @@ struct RunArgs {
     /// Also plot the VFH+ histograms (primary, binary, masked) at this time, s (Fig. 9).
     #[arg(long, value_name = "T")]
     histograms_at: Option<f64>,
+    /// Also write the run as a log at this path: a rosbag2 bag folder (replaced if it is an
+    /// earlier bag), or one CSV file with --log-format csv.
+    #[arg(long, value_name = "BAG")]
+    log: Option<PathBuf>,
+    /// The log's format.
+    #[arg(long, value_enum, default_value = "rosbag2", requires = "log")]
+    log_format: LogFormatArg,
+}
+
+/// The formats of `--log`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum LogFormatArg {
+    /// A rosbag2 bag folder: metadata.yaml and one .mcap (CDR, ROS 2 types).
+    Rosbag2,
+    /// One CSV file of readings, commands and true poses (docs/logs.md).
+    Csv,
+}
+
+impl LogFormatArg {
+    pub fn format(self) -> waymark::log::LogFormat {
+        match self {
+            Self::Rosbag2 => waymark::log::LogFormat::Rosbag2,
+            Self::Csv => waymark::log::LogFormat::Csv,
+        }
+    }
 }
 
 #[derive(Args)]
@@ -209,7 +237,8 @@ pub fn main() -> Result<(), Failure> {
                 prepared = prepared.with_mode(mode.mode());
             }
             let dir = out_dir(&args.common.out, &prepared, "run");
-            run::run(prepared, &dir, args.histograms_at, print)
+            let log = args.log.map(|path| (args.log_format.format(), path));
+            run::run(prepared, &dir, args.histograms_at, log, print)
         }
         Command::Compare(args) => {
             let prepared = load(&args, true)?;
@@ -219,11 +248,12 @@ pub fn main() -> Result<(), Failure> {
         Command::Sweep(args) => sweep::sweep(args, print),
         Command::Check(args) => check(&args, print),
         Command::Init(args) => init::init(args.file.as_deref().unwrap_or(Path::new("scenario.toml")), print),
+        Command::Replay(args) => replay::replay(args, print),
     }
 }
 
 /// `--set` values for one run: single values, with a clear word for a list.
-fn single_overrides(set: &[String]) -> Result<Vec<Override>, Failure> {
+pub(crate) fn single_overrides(set: &[String]) -> Result<Vec<Override>, Failure> {
     let mut overrides = Vec::new();
     for text in set {
         let o = Override::parse(text).ok_or_else(|| bad(format!("--set {text}: expected KEY=VALUE")))?;
@@ -275,7 +305,7 @@ fn check(args: &CheckArgs, print: Printer) -> Result<(), Failure> {
 }
 
 /// `--out`, or `out/<scenario name>/<command>`.
-fn out_dir(out: &Option<PathBuf>, prepared: &Prepared, command: &str) -> PathBuf {
+pub(crate) fn out_dir(out: &Option<PathBuf>, prepared: &Prepared, command: &str) -> PathBuf {
     out.clone()
         .unwrap_or_else(|| Path::new("out").join(path_component(&prepared.scenario.name)).join(command))
 }

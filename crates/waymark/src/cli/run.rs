@@ -3,24 +3,33 @@
 use super::stream::RunFiles;
 use super::{own, Failure, Printer};
 use anyhow::Context as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use waymark::log::{LogError, LogFormat, LogWriter};
 use waymark::outdir::OwnedDir;
 use waymark::plots::{self, Scene, Series};
 use waymark::{output, runner, Prepared, RunOptions};
 use waymark_core::navigator::EstimatorMode;
 
-const ALL: RunOptions = RunOptions { trajectory: true, events: true, histograms_at_us: None };
+const ALL: RunOptions = RunOptions { trajectory: true, events: true, histograms_at_us: None, log: false };
 
 pub fn run(
     prepared: Prepared,
     dir: &Path,
     histograms_at_s: Option<f64>,
+    log: Option<(LogFormat, PathBuf)>,
     print: Printer,
 ) -> Result<(), Failure> {
+    let writer = match &log {
+        Some((format, path)) => Some(LogWriter::create(*format, path, &prepared).map_err(|e| match e {
+            LogError::Refused(_) => Failure::BadInput(anyhow::Error::from(e).context("--log")),
+            _ => Failure::Other(anyhow::Error::from(e).context("--log")),
+        })?),
+        None => None,
+    };
     let mut out = own(dir)?;
     let histograms_at_us = histograms_at_s.map(|t| (t * 1e6).round() as u64);
-    let (summary, rows, histograms) =
-        stream_run(&prepared, RunOptions { histograms_at_us, ..ALL }, &mut out, "")?;
+    let options = RunOptions { histograms_at_us, log: writer.is_some(), ..ALL };
+    let (summary, rows, histograms) = stream_run(&prepared, options, &mut out, "", writer)?;
     let title =
         format!("{} ({}, seed {})", prepared.scenario.name, prepared.mode.name(), prepared.scenario.seed);
     let series = [Series { label: prepared.mode.name(), rows: &rows }];
@@ -41,6 +50,9 @@ pub fn run(
     out.finish().with_context(|| format!("cannot finish {}", dir.display()))?;
     print.line(&summary_line(&summary));
     print.line(&format!("wrote {}", dir.display()));
+    if let Some((_, path)) = &log {
+        print.line(&format!("logged {}", path.display()));
+    }
     print.json(&summary);
     interrupted(&summary)
 }
@@ -50,7 +62,7 @@ pub fn compare(prepared: Prepared, dir: &Path, print: Printer) -> Result<(), Fai
     let mut runs = Vec::new();
     for mode in EstimatorMode::ALL {
         let p = prepared.clone().with_mode(mode);
-        let (summary, rows, _) = stream_run(&p, ALL, &mut out, mode.name())?;
+        let (summary, rows, _) = stream_run(&p, ALL, &mut out, mode.name(), None)?;
         write_summary(&mut out, mode.name(), &summary)?;
         print.line(&summary_line(&summary));
         interrupted(&summary)?;
@@ -78,12 +90,14 @@ fn stream_run(
     options: RunOptions,
     out: &mut OwnedDir,
     sub: &str,
+    log: Option<LogWriter>,
 ) -> anyhow::Result<Streamed> {
     let dir = out.root().join(sub);
     let s = &prepared.scenario;
     let ticks = (s.max_time_s / s.dt_s).ceil() as u64 + 1;
-    let mut files =
-        RunFiles::create(&dir, ticks).with_context(|| format!("cannot write in {}", dir.display()))?;
+    let mut files = RunFiles::create(&dir, ticks)
+        .with_context(|| format!("cannot write in {}", dir.display()))?
+        .with_log(log);
     let (summary, histograms) =
         runner::run_into(prepared, options, &mut files, Some(super::interrupt_flag()));
     let rows = files.finish(out, sub).with_context(|| format!("cannot write in {}", dir.display()))?;
@@ -104,7 +118,7 @@ fn interrupted(summary: &waymark::Summary) -> Result<(), Failure> {
     }
 }
 
-fn scene(prepared: &Prepared) -> Scene<'_> {
+pub(crate) fn scene(prepared: &Prepared) -> Scene<'_> {
     let magnets = prepared
         .scenario
         .map

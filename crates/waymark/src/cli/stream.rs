@@ -6,9 +6,11 @@ use std::fs::File;
 use std::io::{self, BufWriter, Write as _};
 use std::path::{Path, PathBuf};
 use waymark::event_line::{to_jsonl, EventLine};
+use waymark::log::{LogError, LogTick, LogWriter};
 use waymark::outdir::OwnedDir;
 use waymark::record::TrajectoryRow;
 use waymark::runner::RunSink;
+use waymark_core::navigator::Reading;
 
 /// Rows kept for the plots at the most (a decimated run; every row is in `trajectory.csv`).
 const PLOT_ROWS: u64 = 20_000;
@@ -23,6 +25,9 @@ pub struct RunFiles {
     /// The rows the plots read.
     pub kept: Vec<TrajectoryRow>,
     error: Option<io::Error>,
+    /// The run's log (`run --log`), if asked for.
+    log: Option<LogWriter>,
+    log_error: Option<LogError>,
 }
 
 fn partial(dir: &Path, name: &str) -> PathBuf {
@@ -45,13 +50,35 @@ impl RunFiles {
             last: None,
             kept: Vec::new(),
             error: None,
+            log: None,
+            log_error: None,
         })
     }
 
+    /// Also writes the run to `log` as it goes.
+    pub fn with_log(mut self, log: Option<LogWriter>) -> Self {
+        self.log = log;
+        self
+    }
+
+    fn to_log(&mut self, write: impl FnOnce(&mut LogWriter) -> Result<(), LogError>) {
+        if let (Some(log), None) = (self.log.as_mut(), self.log_error.as_ref()) {
+            if let Err(e) = write(log) {
+                self.log_error = Some(e);
+            }
+        }
+    }
+
     /// Flushes both streams and moves them into place in `out` (under `sub`).
-    pub fn finish(mut self, out: &mut OwnedDir, sub: &str) -> io::Result<Vec<TrajectoryRow>> {
+    pub fn finish(mut self, out: &mut OwnedDir, sub: &str) -> anyhow::Result<Vec<TrajectoryRow>> {
         if let Some(e) = self.error.take() {
-            return Err(e);
+            return Err(e.into());
+        }
+        if let Some(e) = self.log_error.take() {
+            return Err(anyhow::Error::from(e).context("cannot write the log"));
+        }
+        if let Some(log) = self.log.take() {
+            log.finish().map_err(|e| anyhow::Error::from(e).context("cannot write the log"))?;
         }
         if let Some(last) = self.last.filter(|_| (self.seen - 1) % self.stride != 0) {
             self.kept.push(last);
@@ -82,5 +109,14 @@ impl RunSink for RunFiles {
         if let Err(e) = self.events.write_all(to_jsonl(&event).as_bytes()) {
             self.error.get_or_insert(e);
         }
+        self.to_log(|log| log.event(&event));
+    }
+
+    fn reading(&mut self, reading: &Reading) {
+        self.to_log(|log| log.reading(reading));
+    }
+
+    fn tick(&mut self, tick: &LogTick) {
+        self.to_log(|log| log.tick(tick));
     }
 }

@@ -109,6 +109,8 @@ pub struct Prepared {
     pub sonar: SonarModel,
     pub world: World,
     pub dt_us: u64,
+    /// The scenario's TOML as loaded, `--set` values applied (empty if built from a value).
+    pub source: String,
 }
 
 /// What the navigator may know: nominal geometry, its own noise model, gains and limits.
@@ -305,6 +307,7 @@ impl Prepared {
             world,
             dt_us,
             scenario,
+            source: String::new(),
         })
     }
 

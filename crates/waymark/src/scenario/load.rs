@@ -119,10 +119,30 @@ pub fn load_str(text: &str, file: &str, overrides: &[Override]) -> Result<Prepar
             let span = inner.span().or_else(|| span_of(&doc, &key));
             at(&text, &key, span, in_words(inner.message().trim()))
         })?;
-    Prepared::new(scenario).map_err(|e| {
+    let prepared = Prepared::new(scenario).map_err(|e| {
         let key = e.key();
         at(&text, &key, span_of(&doc, &key), e.expected())
-    })
+    })?;
+    Ok(Prepared { source: text, ..prepared })
+}
+
+impl Prepared {
+    /// The scenario as it runs: its TOML with `--set` values, the seed (where TOML's integers
+    /// hold it) and the estimator mode applied. What a log attaches, so that a replay of it needs
+    /// no other file.
+    pub fn effective_toml(&self) -> String {
+        let Ok(mut doc) = self.source.parse::<DocumentMut>() else {
+            return self.source.clone();
+        };
+        if let Ok(seed) = i64::try_from(self.scenario.seed) {
+            doc["seed"] = toml_edit::value(seed);
+        }
+        if doc.get("estimator").is_none() {
+            doc["estimator"] = toml_edit::table();
+        }
+        doc["estimator"]["mode"] = toml_edit::value(self.mode.name());
+        doc.to_string()
+    }
 }
 
 /// `route.segments.0.line_m` as errors name it: `route.segments[0].line_m`.
