@@ -10,7 +10,12 @@ fn main() -> anyhow::Result<()> {
     let t_s: f64 = std::env::args().nth(1).map(|a| a.parse()).transpose()?.unwrap_or(6.0);
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper-obstacles.toml");
     let prepared = waymark::load_file(&path, &[])?;
-    let options = RunOptions { trajectory: false, events: false, histograms_at_us: Some((t_s * 1e6) as u64) };
+    let options = RunOptions {
+        trajectory: false,
+        events: false,
+        histograms_at_us: Some((t_s * 1e6) as u64),
+        log: false,
+    };
     let snapshot =
         run(&prepared, options).histograms.ok_or_else(|| anyhow::anyhow!("no VFH+ state at {t_s} s"))?;
     println!(

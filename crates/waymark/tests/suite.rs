@@ -14,7 +14,7 @@ fn run_file(path: &std::path::Path) -> RunOutput {
     let scenario = waymark::load_file(path, &[]).unwrap_or_else(|e| panic!("{e}")).scenario;
     run(
         &Prepared::new(scenario).unwrap(),
-        RunOptions { trajectory: false, events: true, histograms_at_us: None },
+        RunOptions { trajectory: false, events: true, histograms_at_us: None, log: false },
     )
 }
 

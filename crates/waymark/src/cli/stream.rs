@@ -61,7 +61,7 @@ impl RunFiles {
         self
     }
 
-    fn to_log(&mut self, write: impl FnOnce(&mut LogWriter) -> Result<(), LogError>) {
+    fn log_with(&mut self, write: impl FnOnce(&mut LogWriter) -> Result<(), LogError>) {
         if let (Some(log), None) = (self.log.as_mut(), self.log_error.as_ref()) {
             if let Err(e) = write(log) {
                 self.log_error = Some(e);
@@ -109,14 +109,14 @@ impl RunSink for RunFiles {
         if let Err(e) = self.events.write_all(to_jsonl(&event).as_bytes()) {
             self.error.get_or_insert(e);
         }
-        self.to_log(|log| log.event(&event));
+        self.log_with(|log| log.event(&event));
     }
 
     fn reading(&mut self, reading: &Reading) {
-        self.to_log(|log| log.reading(reading));
+        self.log_with(|log| log.reading(reading));
     }
 
     fn tick(&mut self, tick: &LogTick) {
-        self.to_log(|log| log.tick(tick));
+        self.log_with(|log| log.tick(tick));
     }
 }

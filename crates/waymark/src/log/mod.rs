@@ -61,6 +61,7 @@ pub enum LogFormat {
 }
 
 /// A log being written.
+#[allow(clippy::large_enum_variant)] // one a run: the CSV writer's buffer is not worth a box
 pub enum LogWriter {
     Bag(Box<bag::BagWriter>),
     Csv(csv_log::CsvLogWriter),
@@ -110,10 +111,7 @@ pub fn claim_folder(dir: &Path, own: &[&str]) -> Result<(), LogError> {
     let io = |e: std::io::Error| LogError::Io { path: dir.to_path_buf(), error: e };
     match std::fs::symlink_metadata(dir) {
         Ok(m) if !m.is_dir() => {
-            return Err(LogError::Refused(format!(
-                "{}: a folder for the bag (this is not a folder)",
-                dir.display()
-            )))
+            Err(LogError::Refused(format!("{}: a folder for the bag (this is not a folder)", dir.display())))
         }
         Ok(_) => {
             for entry in std::fs::read_dir(dir).map_err(io)? {
