@@ -1,0 +1,117 @@
+//! Logs (issue #11): a run's bag read by the official Python readers and by rosbags, and
+//! `waymark replay` of a bag and of a CSV log reproducing the run's estimate byte for byte.
+
+mod common;
+
+use common::{fresh, waymark};
+use std::path::{Path, PathBuf};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn obstacles() -> String {
+    root().join("scenarios/paper-obstacles.toml").display().to_string()
+}
+
+/// The named columns of a CSV file, as text, row by row.
+fn columns(path: &Path, names: &[&str]) -> Vec<Vec<String>> {
+    let mut reader = csv::Reader::from_path(path).unwrap();
+    let header = reader.headers().unwrap().clone();
+    let index: Vec<usize> =
+        names.iter().map(|n| header.iter().position(|h| h == *n).unwrap_or_else(|| panic!("no column {n}"))).collect();
+    reader.records().map(|r| index.iter().map(|&i| r.as_ref().unwrap()[i].to_string()).collect()).collect()
+}
+
+const ESTIMATE: &[&str] = &[
+    "t_us",
+    "mode",
+    "est_x_m",
+    "est_y_m",
+    "est_heading_deg",
+    "est_x_std_m",
+    "est_y_std_m",
+    "est_heading_std_deg",
+    "gyro_bias_est_dps",
+    "cmd_v_mps",
+    "cmd_omega_dps",
+];
+
+fn ok(out: &std::process::Output) {
+    assert!(out.status.success(), "{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+}
+
+#[test]
+fn replaying_a_bag_and_a_csv_log_reproduces_the_run_byte_for_byte() {
+    let dir = fresh("replay");
+    let run = waymark(&dir, &["run", &obstacles(), "--out", "run", "--log", "bag", "--quiet"]);
+    ok(&run);
+    let csv = waymark(&dir, &["run", &obstacles(), "--out", "run2", "--log", "log.csv", "--log-format", "csv", "--quiet"]);
+    ok(&csv);
+    // The bag carries its scenario; the CSV log needs one.
+    ok(&waymark(&dir, &["replay", "bag", "--out", "from-bag", "--quiet"]));
+    ok(&waymark(&dir, &["replay", "log.csv", "--scenario", &obstacles(), "--out", "from-csv", "--quiet"]));
+    let original = columns(&dir.join("run/trajectory.csv"), ESTIMATE);
+    assert!(original.len() > 5000 && original.iter().any(|r| r[1] == "avoiding_steering"));
+    assert_eq!(columns(&dir.join("from-bag/trajectory.csv"), ESTIMATE), original);
+    assert_eq!(columns(&dir.join("from-csv/trajectory.csv"), ESTIMATE), original);
+    // The commands it would have sent are the ones recorded, and the truth errors are the run's.
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("from-bag/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["commands"]["v_rms_difference_mps"], 0.0);
+    let run_summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("run/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["truth"]["estimation"]["rmse_m"], run_summary["estimation"]["rmse_m"]);
+    assert_eq!(summary["truth"]["cross_track"]["rmse_m"], run_summary["cross_track"]["rmse_m"]);
+    // With another navigator setting the replay differs: it is the navigator, not a copy.
+    ok(&waymark(&dir, &["replay", "bag", "--out", "other", "--set", "estimator.mode=\"encoder\"", "--quiet"]));
+    assert_ne!(columns(&dir.join("other/trajectory.csv"), ESTIMATE), original);
+}
+
+#[test]
+fn logs_that_cannot_be_read_are_bad_input() {
+    let dir = fresh("bad-logs");
+    std::fs::write(dir.join("junk.csv"), "stamp_us,kind\nnot a number,gyro\n").unwrap();
+    std::fs::write(dir.join("junk.mcap"), b"\x89MCAP0\r\n garbage").unwrap();
+    std::fs::create_dir_all(dir.join("empty-bag")).unwrap();
+    for log in ["junk.csv", "junk.mcap", "empty-bag", "missing"] {
+        let out = waymark(&dir, &["replay", log, "--scenario", &obstacles(), "--out", "o"]);
+        assert_eq!(out.status.code(), Some(2), "{log}: {}", String::from_utf8_lossy(&out.stderr));
+        assert!(String::from_utf8_lossy(&out.stderr).contains(log), "{log}: the message names the log");
+    }
+    assert!(!dir.join("o").exists(), "no output for bad input");
+    // A bag folder that holds other files is refused before anything runs.
+    std::fs::create_dir_all(dir.join("taken")).unwrap();
+    std::fs::write(dir.join("taken/notes.txt"), "mine").unwrap();
+    let out = waymark(&dir, &["run", "--out", "r", "--log", "taken"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(std::fs::read_to_string(dir.join("taken/notes.txt")).unwrap(), "mine");
+}
+
+#[test]
+fn the_bag_opens_in_the_official_readers_and_rosbags() {
+    let dir = fresh("python-readers");
+    ok(&waymark(&dir, &["run", &obstacles(), "--out", "run", "--log", "bag", "--quiet"]));
+    let script = root().join("ci/read_bag.py");
+    let result = std::process::Command::new("python3")
+        .arg(&script)
+        .arg(dir.join("bag"))
+        .arg(dir.join("run/trajectory.csv"))
+        .output();
+    let mandatory = std::env::var_os("CI").is_some();
+    let out = match result {
+        Ok(out) => out,
+        Err(e) if !mandatory => {
+            println!("skipped: python3 cannot be started ({e}); .ci/run installs it");
+            return;
+        }
+        Err(e) => panic!("python3 cannot be started under CI: {e}"),
+    };
+    let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    if out.status.code() == Some(3) && !mandatory {
+        println!("skipped: {}", text.trim());
+        return;
+    }
+    assert!(out.status.success(), "{text}");
+    assert!(text.starts_with("ok: "), "{text}");
+}
