@@ -111,7 +111,12 @@ pub struct Accumulator {
     estimation: Vec<f64>,
     clearance: Vec<f64>,
     worst: Vec<WorstRun>,
+    /// Worst runs kept beyond the five `sweep.json` lists (for `--log-worst`).
+    keep_worst: usize,
 }
+
+/// The worst runs `sweep.json` lists.
+const WORST_LISTED: usize = 5;
 
 /// Worse first: collisions, then the larger final error, then the smaller seed.
 fn worse(a: &WorstRun, b: &WorstRun) -> std::cmp::Ordering {
@@ -142,7 +147,17 @@ impl Accumulator {
             collided: s.collided,
         });
         self.worst.sort_by(worse);
-        self.worst.truncate(5);
+        self.worst.truncate(self.keep_worst.max(WORST_LISTED));
+    }
+
+    /// An accumulator that keeps the `n` worst runs (at least the five `sweep.json` lists).
+    pub fn keeping_worst(n: usize) -> Self {
+        Self { keep_worst: n, ..Self::default() }
+    }
+
+    /// The seeds of the `n` worst runs, worst first (collisions, then the largest final error).
+    pub fn worst_seeds(&self, n: usize) -> Vec<u64> {
+        self.worst.iter().take(n).map(|w| w.seed).collect()
     }
 
     /// The final errors and cross-track RMSEs, in seed order (for the distribution plots).
@@ -165,7 +180,7 @@ impl Accumulator {
             cross_track_rmse_m: error_stats(self.cross_track.iter().copied()),
             estimation_rmse_m: error_stats(self.estimation.iter().copied()),
             min_clearance_m: clearance_stats(self.clearance.iter().copied()),
-            worst: self.worst.clone(),
+            worst: self.worst.iter().take(WORST_LISTED).cloned().collect(),
         }
     }
 }

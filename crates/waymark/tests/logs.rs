@@ -18,8 +18,10 @@ fn obstacles() -> String {
 fn columns(path: &Path, names: &[&str]) -> Vec<Vec<String>> {
     let mut reader = csv::Reader::from_path(path).unwrap();
     let header = reader.headers().unwrap().clone();
-    let index: Vec<usize> =
-        names.iter().map(|n| header.iter().position(|h| h == *n).unwrap_or_else(|| panic!("no column {n}"))).collect();
+    let index: Vec<usize> = names
+        .iter()
+        .map(|n| header.iter().position(|h| h == *n).unwrap_or_else(|| panic!("no column {n}")))
+        .collect();
     reader.records().map(|r| index.iter().map(|&i| r.as_ref().unwrap()[i].to_string()).collect()).collect()
 }
 
@@ -38,7 +40,12 @@ const ESTIMATE: &[&str] = &[
 ];
 
 fn ok(out: &std::process::Output) {
-    assert!(out.status.success(), "{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 #[test]
@@ -46,7 +53,10 @@ fn replaying_a_bag_and_a_csv_log_reproduces_the_run_byte_for_byte() {
     let dir = fresh("replay");
     let run = waymark(&dir, &["run", &obstacles(), "--out", "run", "--log", "bag", "--quiet"]);
     ok(&run);
-    let csv = waymark(&dir, &["run", &obstacles(), "--out", "run2", "--log", "log.csv", "--log-format", "csv", "--quiet"]);
+    let csv = waymark(
+        &dir,
+        &["run", &obstacles(), "--out", "run2", "--log", "log.csv", "--log-format", "csv", "--quiet"],
+    );
     ok(&csv);
     // The bag carries its scenario; the CSV log needs one.
     ok(&waymark(&dir, &["replay", "bag", "--out", "from-bag", "--quiet"]));
@@ -64,7 +74,10 @@ fn replaying_a_bag_and_a_csv_log_reproduces_the_run_byte_for_byte() {
     assert_eq!(summary["truth"]["estimation"]["rmse_m"], run_summary["estimation"]["rmse_m"]);
     assert_eq!(summary["truth"]["cross_track"]["rmse_m"], run_summary["cross_track"]["rmse_m"]);
     // With another navigator setting the replay differs: it is the navigator, not a copy.
-    ok(&waymark(&dir, &["replay", "bag", "--out", "other", "--set", "estimator.mode=\"encoder\"", "--quiet"]));
+    ok(&waymark(
+        &dir,
+        &["replay", "bag", "--out", "other", "--set", "estimator.mode=\"encoder\"", "--quiet"],
+    ));
     assert_ne!(columns(&dir.join("other/trajectory.csv"), ESTIMATE), original);
 }
 
@@ -114,4 +127,25 @@ fn the_bag_opens_in_the_official_readers_and_rosbags() {
     }
     assert!(out.status.success(), "{text}");
     assert!(text.starts_with("ok: "), "{text}");
+}
+
+#[test]
+fn a_sweep_logs_its_worst_runs() {
+    let dir = fresh("log-worst");
+    let lab = root().join("scenarios/paper-lab.toml").display().to_string();
+    ok(&waymark(&dir, &["sweep", &lab, "--runs", "4", "--log-worst", "2", "--out", "sweep", "--quiet"]));
+    let sweep: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("sweep/sweep.json")).unwrap()).unwrap();
+    for rank in 0..2 {
+        let worst = &sweep["worst"][rank];
+        let bag = format!("sweep/logs/seed-{}", worst["seed"]);
+        ok(&waymark(&dir, &["replay", &bag, "--out", &format!("replay{rank}"), "--quiet"]));
+        let replay: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.join(format!("replay{rank}/summary.json"))).unwrap(),
+        )
+        .unwrap();
+        // The final error of the logged run (from its ground truth) is the sweep's figure.
+        assert_eq!(replay["truth"]["final_position_error_m"], worst["final_position_error_m"]);
+    }
+    assert!(!dir.join(format!("sweep/logs/seed-{}", sweep["worst"][2]["seed"])).exists());
 }

@@ -37,7 +37,14 @@ pub struct SweepArgs {
     /// several form their Cartesian product).
     #[arg(long = "set", value_name = "KEY=V1,V2,...")]
     set: Vec<String>,
+    /// Afterwards, run again the N worst seeds of each combination (collisions first, then the
+    /// largest final error) and write each as a bag, in <combination>/logs/seed-<S>/.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    log_worst: usize,
 }
+
+/// The most runs `--log-worst` logs per combination.
+const MAX_LOGGED: usize = 100;
 
 /// The most runs one sweep may ask for (seeds × combinations).
 const MAX_RUNS: u128 = 1_000_000_000;
@@ -162,6 +169,9 @@ fn combination(
 
 pub fn sweep(args: SweepArgs, print: Printer) -> Result<(), Failure> {
     let seeds = seeds(&args)?;
+    if args.log_worst > MAX_LOGGED {
+        return Err(bad(format!("--log-worst {}: at most {MAX_LOGGED} logs a combination", args.log_worst)));
+    }
     let base = waymark::load_file(&args.scenario, &[]).map_err(|e| Failure::BadInput(e.into()))?;
     let plan = Plan::new(&args, base.scenario.estimator.mode.name())?;
     let combos = plan.count();
@@ -201,7 +211,7 @@ pub fn sweep(args: SweepArgs, print: Printer) -> Result<(), Failure> {
     for index in 0..combos {
         let (mode, values) = plan.values(index);
         let combo = combination(&args, &mode, values)?;
-        let mut acc = Accumulator::default();
+        let mut acc = Accumulator::keeping_worst(args.log_worst);
         let mut first = *seeds.start();
         loop {
             let last = first.saturating_add(CHUNK - 1).min(*seeds.end());
@@ -230,6 +240,16 @@ pub fn sweep(args: SweepArgs, print: Printer) -> Result<(), Failure> {
         out.write(&relative.to_string_lossy(), &json)
             .with_context(|| format!("cannot write {}", root.join(&relative).display()))?;
         report(print, &combo.label(), &summary, &args.scenario, &combo.rerun_flags());
+        for seed in acc.worst_seeds(args.log_worst) {
+            let relative = combo.dir(Path::new(""), nested).join("logs").join(format!("seed-{seed}"));
+            let bag = root.join(&relative);
+            let mut prepared = combo.prepared.clone();
+            prepared.scenario.seed = seed;
+            waymark::log::run_logged(&prepared, waymark::log::LogFormat::Rosbag2, &bag)
+                .with_context(|| format!("cannot log seed {seed} in {}", bag.display()))?;
+            out.record(["metadata.yaml", waymark::log::bag::MCAP_NAME].map(|f| bag.join(f)));
+            print.line(&format!("  logged seed {seed}: {}", bag.display()));
+        }
         figures.push(serde_json::json!({ "combination": combo.label(), "sweep": summary }));
         accumulators.push((combo.label(), acc));
     }

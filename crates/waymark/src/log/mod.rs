@@ -105,6 +105,47 @@ impl LogWriter {
     }
 }
 
+/// Hands a run's readings, ticks and events to a log, and nothing else.
+struct LogOnly {
+    log: LogWriter,
+    error: Option<LogError>,
+}
+
+impl LogOnly {
+    fn keep(&mut self, result: Result<(), LogError>) {
+        if let (Err(e), None) = (result, &self.error) {
+            self.error = Some(e);
+        }
+    }
+}
+
+impl crate::runner::RunSink for LogOnly {
+    fn row(&mut self, _row: &crate::record::TrajectoryRow) {}
+    fn event(&mut self, event: EventLine) {
+        let r = self.log.event(&event);
+        self.keep(r);
+    }
+    fn reading(&mut self, reading: &Reading) {
+        let r = self.log.reading(reading);
+        self.keep(r);
+    }
+    fn tick(&mut self, tick: &LogTick) {
+        let r = self.log.tick(tick);
+        self.keep(r);
+    }
+}
+
+/// Runs `prepared` writing only its log (`format` at `path`), and returns its summary.
+pub fn run_logged(prepared: &Prepared, format: LogFormat, path: &Path) -> Result<crate::Summary, LogError> {
+    let mut sink = LogOnly { log: LogWriter::create(format, path, prepared)?, error: None };
+    let options = crate::RunOptions { trajectory: false, events: true, histograms_at_us: None, log: true };
+    let (summary, _) = crate::runner::run_into(prepared, options, &mut sink, None);
+    match sink.error {
+        Some(e) => Err(e),
+        None => sink.log.finish().map(|()| summary),
+    }
+}
+
 /// Makes `dir` a folder for a log: created if missing; refused if it is not a folder or holds
 /// anything but the files named in `own` (an earlier log's, which are then replaced).
 pub fn claim_folder(dir: &Path, own: &[&str]) -> Result<(), LogError> {
