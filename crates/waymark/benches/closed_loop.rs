@@ -25,5 +25,25 @@ fn closed_loop(c: &mut Criterion) {
     bench_run(c, "paper-obstacles run, sonars + VFH+", &Prepared::new(obstacles).expect("fixture builds"));
 }
 
-criterion_group!(benches, closed_loop);
+/// Issue #11: the same paper-obstacles loop with events kept, and with a bag written as well
+/// (`run --log`, to a temporary folder); the log may at most double the loop's time.
+fn logged_loop(c: &mut Criterion) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper-obstacles.toml");
+    let prepared = waymark::load_file(&path, &[]).expect("fixture loads");
+    let ticks = (run(&prepared, RunOptions::default()).summary.sim_time_s / 0.01).round() as u64 + 1;
+    let bag = std::env::temp_dir().join(format!("waymark-bench-bag-{}", std::process::id()));
+    let mut group = c.benchmark_group("logging");
+    group.throughput(Throughput::Elements(ticks));
+    let events = RunOptions { events: true, ..RunOptions::default() };
+    group.bench_function("paper-obstacles, events kept", |b| b.iter(|| run(&prepared, events)));
+    group.bench_function("paper-obstacles, events and a rosbag2 bag", |b| {
+        b.iter(|| {
+            waymark::log::run_logged(&prepared, waymark::log::LogFormat::Rosbag2, &bag).expect("bag written")
+        })
+    });
+    group.finish();
+    let _ = std::fs::remove_dir_all(&bag);
+}
+
+criterion_group!(benches, closed_loop, logged_loop);
 criterion_main!(benches);

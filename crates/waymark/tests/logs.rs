@@ -58,6 +58,14 @@ fn replaying_a_bag_and_a_csv_log_reproduces_the_run_byte_for_byte() {
         &["run", &obstacles(), "--out", "run2", "--log", "log.csv", "--log-format", "csv", "--quiet"],
     );
     ok(&csv);
+    // The same run gives the same bytes.
+    ok(&waymark(&dir, &["run", &obstacles(), "--out", "run3", "--log", "bag3", "--quiet"]));
+    for name in ["metadata.yaml", "waymark_0.mcap"] {
+        assert!(
+            std::fs::read(dir.join("bag").join(name)).unwrap()
+                == std::fs::read(dir.join("bag3").join(name)).unwrap()
+        );
+    }
     // The bag carries its scenario; the CSV log needs one.
     ok(&waymark(&dir, &["replay", "bag", "--out", "from-bag", "--quiet"]));
     ok(&waymark(&dir, &["replay", "log.csv", "--scenario", &obstacles(), "--out", "from-csv", "--quiet"]));

@@ -6,7 +6,7 @@ use std::fs::File;
 use std::io::{self, BufWriter, Write as _};
 use std::path::{Path, PathBuf};
 use waymark::event_line::{to_jsonl, EventLine};
-use waymark::log::{LogError, LogTick, LogWriter};
+use waymark::log::{LogTick, LogWriter};
 use waymark::outdir::OwnedDir;
 use waymark::record::TrajectoryRow;
 use waymark::runner::RunSink;
@@ -27,7 +27,6 @@ pub struct RunFiles {
     error: Option<io::Error>,
     /// The run's log (`run --log`), if asked for.
     log: Option<LogWriter>,
-    log_error: Option<LogError>,
 }
 
 fn partial(dir: &Path, name: &str) -> PathBuf {
@@ -51,7 +50,6 @@ impl RunFiles {
             kept: Vec::new(),
             error: None,
             log: None,
-            log_error: None,
         })
     }
 
@@ -61,21 +59,10 @@ impl RunFiles {
         self
     }
 
-    fn log_with(&mut self, write: impl FnOnce(&mut LogWriter) -> Result<(), LogError>) {
-        if let (Some(log), None) = (self.log.as_mut(), self.log_error.as_ref()) {
-            if let Err(e) = write(log) {
-                self.log_error = Some(e);
-            }
-        }
-    }
-
     /// Flushes both streams and moves them into place in `out` (under `sub`).
     pub fn finish(mut self, out: &mut OwnedDir, sub: &str) -> anyhow::Result<Vec<TrajectoryRow>> {
         if let Some(e) = self.error.take() {
             return Err(e.into());
-        }
-        if let Some(e) = self.log_error.take() {
-            return Err(anyhow::Error::from(e).context("cannot write the log"));
         }
         if let Some(log) = self.log.take() {
             log.finish().map_err(|e| anyhow::Error::from(e).context("cannot write the log"))?;
@@ -109,14 +96,20 @@ impl RunSink for RunFiles {
         if let Err(e) = self.events.write_all(to_jsonl(&event).as_bytes()) {
             self.error.get_or_insert(e);
         }
-        self.log_with(|log| log.event(&event));
+        if let Some(log) = self.log.as_mut() {
+            log.event(&event);
+        }
     }
 
     fn reading(&mut self, reading: &Reading) {
-        self.log_with(|log| log.reading(reading));
+        if let Some(log) = self.log.as_mut() {
+            log.reading(reading);
+        }
     }
 
     fn tick(&mut self, tick: &LogTick) {
-        self.log_with(|log| log.tick(tick));
+        if let Some(log) = self.log.as_mut() {
+            log.tick(tick);
+        }
     }
 }

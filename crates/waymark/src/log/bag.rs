@@ -36,6 +36,8 @@ pub struct BagWriter {
     sonar: ros::Range,
     radians_per_tick: f64,
     frames: Frames,
+    /// One message's CDR bytes (reused).
+    buffer: Vec<u8>,
 }
 
 fn ns(stamp_us: u64) -> u64 {
@@ -91,6 +93,7 @@ impl BagWriter {
             sonar,
             radians_per_tick,
             frames: Frames::new(prepared.route.start_pose()),
+            buffer: Vec::with_capacity(1024),
         };
         bag.write_static(prepared)?;
         Ok(bag)
@@ -102,7 +105,7 @@ impl BagWriter {
         stamp_ns: u64,
         message: &T,
     ) -> Result<(), LogError> {
-        let data = ros::encode(message)?;
+        ros::encode_into(&mut self.buffer, message)?;
         let channel = &mut self.channels[topic];
         channel.count += 1;
         self.sequence = self.sequence.wrapping_add(1);
@@ -113,7 +116,7 @@ impl BagWriter {
             log_time: stamp_ns,
             publish_time: stamp_ns,
         };
-        self.mcap.write_to_known_channel(&header, &data)?;
+        self.mcap.write_to_known_channel(&header, &self.buffer)?;
         Ok(())
     }
 

@@ -60,44 +60,32 @@ pub enum LogFormat {
     Csv,
 }
 
-/// A log being written.
-#[allow(clippy::large_enum_variant)] // one a run: the CSV writer's buffer is not worth a box
-pub enum LogWriter {
+/// A log of one format, written on the thread that owns it.
+enum FormatWriter {
     Bag(Box<bag::BagWriter>),
-    Csv(csv_log::CsvLogWriter),
+    Csv(Box<csv_log::CsvLogWriter>),
 }
 
-impl LogWriter {
-    /// Starts a log of `format` at `path`.
-    pub fn create(format: LogFormat, path: &Path, prepared: &Prepared) -> Result<Self, LogError> {
-        Ok(match format {
-            LogFormat::Rosbag2 => Self::Bag(Box::new(bag::BagWriter::create(path, prepared)?)),
-            LogFormat::Csv => Self::Csv(csv_log::CsvLogWriter::create(path)?),
-        })
-    }
+/// One thing to log, handed to the writer thread.
+enum Item {
+    Reading(Reading),
+    Tick(LogTick),
+    Event(EventLine),
+}
 
-    pub fn reading(&mut self, reading: &Reading) -> Result<(), LogError> {
-        match self {
-            Self::Bag(b) => b.reading(reading),
-            Self::Csv(c) => c.reading(reading),
+impl FormatWriter {
+    fn write(&mut self, item: &Item) -> Result<(), LogError> {
+        match (self, item) {
+            (Self::Bag(b), Item::Reading(r)) => b.reading(r),
+            (Self::Bag(b), Item::Tick(t)) => b.tick(t),
+            (Self::Bag(b), Item::Event(e)) => b.event(e),
+            (Self::Csv(c), Item::Reading(r)) => c.reading(r),
+            (Self::Csv(c), Item::Tick(t)) => c.tick(t),
+            (Self::Csv(_), Item::Event(_)) => Ok(()),
         }
     }
 
-    pub fn tick(&mut self, tick: &LogTick) -> Result<(), LogError> {
-        match self {
-            Self::Bag(b) => b.tick(tick),
-            Self::Csv(c) => c.tick(tick),
-        }
-    }
-
-    pub fn event(&mut self, event: &EventLine) -> Result<(), LogError> {
-        match self {
-            Self::Bag(b) => b.event(event),
-            Self::Csv(_) => Ok(()),
-        }
-    }
-
-    pub fn finish(self) -> Result<(), LogError> {
+    fn finish(self) -> Result<(), LogError> {
         match self {
             Self::Bag(b) => b.finish(),
             Self::Csv(c) => c.finish(),
@@ -105,45 +93,105 @@ impl LogWriter {
     }
 }
 
+/// Items handed over at a time, and batches in flight at most (memory stays bounded: the run
+/// waits for the writer rather than queue without end).
+const BATCH: usize = 512;
+const BATCHES_IN_FLIGHT: usize = 64;
+
+/// A log being written: the run hands its items over in batches, and one thread of its own
+/// encodes and writes them in order (so the bytes are the same as written inline), the way
+/// rosbag2's recorder keeps writing off the robot's control loop.
+pub struct LogWriter {
+    batch: Vec<Item>,
+    sender: Option<std::sync::mpsc::SyncSender<Vec<Item>>>,
+    worker: Option<std::thread::JoinHandle<Result<(), LogError>>>,
+}
+
+impl LogWriter {
+    /// Starts a log of `format` at `path` (the file or folder is claimed before this returns).
+    pub fn create(format: LogFormat, path: &Path, prepared: &Prepared) -> Result<Self, LogError> {
+        let mut writer = match format {
+            LogFormat::Rosbag2 => FormatWriter::Bag(Box::new(bag::BagWriter::create(path, prepared)?)),
+            LogFormat::Csv => FormatWriter::Csv(Box::new(csv_log::CsvLogWriter::create(path)?)),
+        };
+        let (sender, receiver) = std::sync::mpsc::sync_channel::<Vec<Item>>(BATCHES_IN_FLIGHT);
+        let worker = std::thread::Builder::new()
+            .name("waymark-log".into())
+            .spawn(move || {
+                for batch in receiver {
+                    for item in &batch {
+                        writer.write(item)?;
+                    }
+                }
+                writer.finish()
+            })
+            .map_err(|e| LogError::Io { path: path.to_path_buf(), error: e })?;
+        Ok(Self { batch: Vec::with_capacity(BATCH), sender: Some(sender), worker: Some(worker) })
+    }
+
+    fn push(&mut self, item: Item) {
+        self.batch.push(item);
+        if self.batch.len() >= BATCH {
+            self.hand_over();
+        }
+    }
+
+    fn hand_over(&mut self) {
+        let batch = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH));
+        // A writer that failed has stopped listening; its error comes out of `finish`.
+        if self.sender.as_ref().is_some_and(|s| s.send(batch).is_err()) {
+            self.sender = None;
+        }
+    }
+
+    pub fn reading(&mut self, reading: &Reading) {
+        self.push(Item::Reading(*reading));
+    }
+
+    pub fn tick(&mut self, tick: &LogTick) {
+        self.push(Item::Tick(*tick));
+    }
+
+    pub fn event(&mut self, event: &EventLine) {
+        self.push(Item::Event(event.clone()));
+    }
+
+    /// Hands over what is left, waits for the writer, and reports its first error.
+    pub fn finish(mut self) -> Result<(), LogError> {
+        self.hand_over();
+        self.sender = None;
+        match self.worker.take().map(|w| w.join()) {
+            Some(Ok(result)) => result,
+            Some(Err(_)) => Err(LogError::Refused("the log writer stopped unexpectedly".into())),
+            None => Ok(()),
+        }
+    }
+}
+
 /// Hands a run's readings, ticks and events to a log, and nothing else.
 struct LogOnly {
     log: LogWriter,
-    error: Option<LogError>,
-}
-
-impl LogOnly {
-    fn keep(&mut self, result: Result<(), LogError>) {
-        if let (Err(e), None) = (result, &self.error) {
-            self.error = Some(e);
-        }
-    }
 }
 
 impl crate::runner::RunSink for LogOnly {
     fn row(&mut self, _row: &crate::record::TrajectoryRow) {}
     fn event(&mut self, event: EventLine) {
-        let r = self.log.event(&event);
-        self.keep(r);
+        self.log.event(&event);
     }
     fn reading(&mut self, reading: &Reading) {
-        let r = self.log.reading(reading);
-        self.keep(r);
+        self.log.reading(reading);
     }
     fn tick(&mut self, tick: &LogTick) {
-        let r = self.log.tick(tick);
-        self.keep(r);
+        self.log.tick(tick);
     }
 }
 
 /// Runs `prepared` writing only its log (`format` at `path`), and returns its summary.
 pub fn run_logged(prepared: &Prepared, format: LogFormat, path: &Path) -> Result<crate::Summary, LogError> {
-    let mut sink = LogOnly { log: LogWriter::create(format, path, prepared)?, error: None };
+    let mut sink = LogOnly { log: LogWriter::create(format, path, prepared)? };
     let options = crate::RunOptions { trajectory: false, events: true, histograms_at_us: None, log: true };
     let (summary, _) = crate::runner::run_into(prepared, options, &mut sink, None);
-    match sink.error {
-        Some(e) => Err(e),
-        None => sink.log.finish().map(|()| summary),
-    }
+    sink.log.finish().map(|()| summary)
 }
 
 /// Makes `dir` a folder for a log: created if missing; refused if it is not a folder or holds

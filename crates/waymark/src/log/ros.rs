@@ -311,7 +311,15 @@ pub mod level {
 
 /// CDR bytes of a message (with its 4-byte encapsulation header).
 pub fn encode<T: Serialize>(message: &T) -> Result<Vec<u8>, cdr::Error> {
-    cdr::serialize::<_, _, cdr::CdrLe>(message, cdr::Infinite)
+    let mut out = Vec::new();
+    encode_into(&mut out, message)?;
+    Ok(out)
+}
+
+/// CDR bytes of a message into `out` (cleared first), so that one buffer serves every message.
+pub fn encode_into<T: Serialize>(out: &mut Vec<u8>, message: &T) -> Result<(), cdr::Error> {
+    out.clear();
+    cdr::serialize_into::<_, _, _, cdr::CdrLe>(out, message, cdr::Infinite)
 }
 
 /// A message from CDR bytes, or why not.
