@@ -157,3 +157,31 @@ fn a_sweep_logs_its_worst_runs() {
     }
     assert!(!dir.join(format!("sweep/logs/seed-{}", sweep["worst"][2]["seed"])).exists());
 }
+
+#[test]
+fn the_foxglove_layout_reads_only_topics_the_bag_has() {
+    let text = std::fs::read_to_string(root().join("docs/foxglove-layout.json")).unwrap();
+    let layout: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let topics: Vec<String> = waymark::log::topics::all(12).into_iter().map(|t| t.name).collect();
+    let mut referenced = Vec::new();
+    fn walk(v: &serde_json::Value, key: &str, out: &mut Vec<String>) {
+        match v {
+            serde_json::Value::Object(m) => m.iter().for_each(|(k, v)| {
+                if k.starts_with('/') {
+                    out.push(k.clone());
+                }
+                walk(v, k, out)
+            }),
+            serde_json::Value::Array(a) => a.iter().for_each(|v| walk(v, key, out)),
+            serde_json::Value::String(s) if (key == "value" || key == "topicToRender") => {
+                out.push(s.split('.').next().unwrap().to_string())
+            }
+            _ => {}
+        }
+    }
+    walk(&layout, "", &mut referenced);
+    assert!(referenced.len() > 10);
+    for t in referenced {
+        assert!(topics.contains(&t), "the layout reads {t}, which no bag has");
+    }
+}
