@@ -185,3 +185,27 @@ fn the_foxglove_layout_reads_only_topics_the_bag_has() {
         assert!(topics.contains(&t), "the layout reads {t}, which no bag has");
     }
 }
+
+#[test]
+fn trajectory_time_is_exact_at_any_control_period() {
+    let overrides = [
+        waymark::Override { key: "dt_s".into(), value: "0.0005".into() },
+        waymark::Override { key: "max_time_s".into(), value: "0.05".into() },
+        waymark::Override { key: "estimator.start_standstill_s".into(), value: "0.05".into() },
+    ];
+    let prepared = waymark::load_file(&root().join("scenarios/paper-lab.toml"), &overrides).unwrap();
+    let options = waymark::RunOptions { trajectory: true, ..waymark::RunOptions::default() };
+    let csv = waymark::output::trajectory_csv(&waymark::run(&prepared, options).trajectory);
+    let mut reader = csv::Reader::from_reader(csv.as_bytes());
+    let header = reader.headers().unwrap().clone();
+    assert_eq!(header.iter().take(3).collect::<Vec<_>>(), ["t_s", "t_us", "mode"]);
+    let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+    assert_eq!(rows.len(), 101);
+    for (k, r) in rows.iter().enumerate() {
+        // Row k is at k·500 µs: its t_s reads back as exactly that decimal.
+        assert_eq!(r[1].parse::<u64>().unwrap(), 500 * k as u64);
+        assert_eq!(r[0].parse::<f64>().unwrap(), (500 * k) as f64 / 1e6, "row {k}: {}", &r[0]);
+        assert_eq!(&r[2], if k < 100 { "calibrating" } else { "tracking" }, "row {k}");
+    }
+    assert_eq!(&rows[1][0], "0.0005");
+}
