@@ -116,7 +116,7 @@ pub struct Crossing {
 impl Crossing {
     /// When the bar's centre line passed over the magnet.
     pub fn mid_stamp(&self) -> Stamp {
-        self.first_stamp + (self.last_stamp - self.first_stamp) / 2
+        self.first_stamp + self.last_stamp.saturating_sub(self.first_stamp) / 2
     }
 }
 
@@ -171,11 +171,13 @@ impl CrossingDetector {
                     patterns: 0,
                     garbled: 0,
                 });
-                crossing.last_stamp = stamp;
-                crossing.patterns += 1;
+                // A pattern stamped before the crossing's last one (out of order) never moves
+                // its end back: the crossing's stamps stay in order.
+                crossing.last_stamp = crossing.last_stamp.max(stamp);
+                crossing.patterns = crossing.patterns.saturating_add(1);
                 match offset {
                     Ok(d) => self.offset_sum_m += d,
-                    Err(_) => crossing.garbled += 1,
+                    Err(_) => crossing.garbled = crossing.garbled.saturating_add(1),
                 }
                 if entered {
                     CrossingStep::Entered

@@ -7,6 +7,7 @@
 //! Only this crate sees both sides.
 
 pub mod event_line;
+pub mod fuzz;
 pub mod log;
 pub mod metrics;
 pub mod outdir;

@@ -19,7 +19,8 @@ use crate::geometry::{Point, Pose};
 fn floor_to_i32(x: f64) -> i32 {
     let truncated = x as i32;
     if (truncated as f64) > x {
-        truncated - 1
+        // Saturating: far beyond i32 (a position of ±2·10⁹ cells) stays at the end of the range.
+        truncated.saturating_sub(1)
     } else {
         truncated
     }

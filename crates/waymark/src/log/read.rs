@@ -143,7 +143,41 @@ fn stamp_of(header: &ros::Header, log_time_ns: u64) -> Stamp {
 }
 
 /// Reads an MCAP file's messages on the known topics; the others are skipped.
+///
+/// The `mcap` crate's reader can panic on a malformed file (an arithmetic overflow on a record
+/// length near 2⁶⁴, found by the `log_reader` fuzz target); it runs behind a guard that turns
+/// such a panic into a clean error, without printing the panic.
 pub fn read_mcap(bytes: &[u8], path: &Path) -> Result<Recording, LogError> {
+    quiet_panics::guard(|| read_mcap_unguarded(bytes, path))
+        .unwrap_or_else(|| Err(refused(path, "a well-formed MCAP file (its reader failed on this one)")))
+}
+
+/// Runs a closure, turning its panic into `None` without the panic message on stderr.
+mod quiet_panics {
+    use std::cell::Cell;
+
+    thread_local! {
+        static QUIET: Cell<bool> = const { Cell::new(false) };
+    }
+
+    pub fn guard<T>(f: impl FnOnce() -> T) -> Option<T> {
+        static HOOK: std::sync::Once = std::sync::Once::new();
+        HOOK.call_once(|| {
+            let previous = std::panic::take_hook();
+            std::panic::set_hook(Box::new(move |info| {
+                if !QUIET.with(Cell::get) {
+                    previous(info);
+                }
+            }));
+        });
+        QUIET.with(|q| q.set(true));
+        let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).ok();
+        QUIET.with(|q| q.set(false));
+        result
+    }
+}
+
+fn read_mcap_unguarded(bytes: &[u8], path: &Path) -> Result<Recording, LogError> {
     let mut rec = Recording {
         format: LogFormat::Rosbag2,
         received: Vec::new(),
