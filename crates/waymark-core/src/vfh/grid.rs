@@ -26,6 +26,10 @@ fn floor_to_i32(x: f64) -> i32 {
     }
 }
 
+/// The largest world cell index either way: 2²⁹ cells (54,000 km at 0.1 m), far beyond any
+/// route, and small enough that index arithmetic stays inside i32.
+pub const MAX_CELL_INDEX: i32 = 1 << 29;
+
 /// The largest grid side, in cells.
 pub const MAX_GRID_CELLS: usize = 129;
 
@@ -86,9 +90,11 @@ impl HistogramGrid {
         self.centre
     }
 
-    /// The world cell holding `p`.
+    /// The world cell holding `p`, its indices clamped to ±[`MAX_CELL_INDEX`] (so that the
+    /// grid's sums and differences of indices never overflow, whatever the estimate).
     pub fn cell_of(&self, p: Point) -> (i32, i32) {
-        (floor_to_i32(p.x_m / self.cell_m), floor_to_i32(p.y_m / self.cell_m))
+        let clamp = |k: i32| k.clamp(-MAX_CELL_INDEX, MAX_CELL_INDEX);
+        (clamp(floor_to_i32(p.x_m / self.cell_m)), clamp(floor_to_i32(p.y_m / self.cell_m)))
     }
 
     /// The centre of world cell (i, j).

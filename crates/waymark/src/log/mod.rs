@@ -4,6 +4,7 @@
 //! navigator received; [`replay`] runs them through it.
 
 pub mod bag;
+pub mod cdr_read;
 pub mod csv_log;
 pub mod frames;
 mod metadata;

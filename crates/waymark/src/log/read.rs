@@ -3,6 +3,7 @@
 //! make it panic, and what it keeps is bounded by the file's size.
 
 use super::csv_log::{CsvLogRow, Kind};
+use super::cdr_read;
 use super::ros::{self, JointState};
 use super::{topics, LogError, LogFormat};
 use std::path::{Path, PathBuf};
@@ -189,10 +190,10 @@ fn read_mcap_unguarded(bytes: &[u8], path: &Path) -> Result<Recording, LogError>
         let m = message?;
         let (topic, t) = (m.channel.topic.as_str(), m.log_time);
         let schema = m.channel.schema.as_ref().map_or("", |s| s.name.as_str());
-        let bad = |e: cdr::Error| refused(path, &format!("a {schema} message on {topic} at {t} ns ({e})"));
+        let bad = |e: super::cdr_read::DecodeError| refused(path, &format!("a {schema} message on {topic} at {t} ns ({e})"));
         match schema {
             "sensor_msgs/msg/JointState" => {
-                let js: JointState = ros::decode(&m.data).map_err(bad)?;
+                let js = cdr_read::joint_state(&m.data).map_err(bad)?;
                 rec.received.push(wheel_angles(&js, t).ok_or_else(|| {
                     refused(
                         path,
@@ -205,17 +206,17 @@ fn read_mcap_unguarded(bytes: &[u8], path: &Path) -> Result<Recording, LogError>
                 })?);
             }
             "sensor_msgs/msg/Imu" => {
-                let imu: ros::Imu = ros::decode(&m.data).map_err(bad)?;
+                let imu = cdr_read::imu(&m.data).map_err(bad)?;
                 let reading =
                     Reading::Gyro { stamp: stamp_of(&imu.header, t), yaw_rate_radps: imu.angular_velocity.z };
                 rec.received.push(Recorded::Reading(reading));
             }
             "std_msgs/msg/UInt32" if topic == "/hall_bar" => {
-                let p: ros::UInt32 = ros::decode(&m.data).map_err(bad)?;
+                let p = cdr_read::uint32(&m.data).map_err(bad)?;
                 rec.received.push(Recorded::Reading(Reading::HallBar { stamp: us(t), pattern: p.data }));
             }
             "sensor_msgs/msg/Range" => {
-                let r: ros::Range = ros::decode(&m.data).map_err(bad)?;
+                let r = cdr_read::range(&m.data).map_err(bad)?;
                 let sensor = topics::sonar_index(&r.header.frame_id).or_else(|| topics::sonar_index(topic));
                 let sensor = sensor
                     .ok_or_else(|| refused(path, &format!("a Range on {topic} from a sonar_NN frame")))?;
@@ -224,7 +225,7 @@ fn read_mcap_unguarded(bytes: &[u8], path: &Path) -> Result<Recording, LogError>
                 rec.received.push(Recorded::Reading(reading));
             }
             "geometry_msgs/msg/TwistStamped" if topic == "/cmd_vel" => {
-                let c: ros::TwistStamped = ros::decode(&m.data).map_err(bad)?;
+                let c = cdr_read::twist_stamped(&m.data).map_err(bad)?;
                 let stamp = stamp_of(&c.header, t);
                 rec.commands.push(CommandSample {
                     stamp,
@@ -233,7 +234,7 @@ fn read_mcap_unguarded(bytes: &[u8], path: &Path) -> Result<Recording, LogError>
                 });
             }
             "nav_msgs/msg/Odometry" if topic == "/ground_truth/odom" => {
-                let o: ros::Odometry = ros::decode(&m.data).map_err(bad)?;
+                let o = cdr_read::odometry(&m.data).map_err(bad)?;
                 let p = o.pose.pose;
                 let pose = Pose::new(p.position.x, p.position.y, p.orientation.to_yaw());
                 let (v_mps, omega_radps) = (o.pose_twist().0, o.pose_twist().1);
