@@ -95,7 +95,11 @@ fn logs_that_cannot_be_read_are_bad_input() {
     std::fs::write(dir.join("junk.csv"), "stamp_us,kind\nnot a number,gyro\n").unwrap();
     std::fs::write(dir.join("junk.mcap"), b"\x89MCAP0\r\n garbage").unwrap();
     std::fs::create_dir_all(dir.join("empty-bag")).unwrap();
-    for log in ["junk.csv", "junk.mcap", "empty-bag", "missing"] {
+    // Two readings 30,000 years apart: refused, not replayed for 10^17 control periods.
+    let far = "stamp_us,kind,sensor,left_ticks,right_ticks,yaw_rate_radps,pattern,range_m,x_m,y_m,heading_rad,v_mps,omega_radps\n\
+               0,gyro,,,,0.0,,,,,,,\n1000000000000000000,gyro,,,,0.0,,,,,,,\n";
+    std::fs::write(dir.join("far.csv"), far).unwrap();
+    for log in ["junk.csv", "junk.mcap", "empty-bag", "missing", "far.csv"] {
         let out = waymark(&dir, &["replay", log, "--scenario", &obstacles(), "--out", "o"]);
         assert_eq!(out.status.code(), Some(2), "{log}: {}", String::from_utf8_lossy(&out.stderr));
         assert!(String::from_utf8_lossy(&out.stderr).contains(log), "{log}: the message names the log");

@@ -59,11 +59,21 @@ pub fn replay(args: ReplayArgs, print: Printer) -> Result<(), Failure> {
         return Err(bad(format!("{}: a log with readings (it holds none)", args.log.display())));
     }
     let prepared = scenario_of(&args, &rec)?;
+    let span = rec.last_stamp().unwrap_or(0) - rec.first_stamp().unwrap_or(0);
+    let ticks = span / prepared.dt_us.max(1) + 1;
+    if ticks as f64 > waymark::scenario::bounds::MAX_TICKS {
+        return Err(bad(format!(
+            "{}: a log of at most {:e} control periods ({} s of dt_s), this one spans {:.1} s",
+            args.log.display(),
+            waymark::scenario::bounds::MAX_TICKS,
+            prepared.scenario.dt_s,
+            span as f64 * 1e-6
+        )));
+    }
     let dir = super::out_dir(&args.out, &prepared, "replay");
     let mut out = own(&dir)?;
-    let span = rec.last_stamp().unwrap_or(0) - rec.first_stamp().unwrap_or(0);
-    let mut files = RunFiles::create(&dir, span / prepared.dt_us.max(1) + 1)
-        .with_context(|| format!("cannot write in {}", dir.display()))?;
+    let mut files =
+        RunFiles::create(&dir, ticks).with_context(|| format!("cannot write in {}", dir.display()))?;
     let commands_partial = dir.join(".commands.csv.partial");
     let file = std::fs::File::create(&commands_partial)
         .with_context(|| format!("cannot write {}", commands_partial.display()))?;

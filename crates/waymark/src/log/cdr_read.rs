@@ -36,7 +36,9 @@ impl<'a> Cursor<'a> {
 
     fn bytes(&mut self, n: usize) -> Result<&'a [u8]> {
         let end = self.pos.checked_add(n).filter(|&e| e <= self.payload.len());
-        let end = end.ok_or_else(|| DecodeError(format!("{n} more bytes at offset {} (the message ends)", self.pos)))?;
+        let end = end.ok_or_else(|| {
+            DecodeError(format!("{n} more bytes at offset {} (the message ends)", self.pos))
+        })?;
         let out = &self.payload[self.pos..end];
         self.pos = end;
         Ok(out)
@@ -210,11 +212,25 @@ mod tests {
             effort: vec![0.5],
         };
         assert_eq!(joint_state(&encode(&js).unwrap()).unwrap(), js);
-        let r = Range { header: header("sonar_03"), radiation_type: 0, field_of_view: 0.4, min_range: 0.02, max_range: 4.0, range: f32::INFINITY, };
+        let r = Range {
+            header: header("sonar_03"),
+            radiation_type: 0,
+            field_of_view: 0.4,
+            min_range: 0.02,
+            max_range: 4.0,
+            range: f32::INFINITY,
+        };
         assert_eq!(range(&encode(&r).unwrap()).unwrap(), r);
-        let t = TwistStamped { header: header("base_link"), twist: Twist { linear: Vector3 { x: 0.2, y: 0.0, z: 0.0 }, angular: Vector3 { x: 0.0, y: 0.0, z: -0.1 } } };
+        let t = TwistStamped {
+            header: header("base_link"),
+            twist: Twist {
+                linear: Vector3 { x: 0.2, y: 0.0, z: 0.0 },
+                angular: Vector3 { x: 0.0, y: 0.0, z: -0.1 },
+            },
+        };
         assert_eq!(twist_stamped(&encode(&t).unwrap()).unwrap(), t);
-        let o = Odometry { header: header("map"), child_frame_id: "ground_truth".into(), ..Odometry::default() };
+        let o =
+            Odometry { header: header("map"), child_frame_id: "ground_truth".into(), ..Odometry::default() };
         assert_eq!(odometry(&encode(&o).unwrap()).unwrap(), o);
         let i = Imu { header: header(""), orientation_covariance: [-1.0; 9], ..Imu::default() };
         assert_eq!(imu(&encode(&i).unwrap()).unwrap(), i);

@@ -2,8 +2,8 @@
 //! the CSV log. Bytes in, a [`Recording`] or a clean [`LogError`] out; nothing a file holds can
 //! make it panic, and what it keeps is bounded by the file's size.
 
-use super::csv_log::{CsvLogRow, Kind};
 use super::cdr_read;
+use super::csv_log::{CsvLogRow, Kind};
 use super::ros::{self, JointState};
 use super::{topics, LogError, LogFormat};
 use std::path::{Path, PathBuf};
@@ -190,7 +190,9 @@ fn read_mcap_unguarded(bytes: &[u8], path: &Path) -> Result<Recording, LogError>
         let m = message?;
         let (topic, t) = (m.channel.topic.as_str(), m.log_time);
         let schema = m.channel.schema.as_ref().map_or("", |s| s.name.as_str());
-        let bad = |e: super::cdr_read::DecodeError| refused(path, &format!("a {schema} message on {topic} at {t} ns ({e})"));
+        let bad = |e: super::cdr_read::DecodeError| {
+            refused(path, &format!("a {schema} message on {topic} at {t} ns ({e})"))
+        };
         match schema {
             "sensor_msgs/msg/JointState" => {
                 let js = cdr_read::joint_state(&m.data).map_err(bad)?;
