@@ -31,6 +31,9 @@ pub enum DropReason {
     NotUsedInMode,
     /// A range reading from a sensor index beyond the configured count.
     UnknownSensor,
+    /// A value beyond what the sensor can report (a gyro rate past its full scale, encoder
+    /// counts implying a wheel speed far past the drive's limit).
+    OutOfRange,
 }
 
 /// Why a magnet crossing was not used.

@@ -83,6 +83,13 @@ pub struct EstimatorConfig {
     pub zero_velocity_bias: bool,
     /// Mapped magnets further than this from the crossing's estimated position are not scored, m.
     pub magnet_search_radius_m: f64,
+    /// A gyro reading beyond ± this is out of range and dropped, rad/s (a MEMS gyro's full
+    /// scale is at most 2000 °/s; a value beyond it is a fault, not a turn).
+    pub gyro_range_radps: f64,
+    /// An encoder interval whose travel implies a wheel speed beyond this multiple of the
+    /// drive's wheel-speed limit (plus two counts) is out of range and dropped: a glitch or a
+    /// reset counter, not motion.
+    pub encoder_speed_limit_ratio: f64,
 }
 
 impl Default for EstimatorConfig {
@@ -104,6 +111,8 @@ impl Default for EstimatorConfig {
             heading_fix_max_turn_rad: 3f64.to_radians(),
             zero_velocity_bias: true,
             magnet_search_radius_m: 1.0,
+            gyro_range_radps: 2000f64.to_radians(),
+            encoder_speed_limit_ratio: 3.0,
         }
     }
 }

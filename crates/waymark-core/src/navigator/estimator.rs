@@ -76,6 +76,7 @@ pub struct Estimator<'a> {
     pub(super) crossing: super::magnets::CrossingTrack,
     process: ProcessNoise,
     wheel_base_m: f64,
+    max_wheel_speed_mps: f64,
     travel_per_count_m: f64,
     last_encoders: Option<EncoderSample>,
     last_gyro: Option<Stamp>,
@@ -110,6 +111,7 @@ impl<'a> Estimator<'a> {
                 gyro_bias_walk_radps_per_sqrt_s: e.gyro_bias_walk_radps_per_sqrt_s,
             },
             wheel_base_m: config.drive.wheel_base_m,
+            max_wheel_speed_mps: config.drive.max_wheel_speed_mps,
             travel_per_count_m,
             last_encoders: None,
             last_gyro: None,
@@ -170,6 +172,8 @@ impl<'a> Estimator<'a> {
             return;
         } else if !rate.is_finite() {
             DropReason::NonFinite
+        } else if rate.abs() > self.config.gyro_range_radps {
+            DropReason::OutOfRange
         } else if self.last_gyro.is_some_and(|last| stamp < last) {
             DropReason::OutOfOrder
         } else {
@@ -195,11 +199,21 @@ impl<'a> Estimator<'a> {
             let reason = DropReason::OutOfOrder;
             return events.emit(stamp, Event::ReadingDropped { sensor: Sensor::Encoders, reason });
         }
-        self.last_encoders = Some(sample);
         let dt_s = crate::seconds_between(last.stamp, stamp);
         let per_count = self.travel_per_count_m;
         let left_m = left.wrapping_sub(last.left_ticks) as f64 * per_count;
         let right_m = right.wrapping_sub(last.right_ticks) as f64 * per_count;
+        // Beyond this the counts are a glitch or a reset, not motion: dropped, and the interval
+        // stays open from the last plausible reading (a counter that truly jumped leaves the
+        // encoders stale, and the robot stops saying so).
+        let plausible_m =
+            self.config.encoder_speed_limit_ratio * self.max_wheel_speed_mps * dt_s + 2.0 * per_count;
+        if left_m.abs() > plausible_m || right_m.abs() > plausible_m {
+            self.counters.dropped_encoders += 1;
+            let reason = DropReason::OutOfRange;
+            return events.emit(stamp, Event::ReadingDropped { sensor: Sensor::Encoders, reason });
+        }
+        self.last_encoders = Some(sample);
         self.speed_mps = 0.5 * (left_m + right_m) / dt_s;
         let window = core::mem::take(&mut self.gyro);
         let moved = left != last.left_ticks || right != last.right_ticks;

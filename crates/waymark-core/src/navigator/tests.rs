@@ -85,6 +85,34 @@ fn a_nan_gyro_reading_is_dropped_and_changes_nothing() {
 }
 
 #[test]
+fn readings_beyond_what_the_sensors_can_report_are_dropped() {
+    // Found by the navigator fuzz target: counts of 9e18 and a gyro rate of 1e306 rad/s drove
+    // the estimate to infinity.
+    let (route, profile) = straight();
+    let c = config(EstimatorMode::EncoderImu);
+    let mut nav = Navigator::new(c, &route, profile, &[]);
+    let mut log = Log::default();
+    nav.handle(Reading::Encoders { stamp: 0, left_ticks: 0, right_ticks: 0 }, &mut log);
+    let before = *nav.estimate();
+    nav.handle(Reading::Gyro { stamp: 5_000, yaw_rate_radps: 1e306 }, &mut log);
+    // 10 ms at 3× the 1 m/s limit is 30 mm, plus two counts of 0.115 mm (0.15 m wheel, 4096
+    // counts a turn): 262 counts are plausible, 264 are not.
+    let per = c.travel_per_tick_m();
+    let limit = (c.estimator.encoder_speed_limit_ratio * 1.0 * 0.01 + 2.0 * per) / per;
+    let over = limit.ceil() as i64 + 1;
+    nav.handle(Reading::Encoders { stamp: 10_000, left_ticks: over, right_ticks: 0 }, &mut log);
+    assert_eq!(*nav.estimate(), before);
+    let out_of_range =
+        |s: Sensor| log.any(|e| *e == Event::ReadingDropped { sensor: s, reason: DropReason::OutOfRange });
+    assert!(out_of_range(Sensor::Gyro) && out_of_range(Sensor::Encoders));
+    nav.handle(
+        Reading::Encoders { stamp: 10_000, left_ticks: limit.floor() as i64 - 1, right_ticks: 0 },
+        &mut log,
+    );
+    assert_ne!(nav.estimate().pose(), before.pose(), "a plausible interval is used");
+}
+
+#[test]
 fn stale_encoders_stop_the_robot_and_say_why() {
     let (route, profile) = straight();
     let mut nav = Navigator::new(config(EstimatorMode::Encoder), &route, profile, &[]);
