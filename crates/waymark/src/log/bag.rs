@@ -63,7 +63,7 @@ impl BagWriter {
         for topic in topics::all(prepared.sonar.angles_rad.len()) {
             let schema = ros::schema(topic.ty);
             let schema_id = mcap.add_schema(topic.ty, "ros2msg", schema.as_bytes())?;
-            let metadata = BTreeMap::from([("offered_qos_profiles".to_string(), topic.qos().to_string())]);
+            let metadata = BTreeMap::from([("offered_qos_profiles".to_string(), topic.qos())]);
             let id = mcap.add_channel(schema_id, &topic.name, "cdr", &metadata)?;
             channels.push(Channel { topic, id, count: 0 });
         }

@@ -18,19 +18,16 @@ impl Topic {
         Self { name: name.to_string(), ty }
     }
 
-    /// rosbag2's `offered_qos_profiles`: `/tf_static` is latched (transient local), the rest
-    /// volatile; all reliable, keep last.
-    pub fn qos(&self) -> &'static str {
-        if self.name == "/tf_static" {
-            QOS_LATCHED
-        } else {
-            QOS_VOLATILE
-        }
+    /// rosbag2's `offered_qos_profiles`: `/tf_static` is latched (durability 1, transient
+    /// local), the rest volatile (2); all reliable, keep last, no deadline or lifespan.
+    pub fn qos(&self) -> String {
+        let durability = if self.name == "/tf_static" { 1 } else { 2 };
+        let forever = "\n    sec: 9223372036\n    nsec: 854775807";
+        format!(
+            "- history: 3\n  depth: 0\n  reliability: 1\n  durability: {durability}\n  deadline:{forever}\n  lifespan:{forever}\n  liveliness: 1\n  liveliness_lease_duration:{forever}\n  avoid_ros_namespace_conventions: false"
+        )
     }
 }
-
-const QOS_VOLATILE: &str = "- history: 3\n  depth: 0\n  reliability: 1\n  durability: 2\n  deadline:\n    sec: 9223372036\n    nsec: 854775807\n  lifespan:\n    sec: 9223372036\n    nsec: 854775807\n  liveliness: 1\n  liveliness_lease_duration:\n    sec: 9223372036\n    nsec: 854775807\n  avoid_ros_namespace_conventions: false";
-const QOS_LATCHED: &str = "- history: 3\n  depth: 0\n  reliability: 1\n  durability: 1\n  deadline:\n    sec: 9223372036\n    nsec: 854775807\n  lifespan:\n    sec: 9223372036\n    nsec: 854775807\n  liveliness: 1\n  liveliness_lease_duration:\n    sec: 9223372036\n    nsec: 854775807\n  avoid_ros_namespace_conventions: false";
 
 pub const JOINT_STATES: usize = 0;
 pub const IMU: usize = 1;
