@@ -213,3 +213,32 @@ fn trajectory_time_is_exact_at_any_control_period() {
     }
     assert_eq!(&rows[1][0], "0.0005");
 }
+
+#[test]
+fn the_attached_scenario_is_the_one_that_ran() {
+    // --estimator, --seed and --set reach the attachment, so the replay needs nothing else.
+    let dir = fresh("attached");
+    let args = [
+        "run",
+        "--estimator",
+        "encoder",
+        "--seed",
+        "7",
+        "--set",
+        "controller.k1=2.0",
+        "--out",
+        "run",
+        "--log",
+        "bag",
+        "--quiet",
+    ];
+    ok(&waymark(&dir, &args));
+    ok(&waymark(&dir, &["replay", "bag", "--out", "replay", "--quiet"]));
+    assert_eq!(
+        columns(&dir.join("replay/trajectory.csv"), ESTIMATE),
+        columns(&dir.join("run/trajectory.csv"), ESTIMATE)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("replay/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["estimator"], "encoder");
+}
