@@ -143,7 +143,8 @@ fn navigator_config(s: &Scenario, mode: EstimatorMode) -> NavigatorConfig {
             heading_fix_max_turn_rad: deg_to_rad(e.heading_fix_max_turn_deg),
             zero_velocity_bias: e.zero_velocity_bias,
             magnet_search_radius_m: e.magnet_search_radius_m,
-            ..EstimatorConfig::default()
+            gyro_range_radps: deg_to_rad(e.gyro_range_dps),
+            encoder_speed_limit_ratio: e.encoder_speed_limit_ratio,
         },
         controller: ControllerConfig {
             gains: TrackerGains { k1_per_s: c.k1, k2_per_m2: c.k2, k3_per_s: c.k3 },

@@ -88,6 +88,8 @@ impl Default for EstimatorSpec {
             heading_gate_chi2: e.heading_gate_chi2,
             heading_fix_max_turn_deg: degrees(e.heading_fix_max_turn_rad),
             magnet_search_radius_m: e.magnet_search_radius_m,
+            gyro_range_dps: degrees(e.gyro_range_radps),
+            encoder_speed_limit_ratio: e.encoder_speed_limit_ratio,
             zero_velocity_bias: e.zero_velocity_bias,
             goal_tolerance_m: c.controller.goal_tolerance_m,
             encoder_stale_after_s: seconds(c.encoder_stale_after_us),

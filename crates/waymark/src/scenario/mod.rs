@@ -229,6 +229,11 @@ pub struct EstimatorSpec {
     pub heading_gate_chi2: f64,
     pub heading_fix_max_turn_deg: f64,
     pub magnet_search_radius_m: f64,
+    /// A gyro reading beyond ± this is out of range and dropped, °/s.
+    pub gyro_range_dps: f64,
+    /// An encoder interval implying more than this multiple of the wheel-speed limit is out of
+    /// range and dropped.
+    pub encoder_speed_limit_ratio: f64,
     pub zero_velocity_bias: bool,
     pub goal_tolerance_m: f64,
     pub encoder_stale_after_s: f64,
