@@ -129,6 +129,21 @@ fn set_overrides_are_checked_like_the_file() {
 }
 
 #[test]
+fn plausibility_limits_below_the_robots_own_are_refused() {
+    // The paper's robot turns at 120 °/s and drives at its speed limit: a gyro range or an
+    // encoder limit below that would drop the readings of its normal motion.
+    let set = |k: &str, v: &str| waymark::Override { key: k.into(), value: v.into() };
+    for (key, value, words) in [
+        ("estimator.gyro_range_dps", "100", "robot.max_turn_rate_dps = 120"),
+        ("estimator.encoder_speed_limit_ratio", "0.9", "a ratio ≥ 1"),
+    ] {
+        let e = waymark::load_str(PAPER_LAB_TOML, "lab.toml", &[set(key, value)]).unwrap_err();
+        assert!(e.key == key && e.expected.contains(words), "{e}");
+    }
+    assert!(waymark::load_str(PAPER_LAB_TOML, "lab.toml", &[set("estimator.gyro_range_dps", "120")]).is_ok());
+}
+
+#[test]
 fn the_command_exits_2_and_writes_nothing() {
     let dir = std::env::temp_dir().join(format!("waymark-bad-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);

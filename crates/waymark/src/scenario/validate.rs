@@ -191,14 +191,14 @@ fn estimator(s: &Scenario) -> Check {
         return fail("estimator.degraded_speed_ratio", "a ratio in (0, 1]");
     }
     // Limits below the robot's own would drop the readings of its normal motion.
-    if !(e.gyro_range_dps >= s.robot.max_turn_rate_dps) {
+    if e.gyro_range_dps < s.robot.max_turn_rate_dps {
         let expected = format!(
             "a range ≥ robot.max_turn_rate_dps = {} (below it, turns are dropped)",
             s.robot.max_turn_rate_dps
         );
         return fail("estimator.gyro_range_dps", expected);
     }
-    if !(e.encoder_speed_limit_ratio >= 1.0) {
+    if e.encoder_speed_limit_ratio < 1.0 {
         return fail(
             "estimator.encoder_speed_limit_ratio",
             "a ratio ≥ 1 (below it, driving at the speed limit is dropped)",
