@@ -44,10 +44,6 @@ fn ns(stamp_us: u64) -> u64 {
     stamp_us.saturating_mul(1000)
 }
 
-fn header(stamp_ns: u64, frame: &str) -> Header {
-    Header { stamp: Time::from_ns(stamp_ns), frame_id: frame.to_string() }
-}
-
 impl BagWriter {
     /// Starts the bag folder `dir` (created; a folder that holds anything but an earlier bag's
     /// files is refused) and logs what is known before the first tick: `/tf_static`, the route,
@@ -132,7 +128,7 @@ impl BagWriter {
             Reading::Encoders { stamp, left_ticks, right_ticks } => {
                 let t = ns(stamp);
                 let message = ros::JointState {
-                    header: header(t, ""),
+                    header: Header::at(t, ""),
                     name: vec![topics::LEFT_WHEEL.into(), topics::RIGHT_WHEEL.into()],
                     position: vec![
                         left_ticks as f64 * self.radians_per_tick,
@@ -148,7 +144,7 @@ impl BagWriter {
                 let mut unknown = [0.0; 9];
                 unknown[0] = -1.0;
                 let message = ros::Imu {
-                    header: header(t, topics::BASE_LINK),
+                    header: Header::at(t, topics::BASE_LINK),
                     orientation: ros::Quaternion::default(),
                     orientation_covariance: unknown,
                     angular_velocity: ros::Vector3 { x: 0.0, y: 0.0, z: yaw_rate_radps },
@@ -164,7 +160,7 @@ impl BagWriter {
             Reading::Range { stamp, sensor, range_m } => {
                 let t = ns(stamp);
                 let mut message = self.sonar.clone();
-                message.header = header(t, &topics::sonar_frame(sensor));
+                message.header = Header::at(t, &topics::sonar_frame(sensor));
                 message.range = range_m as f32;
                 self.write(topics::SONAR_FIRST + sensor as usize, t, &message)
             }
@@ -177,7 +173,7 @@ impl BagWriter {
         self.write(topics::ESTIMATE, t, &super::scene::estimate(t, tick))?;
         self.write(topics::GROUND_TRUTH, t, &super::scene::ground_truth(t, tick))?;
         let command = ros::TwistStamped {
-            header: header(t, topics::BASE_LINK),
+            header: Header::at(t, topics::BASE_LINK),
             twist: ros::Twist {
                 linear: ros::Vector3 { x: tick.cmd_v_mps, y: 0.0, z: 0.0 },
                 angular: ros::Vector3 { x: 0.0, y: 0.0, z: tick.cmd_omega_radps },

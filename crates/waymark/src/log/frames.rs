@@ -5,7 +5,7 @@
 //! value and `map` → `odom` takes the correction (with that tick's motion, one control period
 //! of travel). The true pose is `map` → `ground_truth`.
 
-use super::ros::{Header, Quaternion, TfMessage, Time, Transform, TransformStamped, Vector3};
+use super::ros::{Header, Quaternion, TfMessage, Transform, TransformStamped, Vector3};
 use super::topics::{BASE_LINK, GROUND_TRUTH_FRAME, MAP, ODOM};
 use waymark_core::geometry::Pose;
 
@@ -35,7 +35,7 @@ pub struct Frames {
 /// A transform message part for `child` in `parent`.
 pub fn transform(stamp_ns: u64, parent: &str, child: &str, pose: Pose) -> TransformStamped {
     TransformStamped {
-        header: Header { stamp: Time::from_ns(stamp_ns), frame_id: parent.to_string() },
+        header: Header::at(stamp_ns, parent),
         child_frame_id: child.to_string(),
         transform: Transform {
             translation: Vector3 { x: pose.x_m, y: pose.y_m, z: 0.0 },

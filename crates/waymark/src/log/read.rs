@@ -239,7 +239,7 @@ fn read_mcap_unguarded(bytes: &[u8], path: &Path) -> Result<Recording, LogError>
                 let o = cdr_read::odometry(&m.data).map_err(bad)?;
                 let p = o.pose.pose;
                 let pose = Pose::new(p.position.x, p.position.y, p.orientation.to_yaw());
-                let (v_mps, omega_radps) = (o.pose_twist().0, o.pose_twist().1);
+                let (v_mps, omega_radps) = (o.twist.twist.linear.x, o.twist.twist.angular.z);
                 rec.truth.push(TruthSample { stamp: stamp_of(&o.header, t), pose, v_mps, omega_radps });
             }
             _ => {}
@@ -248,13 +248,6 @@ fn read_mcap_unguarded(bytes: &[u8], path: &Path) -> Result<Recording, LogError>
     rec.scenario = scenario_attachment(bytes)?;
     rec.sort();
     Ok(rec)
-}
-
-impl ros::Odometry {
-    /// (forward speed, yaw rate) of the twist.
-    fn pose_twist(&self) -> (f64, f64) {
-        (self.twist.twist.linear.x, self.twist.twist.angular.z)
-    }
 }
 
 fn wheel_angles(js: &JointState, log_time_ns: u64) -> Option<Recorded> {

@@ -3,14 +3,14 @@
 //! primitive aligned to its size from the start of the payload). Their `ros2msg` schemas, in the
 //! concatenated form rosbag2 and MCAP use, come from [`schema`]. The definitions are ROS 2
 //! Humble's (`std_msgs`, `geometry_msgs`, `sensor_msgs`, `nav_msgs`, `tf2_msgs`,
-//! `visualization_msgs`, `rcl_interfaces`, `builtin_interfaces`).
+//! `visualization_msgs`, `rcl_interfaces`, `builtin_interfaces`). They are only written here;
+//! reading them back is `cdr_read`'s, which checks every length before allocating.
 
-use serde::de::{Error as _, SeqAccess, Visitor};
 use serde::ser::SerializeTuple as _;
-use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use serde::{Serialize, Serializer};
 
 /// `builtin_interfaces/Time` (also the layout of `builtin_interfaces/Duration`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
 pub struct Time {
     pub sec: i32,
     pub nanosec: u32,
@@ -29,20 +29,27 @@ impl Time {
     }
 }
 
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Header {
     pub stamp: Time,
     pub frame_id: String,
 }
 
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+impl Header {
+    /// A header stamped `stamp_ns` (since the log's origin) in `frame`.
+    pub fn at(stamp_ns: u64, frame: &str) -> Self {
+        Self { stamp: Time::from_ns(stamp_ns), frame_id: frame.to_string() }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct Vector3 {
     pub x: f64,
     pub y: f64,
     pub z: f64,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Quaternion {
     pub x: f64,
     pub y: f64,
@@ -69,13 +76,13 @@ impl Quaternion {
     }
 }
 
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct Pose {
     pub position: Vector3,
     pub orientation: Quaternion,
 }
 
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct Twist {
     pub linear: Vector3,
     pub angular: Vector3,
@@ -101,40 +108,20 @@ impl Serialize for Covariance6 {
     }
 }
 
-impl<'de> Deserialize<'de> for Covariance6 {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct Thirty;
-        impl<'de> Visitor<'de> for Thirty {
-            type Value = Covariance6;
-            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("36 float64")
-            }
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Covariance6, A::Error> {
-                let mut out = [0.0; 36];
-                for (i, x) in out.iter_mut().enumerate() {
-                    *x = seq.next_element()?.ok_or_else(|| A::Error::invalid_length(i, &self))?;
-                }
-                Ok(Covariance6(out))
-            }
-        }
-        d.deserialize_tuple(36, Thirty)
-    }
-}
-
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct PoseWithCovariance {
     pub pose: Pose,
     pub covariance: Covariance6,
 }
 
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct TwistWithCovariance {
     pub twist: Twist,
     pub covariance: Covariance6,
 }
 
 /// `nav_msgs/Odometry`.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Odometry {
     pub header: Header,
     pub child_frame_id: String,
@@ -143,7 +130,7 @@ pub struct Odometry {
 }
 
 /// `sensor_msgs/JointState`.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct JointState {
     pub header: Header,
     pub name: Vec<String>,
@@ -153,7 +140,7 @@ pub struct JointState {
 }
 
 /// `sensor_msgs/Imu`.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Imu {
     pub header: Header,
     pub orientation: Quaternion,
@@ -165,7 +152,7 @@ pub struct Imu {
 }
 
 /// `sensor_msgs/Range`.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Range {
     pub header: Header,
     pub radiation_type: u8,
@@ -179,26 +166,26 @@ pub struct Range {
 pub const ULTRASOUND: u8 = 0;
 
 /// `std_msgs/UInt32`.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
 pub struct UInt32 {
     pub data: u32,
 }
 
 /// `geometry_msgs/TwistStamped`.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct TwistStamped {
     pub header: Header,
     pub twist: Twist,
 }
 
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct Transform {
     pub translation: Vector3,
     pub rotation: Quaternion,
 }
 
 /// `geometry_msgs/TransformStamped`.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct TransformStamped {
     pub header: Header,
     pub child_frame_id: String,
@@ -206,25 +193,25 @@ pub struct TransformStamped {
 }
 
 /// `tf2_msgs/TFMessage`.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct TfMessage {
     pub transforms: Vec<TransformStamped>,
 }
 
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct PoseStamped {
     pub header: Header,
     pub pose: Pose,
 }
 
 /// `nav_msgs/Path`.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Path {
     pub header: Header,
     pub poses: Vec<PoseStamped>,
 }
 
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct ColorRgba {
     pub r: f32,
     pub g: f32,
@@ -232,27 +219,27 @@ pub struct ColorRgba {
     pub a: f32,
 }
 
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct CompressedImage {
     pub header: Header,
     pub format: String,
     pub data: Vec<u8>,
 }
 
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct UvCoordinate {
     pub u: f32,
     pub v: f32,
 }
 
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct MeshFile {
     pub filename: String,
     pub data: Vec<u8>,
 }
 
 /// `visualization_msgs/Marker` (Humble's, with the texture and mesh fields).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Marker {
     pub header: Header,
     pub ns: String,
@@ -285,13 +272,13 @@ pub mod marker {
 }
 
 /// `visualization_msgs/MarkerArray`.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct MarkerArray {
     pub markers: Vec<Marker>,
 }
 
 /// `rcl_interfaces/Log` (what `/rosout` carries).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Log {
     pub stamp: Time,
     pub level: u8,
@@ -320,11 +307,6 @@ pub fn encode<T: Serialize>(message: &T) -> Result<Vec<u8>, cdr::Error> {
 pub fn encode_into<T: Serialize>(out: &mut Vec<u8>, message: &T) -> Result<(), cdr::Error> {
     out.clear();
     cdr::serialize_into::<_, _, _, cdr::CdrLe>(out, message, cdr::Infinite)
-}
-
-/// A message from CDR bytes, or why not.
-pub fn decode<'de, T: Deserialize<'de>>(bytes: &[u8]) -> Result<T, cdr::Error> {
-    cdr::deserialize(bytes)
 }
 
 /// Which definition each type has, and the types it uses (by ROS name, `pkg/Type`).
@@ -511,7 +493,7 @@ mod tests {
             },
             twist: TwistWithCovariance::default(),
         };
-        let back: Odometry = decode(&encode(&odom).unwrap()).unwrap();
+        let back = super::super::cdr_read::odometry(&encode(&odom).unwrap()).unwrap();
         assert_eq!(back, odom);
         assert!((back.pose.pose.orientation.to_yaw() - 0.3).abs() < 1e-15);
         assert_eq!(Time::from_ns(1_500_000_000), Time { sec: 1, nanosec: 500_000_000 });

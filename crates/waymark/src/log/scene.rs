@@ -4,7 +4,7 @@
 use super::frames::transform;
 use super::ros::{
     marker, ColorRgba, Covariance6, Header, Marker, MarkerArray, Odometry, Path, Pose as RosPose,
-    PoseStamped, PoseWithCovariance, Quaternion, TfMessage, Time, Twist, TwistWithCovariance, Vector3,
+    PoseStamped, PoseWithCovariance, Quaternion, TfMessage, Twist, TwistWithCovariance, Vector3,
 };
 use super::topics::{self, BASE_LINK, GROUND_TRUTH_FRAME, MAP};
 use super::LogTick;
@@ -49,14 +49,10 @@ pub fn route_path(route: &Route) -> Path {
     let poses = (0..=n)
         .map(|k| {
             let s = (k as f64 * PATH_STEP_M).min(route.length_m());
-            PoseStamped { header: header(0, MAP), pose: ros_pose(route.pose_at(s), 0.0) }
+            PoseStamped { header: Header::at(0, MAP), pose: ros_pose(route.pose_at(s), 0.0) }
         })
         .collect();
-    Path { header: header(0, MAP), poses }
-}
-
-fn header(stamp_ns: u64, frame: &str) -> Header {
-    Header { stamp: Time::from_ns(stamp_ns), frame_id: frame.to_string() }
+    Path { header: Header::at(0, MAP), poses }
 }
 
 fn color(r: f32, g: f32, b: f32, a: f32) -> ColorRgba {
@@ -64,7 +60,16 @@ fn color(r: f32, g: f32, b: f32, a: f32) -> ColorRgba {
 }
 
 fn shape(ns: &str, id: i32, kind: i32, frame: &str, pose: RosPose, scale: Vector3, c: ColorRgba) -> Marker {
-    Marker { header: header(0, frame), ns: ns.into(), id, kind, pose, scale, color: c, ..Marker::default() }
+    Marker {
+        header: Header::at(0, frame),
+        ns: ns.into(),
+        id,
+        kind,
+        pose,
+        scale,
+        color: c,
+        ..Marker::default()
+    }
 }
 
 /// Magnets (with their names), obstacles, and the footprint on `base_link` and on the truth.
@@ -157,7 +162,7 @@ fn twist(v_mps: f64, omega_radps: f64) -> Twist {
 /// The estimate in `map`, with its covariance, and the measured twist in `base_link`.
 pub fn estimate(stamp_ns: u64, tick: &LogTick) -> Odometry {
     Odometry {
-        header: header(stamp_ns, MAP),
+        header: Header::at(stamp_ns, MAP),
         child_frame_id: BASE_LINK.into(),
         pose: PoseWithCovariance {
             pose: ros_pose(tick.estimate, 0.0),
@@ -173,7 +178,7 @@ pub fn estimate(stamp_ns: u64, tick: &LogTick) -> Odometry {
 /// The true pose and twist (exact: zero covariance).
 pub fn ground_truth(stamp_ns: u64, tick: &LogTick) -> Odometry {
     Odometry {
-        header: header(stamp_ns, MAP),
+        header: Header::at(stamp_ns, MAP),
         child_frame_id: GROUND_TRUTH_FRAME.into(),
         pose: PoseWithCovariance { pose: ros_pose(tick.truth, 0.0), covariance: Covariance6::default() },
         twist: TwistWithCovariance {
