@@ -15,6 +15,7 @@ fn main() -> anyhow::Result<()> {
         events: false,
         histograms_at_us: Some((t_s * 1e6) as u64),
         log: false,
+        frames_every_us: None,
     };
     let snapshot =
         run(&prepared, options).histograms.ok_or_else(|| anyhow::anyhow!("no VFH+ state at {t_s} s"))?;

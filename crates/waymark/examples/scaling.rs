@@ -75,7 +75,8 @@ fn main() -> anyhow::Result<()> {
     }
     waymark::plots::register_font();
     let path = std::path::Path::new(&out).join("scaling.png");
-    let root = BitMapBackend::new(&path, (1000, 450)).into_drawing_area();
+    let mut svg = String::new();
+    let root = SVGBackend::with_string(&mut svg, (1000, 450)).into_drawing_area();
     root.fill(&WHITE)?;
     let (left, right) = root.split_horizontally(500);
     let top = by_obstacles.iter().chain(&by_length).map(|p| p.1).fold(0.0, f64::max) * 1.15;
@@ -98,6 +99,8 @@ fn main() -> anyhow::Result<()> {
     b.draw_series(LineSeries::new(by_length.iter().copied(), RED.stroke_width(2)))?;
     b.draw_series(by_length.iter().map(|&(l, r)| Circle::new((l, r), 4, RED.filled())))?;
     root.present()?;
+    drop((a, b, left, right, root));
+    std::fs::write(&path, waymark::plots::render::png(&svg, 1.0).map_err(anyhow::Error::msg)?)?;
     println!("wrote {}", path.display());
     Ok(())
 }

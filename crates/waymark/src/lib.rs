@@ -14,6 +14,7 @@ pub mod outdir;
 pub mod output;
 pub mod plots;
 pub mod record;
+pub mod report;
 pub mod runner;
 pub mod scenario;
 pub mod sweep;

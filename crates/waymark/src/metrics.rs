@@ -8,7 +8,7 @@
 use crate::scenario::Prepared;
 use serde::Serialize;
 use waymark_core::angle::{angle_diff, rad_to_deg};
-use waymark_core::geometry::Pose;
+use waymark_core::geometry::{Point, Pose};
 use waymark_core::navigator::Counters;
 use waymark_sim::TrueRobot;
 
@@ -123,6 +123,11 @@ impl Metrics {
     /// Signed cross-track error of the last tick (left of the route positive), m.
     pub fn cross_track_m(&self) -> f64 {
         self.last_cross_track_m
+    }
+
+    /// The route point the last tick's truth projected on.
+    pub fn route_point(&self) -> Point {
+        self.route.pose_at(self.route_s_m).position()
     }
 
     pub fn estimation_error_m(&self) -> f64 {

@@ -42,7 +42,7 @@ pub fn mode_name(mode: Mode) -> &'static str {
 }
 
 /// One tick of a run: a line of `trajectory.csv`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct TrajectoryRow {
     /// Seconds from the start, exact (`t_us` / 10⁶).
     pub t_s: f64,
@@ -104,6 +104,12 @@ pub struct TrajectoryRow {
     pub cross_track_m: f64,
     #[serde(serialize_with = "micro")]
     pub estimation_error_m: f64,
+    /// The route point the cross-track metric projects the truth on (not a CSV column: the
+    /// plots measure tracking errors against it while the reference is paused for avoidance).
+    #[serde(skip)]
+    pub route_x_m: f64,
+    #[serde(skip)]
+    pub route_y_m: f64,
 }
 
 pub struct Recorder {
@@ -162,6 +168,8 @@ impl Recorder {
             err_heading_rad: step.error.heading_rad,
             cross_track_m: metrics.cross_track_m(),
             estimation_error_m: metrics.estimation_error_m(),
+            route_x_m: metrics.route_point().x_m,
+            route_y_m: metrics.route_point().y_m,
         }
     }
 

@@ -10,6 +10,7 @@ use crate::event_line::{EventBody, EventLine};
 use crate::log::LogTick;
 use crate::metrics::{Metrics, Summary};
 use crate::record::{Recorder, TrajectoryRow};
+use crate::report::frames::{Frame, LatestRanges};
 use crate::scenario::Prepared;
 use waymark_core::events::{Event, EventSink};
 use waymark_core::navigator::{Navigator, Reading};
@@ -32,6 +33,8 @@ pub struct RunOptions {
     pub histograms_at_us: Option<u64>,
     /// Hand every reading and a [`LogTick`] a tick to the sink (for `run --log`).
     pub log: bool,
+    /// Hand the sink a [`Frame`] of the report's animation every so many µs.
+    pub frames_every_us: Option<u64>,
 }
 
 /// The VFH+ histograms at one tick (the paper's Fig. 9).
@@ -46,6 +49,8 @@ pub struct HistogramSnapshot {
     pub threshold_high: f64,
     /// The chosen direction (deg, world frame), `None` if no cycle ran or none was free.
     pub chosen_deg: Option<f64>,
+    /// The target direction the cycle was given (deg, world frame), `None` if no cycle ran.
+    pub target_deg: Option<f64>,
     pub heading_deg: f64,
     pub avoiding: bool,
     /// The estimated pose and commanded speed the cycle used.
@@ -76,6 +81,8 @@ pub trait RunSink {
     fn reading(&mut self, _reading: &Reading) {}
     /// One tick as a log records it, after the tick's row and events (with [`RunOptions::log`]).
     fn tick(&mut self, _tick: &LogTick) {}
+    /// One frame of the report's animation (with [`RunOptions::frames_every_us`]).
+    fn frame(&mut self, _frame: &Frame) {}
 }
 
 /// Keeps everything (what [`run`] returns).
@@ -139,6 +146,8 @@ pub fn run_into(
     let mut sonars = Sonars::new(prepared.sonar.clone(), seed);
     let use_sonars = prepared.navigator.avoidance.enabled;
     let mut sonar_buffer: Vec<SonarSample> = Vec::with_capacity(16);
+    let mut latest_ranges = LatestRanges::new(prepared.sonar.angles_rad.len());
+    let mut next_frame_us = 0;
     let world = &prepared.world;
     let radius = s.robot.radius_m;
     let mut min_clearance = world.distance(start.position(), f64::INFINITY) - radius;
@@ -192,6 +201,7 @@ pub fn run_into(
         if use_sonars {
             sonar_buffer.clear();
             sonars.sample(now, truth, world, &mut sonar_buffer);
+            latest_ranges.update(&sonar_buffer);
             for r in &sonar_buffer {
                 let reading = Reading::Range { stamp: r.stamp_us, sensor: r.sensor, range_m: r.range_m };
                 deliver(reading, &mut navigator, sink);
@@ -208,6 +218,10 @@ pub fn run_into(
         }
         for (stamp, event) in tick_events.events.drain(..) {
             sink.event(recorder.event(stamp, event));
+        }
+        if let Some(every) = options.frames_every_us.filter(|_| now >= next_frame_us) {
+            next_frame_us = now.saturating_add(every.max(1));
+            sink.frame(&Frame::of(now, truth, &navigator, &step, &latest_ranges));
         }
         if options.log {
             sink.tick(&log_tick(now, &navigator, truth, robot.twist(), &step, last_yaw_rate));
@@ -306,6 +320,7 @@ fn snapshot(navigator: &Navigator, now: Stamp) -> Option<HistogramSnapshot> {
             Some(Steering::Direction { sector }) => Some(deg(vfh.sector_heading(sector))),
             _ => None,
         },
+        target_deg: vfh.last_target_rad().map(deg),
         heading_deg: deg(navigator.estimate().pose().heading_rad),
         avoiding: navigator.is_avoiding(),
         x_m: navigator.estimate().pose().x_m,

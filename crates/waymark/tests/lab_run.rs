@@ -65,7 +65,13 @@ fn medians_over_twenty_seeds_order_the_three_configurations() {
 
 #[test]
 fn same_seed_same_bytes() {
-    let options = RunOptions { trajectory: true, events: true, histograms_at_us: None, log: false };
+    let options = RunOptions {
+        trajectory: true,
+        events: true,
+        histograms_at_us: None,
+        log: false,
+        frames_every_us: None,
+    };
     let a = run(&lab(7, EstimatorMode::EncoderImuHall), options);
     let b = run(&lab(7, EstimatorMode::EncoderImuHall), options);
     assert_eq!(output::summary_json(&a.summary), output::summary_json(&b.summary));
@@ -83,7 +89,13 @@ fn same_seed_same_bytes() {
 fn trajectory_rows_are_consistent_with_the_summary() {
     let out = run(
         &lab(1, EstimatorMode::EncoderImuHall),
-        RunOptions { trajectory: true, events: true, histograms_at_us: None, log: false },
+        RunOptions {
+            trajectory: true,
+            events: true,
+            histograms_at_us: None,
+            log: false,
+            frames_every_us: None,
+        },
     );
     let rows = &out.trajectory;
     // One row a tick from t = 0 to the end of the run, 10 ms apart.

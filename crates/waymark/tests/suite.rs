@@ -14,7 +14,13 @@ fn run_file(path: &std::path::Path) -> RunOutput {
     let scenario = waymark::load_file(path, &[]).unwrap_or_else(|e| panic!("{e}")).scenario;
     run(
         &Prepared::new(scenario).unwrap(),
-        RunOptions { trajectory: false, events: true, histograms_at_us: None, log: false },
+        RunOptions {
+            trajectory: false,
+            events: true,
+            histograms_at_us: None,
+            log: false,
+            frames_every_us: None,
+        },
     )
 }
 

@@ -99,6 +99,8 @@ pub struct Vfh {
     cells: WindowCells,
     previous: Option<usize>,
     last: Option<Steering>,
+    /// The target direction of the last cycle, rad (world frame).
+    last_target_rad: Option<f64>,
 }
 
 impl Vfh {
@@ -125,6 +127,7 @@ impl Vfh {
             cells: WindowCells::empty(),
             previous: None,
             last: None,
+            last_target_rad: None,
             window,
             config,
         }
@@ -163,6 +166,11 @@ impl Vfh {
     /// The outcome of the last cycle, if any ran.
     pub fn last_steering(&self) -> Option<Steering> {
         self.last
+    }
+
+    /// The target direction the last cycle was given, rad (world frame), if any ran.
+    pub fn last_target_rad(&self) -> Option<f64> {
+        self.last_target_rad
     }
 
     /// Sectors of the polar histogram.
@@ -221,6 +229,7 @@ impl Vfh {
             self.previous = Some(sector);
         }
         self.last = Some(steering);
+        self.last_target_rad = Some(target_rad);
         steering
     }
 }

@@ -1,6 +1,7 @@
 //! Parsing the command line and running its commands.
 
 mod init;
+mod pages;
 mod replay;
 mod run;
 mod stream;

@@ -73,7 +73,7 @@ pub fn replay(args: ReplayArgs, print: Printer) -> Result<(), Failure> {
     let dir = super::out_dir(&args.out, &prepared, "replay");
     let mut out = own(&dir)?;
     let mut files =
-        RunFiles::create(&dir, ticks).with_context(|| format!("cannot write in {}", dir.display()))?;
+        RunFiles::create(&dir, ticks, span).with_context(|| format!("cannot write in {}", dir.display()))?;
     let commands_partial = dir.join(".commands.csv.partial");
     let file = std::fs::File::create(&commands_partial)
         .with_context(|| format!("cannot write {}", commands_partial.display()))?;
@@ -91,16 +91,28 @@ pub fn replay(args: ReplayArgs, print: Printer) -> Result<(), Failure> {
     commands.flush().context("cannot write commands.csv")?;
     drop(commands);
     out.adopt(&commands_partial, "commands.csv").context("cannot write commands.csv")?;
-    let rows = files.finish(&mut out, "")?;
+    let kept = files.finish(&mut out, "")?;
+    let title = format!("{} (replay of {})", prepared.scenario.name, args.log.display());
     if summary.truth.is_some() {
-        let title = format!("{} (replay of {})", prepared.scenario.name, args.log.display());
-        let series = [Series { label: prepared.mode.name(), rows: &rows }];
+        let series = [Series { label: prepared.mode.name(), rows: &kept.rows }];
         let scene = super::run::scene(&prepared);
         out.record(
             plots::trajectory(&dir, "trajectory", &title, &scene, &series).map_err(anyhow::Error::from)?,
         );
-        out.record(plots::time_plots(&dir, &title, &rows).map_err(anyhow::Error::from)?);
+        out.record(plots::time_plots(&dir, &title, &kept.rows, &kept.timeline).map_err(anyhow::Error::from)?);
     }
+    let page = waymark::report::Report {
+        title,
+        subtitle: format!("{} readings over {:.2} s", summary.readings, summary.duration_s),
+        summaries: vec![(
+            "summary.json".into(),
+            serde_json::to_value(&summary).context("cannot serialise summary.json")?,
+        )],
+        plots: super::pages::plots_of(&dir, &super::pages::RUN_PLOTS),
+        animation: None,
+        crossings: kept.timeline.crossings,
+    };
+    super::pages::write_page(&mut out, "", &page)?;
     let json = serde_json::to_string_pretty(&summary).context("cannot serialise summary.json")? + "\n";
     out.write("summary.json", &json).context("cannot write summary.json")?;
     out.finish().with_context(|| format!("cannot finish {}", dir.display()))?;

@@ -1,6 +1,7 @@
 //! `waymark run` and `waymark compare`.
 
-use super::stream::RunFiles;
+use super::pages;
+use super::stream::{Kept, RunFiles};
 use super::{own, Failure, Printer};
 use anyhow::Context as _;
 use std::path::{Path, PathBuf};
@@ -10,7 +11,8 @@ use waymark::plots::{self, Scene, Series};
 use waymark::{output, runner, Prepared, RunOptions};
 use waymark_core::navigator::EstimatorMode;
 
-const ALL: RunOptions = RunOptions { trajectory: true, events: true, histograms_at_us: None, log: false };
+const ALL: RunOptions =
+    RunOptions { trajectory: true, events: true, histograms_at_us: None, log: false, frames_every_us: None };
 
 pub fn run(
     prepared: Prepared,
@@ -28,23 +30,12 @@ pub fn run(
     };
     let mut out = own(dir)?;
     let histograms_at_us = histograms_at_s.map(|t| (t * 1e6).round() as u64);
-    let options = RunOptions { histograms_at_us, log: writer.is_some(), ..ALL };
-    let (summary, rows, histograms) = stream_run(&prepared, options, &mut out, "", writer)?;
-    let title =
-        format!("{} ({}, seed {})", prepared.scenario.name, prepared.mode.name(), prepared.scenario.seed);
-    let series = [Series { label: prepared.mode.name(), rows: &rows }];
-    out.record(
-        plots::trajectory(dir, "trajectory", &title, &scene(&prepared), &series)
-            .map_err(anyhow::Error::from)?,
-    );
-    out.record(plots::time_plots(dir, &title, &rows).map_err(anyhow::Error::from)?);
-    match (&histograms, histograms_at_s) {
-        (Some(snapshot), _) => out.record(plots::histograms(dir, snapshot).map_err(anyhow::Error::from)?),
-        (None, Some(t)) => {
-            print.line(&format!("no VFH+ histograms at t = {t} s: avoidance is off, or the run ended before"))
-        }
-        (None, None) => {}
+    let options = RunOptions { histograms_at_us, log: writer.is_some(), ..with_frames(&prepared) };
+    let (summary, kept, histograms) = stream_run(&prepared, options, &mut out, "", writer)?;
+    if let (None, Some(t)) = (&histograms, histograms_at_s) {
+        print.line(&format!("no VFH+ histograms at t = {t} s: avoidance is off, or the run ended before"));
     }
+    pages::run_pages(&mut out, "", &prepared, kept, histograms.as_ref(), &summary)?;
     // summary.json last: a folder holding one holds every other file of the run.
     write_summary(&mut out, "", &summary)?;
     out.finish().with_context(|| format!("cannot finish {}", dir.display()))?;
@@ -57,12 +48,28 @@ pub fn run(
     interrupted(&summary)
 }
 
+/// Everything kept, and the report's animation frames.
+fn with_frames(prepared: &Prepared) -> RunOptions {
+    RunOptions {
+        frames_every_us: Some(waymark::report::frame_period_us(prepared.scenario.max_time_s)),
+        ..ALL
+    }
+}
+
+/// The overlay plots of `compare`, and each mode's plots.
+const COMPARE_PLOTS: [(&str, &str); 2] = [
+    ("compare_trajectory", "The three estimators' true paths on the floor"),
+    ("compare_error", "Tracking and estimation error by estimator"),
+];
+
 pub fn compare(prepared: Prepared, dir: &Path, print: Printer) -> Result<(), Failure> {
     let mut out = own(dir)?;
     let mut runs = Vec::new();
     for mode in EstimatorMode::ALL {
         let p = prepared.clone().with_mode(mode);
-        let (summary, rows, _) = stream_run(&p, ALL, &mut out, mode.name(), None)?;
+        let (summary, kept, _) = stream_run(&p, with_frames(&p), &mut out, mode.name(), None)?;
+        let rows = kept.rows.clone();
+        pages::run_pages(&mut out, mode.name(), &p, kept, None, &summary)?;
         write_summary(&mut out, mode.name(), &summary)?;
         print.line(&summary_line(&summary));
         interrupted(&summary)?;
@@ -75,14 +82,35 @@ pub fn compare(prepared: Prepared, dir: &Path, print: Printer) -> Result<(), Fai
             .map_err(anyhow::Error::from)?,
     );
     out.record(plots::compare_errors(dir, &title, &series).map_err(anyhow::Error::from)?);
+    let mut figures = pages::plots_of(dir, &COMPARE_PLOTS);
+    for (mode, _, _) in &runs {
+        let captions: Vec<(String, String)> = pages::RUN_PLOTS[..4]
+            .iter()
+            .map(|(stem, caption)| (format!("{}/{stem}", mode.name()), format!("{}: {caption}", mode.name())))
+            .collect();
+        let stems: Vec<(&str, &str)> = captions.iter().map(|(s, c)| (s.as_str(), c.as_str())).collect();
+        figures.extend(pages::plots_of(dir, &stems));
+    }
+    let page = waymark::report::Report {
+        title,
+        subtitle: "each estimator's own page, with its animation, is report.html in its folder".into(),
+        summaries: runs
+            .iter()
+            .map(|(m, s, _)| Ok((m.name().to_string(), serde_json::to_value(s)?)))
+            .collect::<anyhow::Result<_>>()?,
+        plots: figures,
+        animation: None,
+        crossings: Vec::new(),
+    };
+    pages::write_page(&mut out, "", &page)?;
     out.finish().with_context(|| format!("cannot finish {}", dir.display()))?;
     print.line(&format!("wrote {}", dir.display()));
     print.json(&runs.iter().map(|(_, s, _)| s).collect::<Vec<_>>());
     Ok(())
 }
 
-/// A run's summary, the rows kept for its plots, and the histograms asked for.
-type Streamed = (waymark::Summary, Vec<waymark::record::TrajectoryRow>, Option<waymark::HistogramSnapshot>);
+/// A run's summary, what it kept for its plots and report, and the histograms asked for.
+type Streamed = (waymark::Summary, Kept, Option<waymark::HistogramSnapshot>);
 
 /// One run streamed into `out` (under `sub`).
 fn stream_run(
@@ -95,13 +123,13 @@ fn stream_run(
     let dir = out.root().join(sub);
     let s = &prepared.scenario;
     let ticks = (s.max_time_s / s.dt_s).ceil() as u64 + 1;
-    let mut files = RunFiles::create(&dir, ticks)
+    let mut files = RunFiles::create(&dir, ticks, (s.max_time_s * 1e6) as u64)
         .with_context(|| format!("cannot write in {}", dir.display()))?
         .with_log(log);
     let (summary, histograms) =
         runner::run_into(prepared, options, &mut files, Some(super::interrupt_flag()));
-    let rows = files.finish(out, sub).with_context(|| format!("cannot write in {}", dir.display()))?;
-    Ok((summary, rows, histograms))
+    let kept = files.finish(out, sub).with_context(|| format!("cannot write in {}", dir.display()))?;
+    Ok((summary, kept, histograms))
 }
 
 fn write_summary(out: &mut OwnedDir, sub: &str, summary: &waymark::Summary) -> anyhow::Result<()> {

@@ -1,6 +1,7 @@
 //! A run's files written as it goes: `trajectory.csv` and `events.jsonl` streamed to temporary
 //! files in the output folder (renamed into place when the run ends), and a decimated copy of
-//! the rows for the plots, so that memory does not grow with the run's length.
+//! the rows for the plots (every n-th row for the paths on the floor, and each time column's
+//! extremes of what the time plots draw), so that memory does not grow with the run's length.
 
 use std::fs::File;
 use std::io::{self, BufWriter, Write as _};
@@ -8,12 +9,25 @@ use std::path::{Path, PathBuf};
 use waymark::event_line::{to_jsonl, EventLine};
 use waymark::log::{LogTick, LogWriter};
 use waymark::outdir::OwnedDir;
+use waymark::plots::decimate::RowKeeper;
+use waymark::plots::marks::Timeline;
 use waymark::record::TrajectoryRow;
+use waymark::report::frames::Frame;
 use waymark::runner::RunSink;
 use waymark_core::navigator::Reading;
 
-/// Rows kept for the plots at the most (a decimated run; every row is in `trajectory.csv`).
+/// Rows kept for the paths on the floor at the most (every row is in `trajectory.csv`).
 const PLOT_ROWS: u64 = 20_000;
+/// Time columns whose extremes are kept for the time plots (more than a plot has pixels).
+const PLOT_COLUMNS: u64 = 4_000;
+
+/// What a run keeps for its plots and report.
+pub struct Kept {
+    /// Rows in time order: every n-th, and each time column's extremes of what is plotted.
+    pub rows: Vec<TrajectoryRow>,
+    pub timeline: Timeline,
+    pub frames: Vec<Frame>,
+}
 
 pub struct RunFiles {
     dir: PathBuf,
@@ -24,6 +38,11 @@ pub struct RunFiles {
     last: Option<TrajectoryRow>,
     /// The rows the plots read.
     pub kept: Vec<TrajectoryRow>,
+    extremes: RowKeeper,
+    /// The avoidance intervals and magnet crossings.
+    timeline: Timeline,
+    /// The report's animation frames.
+    frames: Vec<Frame>,
     error: Option<io::Error>,
     /// The run's log (`run --log`), if asked for.
     log: Option<LogWriter>,
@@ -35,7 +54,7 @@ fn partial(dir: &Path, name: &str) -> PathBuf {
 
 impl RunFiles {
     /// Starts the two streams in `dir` for a run of at most `ticks` rows.
-    pub fn create(dir: &Path, ticks: u64) -> io::Result<Self> {
+    pub fn create(dir: &Path, ticks: u64, duration_us: u64) -> io::Result<Self> {
         std::fs::create_dir_all(dir)?;
         let trajectory =
             csv::Writer::from_writer(BufWriter::new(File::create(partial(dir, "trajectory.csv"))?));
@@ -48,6 +67,9 @@ impl RunFiles {
             seen: 0,
             last: None,
             kept: Vec::new(),
+            extremes: RowKeeper::new(&waymark::plots::PLOTTED, duration_us, PLOT_COLUMNS),
+            timeline: Timeline::default(),
+            frames: Vec::new(),
             error: None,
             log: None,
         })
@@ -60,7 +82,8 @@ impl RunFiles {
     }
 
     /// Flushes both streams and moves them into place in `out` (under `sub`).
-    pub fn finish(mut self, out: &mut OwnedDir, sub: &str) -> anyhow::Result<Vec<TrajectoryRow>> {
+    /// Gives what the plots and the report read.
+    pub fn finish(mut self, out: &mut OwnedDir, sub: &str) -> anyhow::Result<Kept> {
         if let Some(e) = self.error.take() {
             return Err(e.into());
         }
@@ -76,7 +99,11 @@ impl RunFiles {
             let relative = if sub.is_empty() { name.to_string() } else { format!("{sub}/{name}") };
             out.adopt(&partial(&self.dir, name), &relative)?;
         }
-        Ok(self.kept)
+        let mut rows = self.kept;
+        rows.extend(self.extremes.finish());
+        rows.sort_by_key(|r| r.t_us);
+        rows.dedup_by_key(|r| r.t_us);
+        Ok(Kept { rows, timeline: self.timeline.finish(), frames: self.frames })
     }
 }
 
@@ -88,11 +115,14 @@ impl RunSink for RunFiles {
         if self.seen % self.stride == 0 {
             self.kept.push(*row);
         }
+        self.extremes.push(row);
+        self.timeline.observe_row(row);
         self.seen += 1;
         self.last = Some(*row);
     }
 
     fn event(&mut self, event: EventLine) {
+        self.timeline.observe_event(&event);
         if let Err(e) = self.events.write_all(to_jsonl(&event).as_bytes()) {
             self.error.get_or_insert(e);
         }
@@ -105,6 +135,10 @@ impl RunSink for RunFiles {
         if let Some(log) = self.log.as_mut() {
             log.reading(reading);
         }
+    }
+
+    fn frame(&mut self, frame: &Frame) {
+        self.frames.push(frame.clone());
     }
 
     fn tick(&mut self, tick: &LogTick) {

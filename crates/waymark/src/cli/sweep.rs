@@ -264,6 +264,21 @@ pub fn sweep(args: SweepArgs, print: Printer) -> Result<(), Failure> {
         })
         .collect();
     out.record(plots::sweep_distributions(&root, &name, &curves).map_err(anyhow::Error::from)?);
+    let page = waymark::report::Report {
+        title: format!("{name}: sweep"),
+        subtitle: format!("{} combinations; runs.csv holds one row a run", figures.len()),
+        summaries: figures
+            .iter()
+            .map(|f| (f["combination"].as_str().unwrap_or_default().to_string(), f["sweep"].clone()))
+            .collect(),
+        plots: super::pages::plots_of(
+            &root,
+            &[("distribution", "Final error and cross-track RMSE over the runs")],
+        ),
+        animation: None,
+        crossings: Vec::new(),
+    };
+    super::pages::write_page(&mut out, "", &page)?;
     out.finish().with_context(|| format!("cannot finish {}", root.display()))?;
     print.line(&format!("wrote {}", root.display()));
     print.json(&figures);

@@ -190,7 +190,13 @@ impl crate::runner::RunSink for LogOnly {
 /// Runs `prepared` writing only its log (`format` at `path`), and returns its summary.
 pub fn run_logged(prepared: &Prepared, format: LogFormat, path: &Path) -> Result<crate::Summary, LogError> {
     let mut sink = LogOnly { log: LogWriter::create(format, path, prepared)? };
-    let options = crate::RunOptions { trajectory: false, events: true, histograms_at_us: None, log: true };
+    let options = crate::RunOptions {
+        trajectory: false,
+        events: true,
+        histograms_at_us: None,
+        log: true,
+        frames_every_us: None,
+    };
     let (summary, _) = crate::runner::run_into(prepared, options, &mut sink, None);
     sink.log.finish().map(|()| summary)
 }
