@@ -51,6 +51,8 @@ pub enum Swatch {
     Line(Stroke),
     /// A filled disc.
     Marker(RGBColor),
+    /// A ring (an unfilled circle).
+    Ring(RGBColor),
     /// A shaded interval.
     Band(RGBColor),
 }
@@ -123,6 +125,7 @@ fn draw_legend<DB: DrawingBackend>(
                 }
             }
             Swatch::Marker(colour) => area.draw(&Circle::new((18, y), 5, colour.filled()))?,
+            Swatch::Ring(colour) => area.draw(&Circle::new((18, y), 6, colour.stroke_width(3)))?,
             Swatch::Band(colour) => {
                 area.draw(&Rectangle::new([(x0, y - 6), (x1, y + 6)], colour.mix(0.35).filled()))?
             }

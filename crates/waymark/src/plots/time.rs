@@ -290,7 +290,7 @@ pub fn time_plots(
             Panel {
                 quantity: "|truth − reference|",
                 unit: Unit::Length,
-                curves: vec![curve("tracking", 0, rows, tracking_error)],
+                curves: vec![curve("tracking (to the route while avoiding)", 0, rows, tracking_error)],
                 log: false,
             },
             Panel {

@@ -29,7 +29,7 @@ pub struct Scene<'a> {
 }
 
 const START: RGBColor = RGBColor(0, 158, 115);
-const GOAL: RGBColor = RGBColor(213, 94, 0);
+const GOAL: RGBColor = RGBColor(0, 0, 0);
 const MAGNET: RGBColor = RGBColor(230, 159, 0);
 
 /// The route sampled every centimetre or so (at most 4,000 points).
@@ -85,7 +85,7 @@ impl TrajectoryFigure<'_> {
             entries.push(Entry { label: "obstacle".into(), swatch: Swatch::Band(GREY) });
         }
         entries.push(Entry { label: "start".into(), swatch: Swatch::Marker(START) });
-        entries.push(Entry { label: "goal".into(), swatch: Swatch::Marker(GOAL) });
+        entries.push(Entry { label: "goal".into(), swatch: Swatch::Ring(GOAL) });
         entries
     }
 
@@ -164,7 +164,7 @@ impl Figure for TrajectoryFigure<'_> {
         }))?;
         let (start, goal) = (self.scene.route.start_pose(), self.scene.route.end_pose());
         chart.draw_series(std::iter::once(Circle::new((start.x_m, start.y_m), 7, START.filled())))?;
-        chart.draw_series(std::iter::once(Circle::new((goal.x_m, goal.y_m), 7, GOAL.filled())))?;
+        chart.draw_series(std::iter::once(Circle::new((goal.x_m, goal.y_m), 8, GOAL.stroke_width(3))))?;
         Ok(())
     }
 }
