@@ -6,6 +6,7 @@
 //! measure and keep what happened; [`output`] and [`plots`] write it as JSON, CSV and PNG/SVG.
 //! Only this crate sees both sides.
 
+pub mod consistency;
 pub mod event_line;
 pub mod fuzz;
 pub mod log;

@@ -87,6 +87,8 @@ pub struct Summary {
     pub min_clearance_m: Option<f64>,
     pub route_length_m: f64,
     pub driven_length_m: f64,
+    /// NEES and NIS ([`crate::consistency`]).
+    pub consistency: crate::consistency::ConsistencyStats,
 }
 
 /// Accumulates the per-tick errors.
@@ -202,6 +204,7 @@ impl Metrics {
             min_clearance_m: None,
             route_length_m: round(prepared.route.length_m()),
             driven_length_m: round(robot.driven_m()),
+            consistency: Default::default(),
         }
     }
 }

@@ -22,6 +22,11 @@ fn micro<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
     crate::event_line::decimals(*x, 6).serialize(s)
 }
 
+/// To 6 significant digits (a covariance term, far below a micrometre).
+fn six_digits<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+    crate::event_line::significant(*x, 6).serialize(s)
+}
+
 /// Radians as degrees, rounded to 10⁻⁶ °.
 fn deg<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
     micro(&rad_to_deg(*x), s)
@@ -68,6 +73,10 @@ pub struct TrajectoryRow {
     pub est_x_std_m: f64,
     #[serde(serialize_with = "micro")]
     pub est_y_std_m: f64,
+    /// The x-y term of the position covariance, m² (6 significant digits), so that the full 2×2
+    /// position covariance can be rebuilt with the two standard deviations.
+    #[serde(serialize_with = "six_digits")]
+    pub est_xy_cov_m2: f64,
     #[serde(rename = "est_heading_std_deg", serialize_with = "deg")]
     pub est_heading_std_rad: f64,
     #[serde(rename = "gyro_bias_est_dps", serialize_with = "deg")]
@@ -150,6 +159,7 @@ impl Recorder {
             est_heading_rad: est.heading_rad,
             est_x_std_m: sx,
             est_y_std_m: sy,
+            est_xy_cov_m2: ekf.covariance()[(0, 1)],
             est_heading_std_rad: sth,
             gyro_bias_est_radps: ekf.gyro_bias_radps(),
             ref_x_m: step.reference.pose.x_m,

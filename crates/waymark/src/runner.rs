@@ -6,6 +6,7 @@
 //! navigator; the navigator's control step gives wheel commands; metrics and rows are recorded;
 //! the arrival rule is checked; the true robot moves for one period under the commands.
 
+use crate::consistency::Consistency;
 use crate::event_line::{EventBody, EventLine};
 use crate::log::LogTick;
 use crate::metrics::{Metrics, Summary};
@@ -105,10 +106,15 @@ impl RunSink for Collect {
 struct TickEvents {
     keep: bool,
     events: Vec<(Stamp, Event)>,
+    /// NEES a tick and the NIS of every accepted fix, kept whatever `keep` says.
+    consistency: Consistency,
 }
 
 impl EventSink for TickEvents {
     fn emit(&mut self, stamp: Stamp, event: Event) {
+        if let Event::MagnetAccepted { mahalanobis2, .. } = event {
+            self.consistency.fix(mahalanobis2);
+        }
         if self.keep {
             self.events.push((stamp, event));
         }
@@ -157,7 +163,8 @@ pub fn run_into(
         Navigator::new(prepared.navigator, &prepared.route, prepared.profile, &prepared.magnets);
     let mut metrics = Metrics::new(prepared);
     let recorder = Recorder::new(prepared);
-    let mut tick_events = TickEvents { keep: options.events, events: Vec::new() };
+    let mut tick_events =
+        TickEvents { keep: options.events, events: Vec::new(), consistency: Consistency::default() };
     let mut interrupted = false;
     let mut last_yaw_rate = 0.0;
     let dt_us = prepared.dt_us;
@@ -213,6 +220,7 @@ pub fn run_into(
         }
         let estimate = navigator.estimate();
         metrics.observe(truth, estimate.pose());
+        tick_events.consistency.observe(truth, robot.twist(), estimate);
         if options.trajectory {
             sink.row(&recorder.row(now, truth, robot.twist(), estimate, &step, &metrics));
         }
@@ -258,6 +266,7 @@ pub fn run_into(
     let counters = navigator.counters();
     let mut summary = metrics.summary(prepared, arrived, end_stamp, &robot, hall.crossings(), counters);
     summary.collided = collided;
+    summary.consistency = tick_events.consistency.stats();
     if collided {
         summary.outcome = crate::metrics::Outcome::Collided;
     }

@@ -53,6 +53,9 @@ pub struct SweepSummary {
     pub final_position_error_m: Option<ErrorStats>,
     pub cross_track_rmse_m: Option<ErrorStats>,
     pub estimation_rmse_m: Option<ErrorStats>,
+    pub nees_position_mean: Option<ErrorStats>,
+    pub nees_heading_mean: Option<ErrorStats>,
+    pub nis_mean: Option<ErrorStats>,
     pub min_clearance_m: Option<ClearanceStats>,
     /// The five runs with the largest final error (collisions first), to rerun with
     /// `waymark run SCENARIO --seed N`.
@@ -109,6 +112,8 @@ pub struct Accumulator {
     final_error: Vec<f64>,
     cross_track: Vec<f64>,
     estimation: Vec<f64>,
+    /// Each run's mean position NEES, heading NEES and NIS (NaN where null).
+    consistency: Vec<[f64; 3]>,
     clearance: Vec<f64>,
     worst: Vec<WorstRun>,
     /// Worst runs kept beyond the five `sweep.json` lists (for `--log-worst`).
@@ -137,6 +142,9 @@ impl Accumulator {
         self.final_error.push(s.final_position_error_m);
         self.cross_track.push(s.cross_track.rmse_m);
         self.estimation.push(s.estimation.rmse_m);
+        let c = s.consistency;
+        let or_nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
+        self.consistency.push([c.nees_position_mean, c.nees_heading_mean, c.nis_mean].map(or_nan));
         if let Some(c) = s.min_clearance_m {
             self.clearance.push(c);
         }
@@ -165,6 +173,11 @@ impl Accumulator {
         (&self.final_error, &self.cross_track)
     }
 
+    /// Figure `k` of every run's consistency (null ones left out).
+    fn consistency_of(&self, k: usize) -> impl Iterator<Item = f64> + '_ {
+        self.consistency.iter().map(move |c| c[k]).filter(|x| x.is_finite())
+    }
+
     /// `sweep.json`.
     pub fn summary(&self, scenario: &str, estimator: &str) -> SweepSummary {
         let n = self.runs.max(1) as f64;
@@ -179,6 +192,9 @@ impl Accumulator {
             final_position_error_m: error_stats(self.final_error.iter().copied()),
             cross_track_rmse_m: error_stats(self.cross_track.iter().copied()),
             estimation_rmse_m: error_stats(self.estimation.iter().copied()),
+            nees_position_mean: error_stats(self.consistency_of(0)),
+            nees_heading_mean: error_stats(self.consistency_of(1)),
+            nis_mean: error_stats(self.consistency_of(2)),
             min_clearance_m: clearance_stats(self.clearance.iter().copied()),
             worst: self.worst.iter().take(WORST_LISTED).cloned().collect(),
         }

@@ -1,0 +1,67 @@
+//! `summary.json`'s `consistency` against the same figures recomputed from `trajectory.csv`'s
+//! columns (estimate, truth, the position covariance from its two standard deviations and its
+//! x-y term, the true speeds): another implementation, from the written file.
+
+use std::path::Path;
+use std::process::Command;
+
+#[test]
+fn nees_in_the_summary_is_what_the_trajectory_columns_give() {
+    let out = std::env::temp_dir().join(format!("waymark-consistency-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper-lab.toml");
+    let status = Command::new(env!("CARGO_BIN_EXE_waymark"))
+        .args(["--quiet", "run", scenario.to_str().expect("path"), "--out", out.to_str().expect("path")])
+        .status()
+        .expect("waymark runs");
+    assert!(status.success());
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary"))
+            .expect("JSON");
+    let mut csv = csv::Reader::from_path(out.join("trajectory.csv")).expect("trajectory.csv");
+    let headers = csv.headers().expect("header").clone();
+    let col = |name: &str| headers.iter().position(|h| h == name).expect(name);
+    let (mut position, mut heading, mut n) = (0.0, 0.0, 0u32);
+    for record in csv.records() {
+        let r = record.expect("row");
+        let f = |name: &str| -> f64 { r[col(name)].parse().expect(name) };
+        if f("true_v_mps").abs() < 0.01 && f("true_omega_dps").abs().to_radians() < 0.01 {
+            continue;
+        }
+        let (ex, ey) = (f("est_x_m") - f("true_x_m"), f("est_y_m") - f("true_y_m"));
+        let (sx, sy, pxy) = (f("est_x_std_m"), f("est_y_std_m"), f("est_xy_cov_m2"));
+        let (pxx, pyy) = (sx * sx, sy * sy);
+        let det = pxx * pyy - pxy * pxy;
+        position += (pyy * ex * ex - 2.0 * pxy * ex * ey + pxx * ey * ey) / det;
+        let eh = (f("est_heading_deg") - f("true_heading_deg") + 540.0).rem_euclid(360.0) - 180.0;
+        heading += (eh / f("est_heading_std_deg")).powi(2);
+        n += 1;
+    }
+    assert!(n > 1000, "{n} moving ticks");
+    let c = &summary["consistency"];
+    let reported = |k: &str| c[k].as_f64().unwrap_or_else(|| panic!("{k}: {c}"));
+    // The columns are rounded to 1e-6 m and 1e-6°: a few per cent at millimetre errors.
+    let (p, h) = (position / n as f64, heading / n as f64);
+    assert!(
+        (reported("nees_position_mean") / p - 1.0).abs() < 0.05,
+        "{} vs {p}",
+        reported("nees_position_mean")
+    );
+    assert!(
+        (reported("nees_heading_mean") / h - 1.0).abs() < 0.05,
+        "{} vs {h}",
+        reported("nees_heading_mean")
+    );
+    // NIS: the mean d² of the accepted fixes in events.jsonl (3 significant digits there).
+    let events = std::fs::read_to_string(out.join("events.jsonl")).expect("events");
+    let d2: Vec<f64> = events
+        .lines()
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).expect("a JSON line"))
+        .filter(|e| e["event"] == "magnet_accepted")
+        .map(|e| e["mahalanobis2"].as_f64().expect("d²"))
+        .collect();
+    assert_eq!(d2.len(), 8);
+    let nis = d2.iter().sum::<f64>() / d2.len() as f64;
+    assert!((reported("nis_mean") / nis - 1.0).abs() < 0.01, "{} vs {nis}", reported("nis_mean"));
+    let _ = std::fs::remove_dir_all(&out);
+}
