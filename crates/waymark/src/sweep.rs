@@ -262,6 +262,9 @@ pub struct RunRow {
     pub min_clearance_m: Option<f64>,
     pub route_length_m: f64,
     pub driven_length_m: f64,
+    pub nees_position_mean: Option<f64>,
+    pub nees_heading_mean: Option<f64>,
+    pub nis_mean: Option<f64>,
 }
 
 impl From<&Summary> for RunRow {
@@ -287,6 +290,9 @@ impl From<&Summary> for RunRow {
             min_clearance_m: s.min_clearance_m,
             route_length_m: s.route_length_m,
             driven_length_m: s.driven_length_m,
+            nees_position_mean: s.consistency.nees_position_mean,
+            nees_heading_mean: s.consistency.nees_heading_mean,
+            nis_mean: s.consistency.nis_mean,
         }
     }
 }
