@@ -185,6 +185,21 @@ impl Route {
         &self.segments[..self.count]
     }
 
+    /// Whether `a` and `b` both lie on one straight segment of the route: within `tolerance_m`
+    /// of its line, and between its ends (extended by `tolerance_m`). A fact of map and route,
+    /// known before the robot moves (the heading fix's "one straight").
+    pub fn on_one_straight(&self, a: Point, b: Point, tolerance_m: f64) -> bool {
+        self.segments().iter().filter(|seg| seg.curvature_1pm == 0.0).any(|seg| {
+            let on = |p: Point| {
+                let (forward, left) = seg.start.to_body(p);
+                libm::fabs(left) <= tolerance_m
+                    && forward >= -tolerance_m
+                    && forward <= seg.length_m + tolerance_m
+            };
+            on(a) && on(b)
+        })
+    }
+
     /// Each segment's length (m) and curvature (1/m, positive = left), in order.
     pub fn spans(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
         self.segments().iter().map(|seg| (seg.length_m, seg.curvature_1pm))
@@ -291,6 +306,23 @@ mod tests {
         // both; a window around s = 1 keeps it on the first line.
         let pr = route.project(Point::new(2.5, 0.2), 0.0, 1.5);
         assert!((pr.s_m - 1.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn magnets_on_one_straight_by_geometry() {
+        // 2 m east, a quarter turn left of r = 1 m, 2 m north.
+        let specs = [
+            SegmentSpec::Line { length_m: 2.0 },
+            SegmentSpec::Arc { radius_m: 1.0, turn_rad: deg_to_rad(90.0) },
+            SegmentSpec::Line { length_m: 2.0 },
+        ];
+        let route = Route::new(Pose::new(0.0, 0.0, 0.0), &specs).expect("route");
+        let p = Point::new;
+        assert!(route.on_one_straight(p(0.5, 0.0), p(1.5, 0.004), 0.08));
+        assert!(route.on_one_straight(p(3.0, 1.5), p(3.0, 2.9), 0.08), "the second straight");
+        assert!(!route.on_one_straight(p(1.5, 0.0), p(3.0, 1.5), 0.08), "across the turn");
+        assert!(!route.on_one_straight(p(0.5, 0.0), p(1.5, 0.2), 0.08), "off the line");
+        assert!(!route.on_one_straight(p(0.5, 0.0), p(2.5, 0.0), 0.08), "beyond the straight's end");
     }
 
     #[test]

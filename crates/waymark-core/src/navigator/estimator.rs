@@ -22,6 +22,7 @@ use crate::ekf::{Ekf, HeadingSource, ProcessNoise};
 use crate::events::{DropReason, Event, EventSink, Sensor};
 use crate::geometry::{Point, Pose};
 use crate::hall::BarGeometry;
+use crate::route::Route;
 use crate::Stamp;
 use nalgebra::{Matrix1, RowVector4, Vector1};
 
@@ -71,6 +72,8 @@ pub struct Estimator<'a> {
     pub(super) config: EstimatorConfig,
     pub(super) bar: BarGeometry,
     pub(super) magnets: &'a [Point],
+    /// The route, for which magnets lie on one straight.
+    pub(super) route: &'a Route,
     pub(super) ekf: Ekf,
     pub(super) counters: Counters,
     pub(super) crossing: super::magnets::CrossingTrack,
@@ -88,12 +91,14 @@ pub struct Estimator<'a> {
 }
 
 impl<'a> Estimator<'a> {
-    /// An estimator at `start`, with the magnets it knows of.
-    pub fn new(config: &NavigatorConfig, start: Pose, magnets: &'a [Point]) -> Self {
+    /// An estimator at the route's start, with the magnets it knows of.
+    pub fn new(config: &NavigatorConfig, route: &'a Route, magnets: &'a [Point]) -> Self {
+        let start = route.start_pose();
         let e = config.estimator;
         let travel_per_count_m = config.travel_per_tick_m();
         Self {
             config: e,
+            route,
             bar: config.bar,
             magnets,
             ekf: Ekf::new(

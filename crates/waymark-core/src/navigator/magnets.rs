@@ -11,17 +11,22 @@
 //! are a rigid shift to first order (the small-lag approximation of a delayed measurement).
 //!
 //! Heading fix (ERRATA Eqs. 3/4): after two consecutive accepted crossings A, B with no
-//! rejected one between, a travel of at most [`STRAIGHT_TRAVEL_RATIO`]·|AB| +
-//! [`STRAIGHT_TRAVEL_SLACK_M`] and a heading change of at most `heading_fix_max_turn_rad`,
-//! θ = θ_AB + asin((d_A − d_B)/|AB|) updates θ with σ² = 2σ_lat²/|AB|² + σ_floor². It reuses d_B,
-//! already used by B's position fix; the floor keeps that double use from making the filter
-//! overconfident.
+//! rejected one and no detour between (the navigator calls [`Estimator::detoured`] while it
+//! avoids), where A and B lie on one straight segment of the route (a fact of map and route,
+//! [`crate::route::Route::on_one_straight`], within half the bar's span of its line), with a travel of at most
+//! [`STRAIGHT_TRAVEL_RATIO`]·|AB| + [`STRAIGHT_TRAVEL_SLACK_M`] and a net heading change of at
+//! most `heading_fix_max_turn_rad`, θ = θ_AB + asin((d_A − d_B)/|AB|) updates θ with
+//! σ² = 2σ_lat²/|AB|² + σ_floor². It reuses d_B, already used by B's position fix; the floor
+//! keeps that double use from making the filter overconfident. The net change (heading at B
+//! less heading at A) is not fooled by wheel jitter, where a sum of every interval's |Δθ| grows
+//! with slip and spacing and skipped straights whose net turn was under 0.3°.
 
 use super::estimator::Estimator;
 use crate::angle::{angle_diff, wrap_angle};
 use crate::ekf::Scored;
 use crate::events::{Event, EventSink, HeadingFixSkip, MagnetRejection};
 use crate::geometry::Pose;
+
 use crate::hall::{bar_measurement, heading_from_pair, Crossing, CrossingStep};
 use crate::Stamp;
 use nalgebra::{Matrix1, Matrix2, RowVector4, SMatrix, Vector1, Vector2};
@@ -40,6 +45,8 @@ pub const STRAIGHT_TRAVEL_SLACK_M: f64 = 0.02;
 struct AcceptedFix {
     magnet: u16,
     offset_m: f64,
+    /// The estimated heading at the fix, rad.
+    heading_rad: f64,
 }
 
 /// The crossing under way and what happened since the last fix.
@@ -50,14 +57,12 @@ pub(super) struct CrossingTrack {
     last_pose: Option<Pose>,
     previous: Option<AcceptedFix>,
     travel_since_m: f64,
-    turn_since_rad: f64,
 }
 
 impl CrossingTrack {
-    /// Accumulates the travel and turn since the last fix (for the "one straight" test).
+    /// Accumulates the travel since the last fix (for the "one straight" test).
     pub(super) fn on_motion(&mut self, before: Pose, after: Pose) {
         self.travel_since_m += before.position().distance_to(after.position());
-        self.turn_since_rad += libm::fabs(angle_diff(after.heading_rad, before.heading_rad));
     }
 }
 
@@ -151,10 +156,15 @@ impl Estimator<'_> {
         }
     }
 
+    /// The robot left its route (an avoidance manoeuvre): the next crossing starts a new pair.
+    pub fn detoured(&mut self) {
+        self.crossing.previous = None;
+    }
+
     fn heading_fix(&mut self, stamp: Stamp, magnet: u16, offset_m: f64, events: &mut impl EventSink) {
         let travel = core::mem::take(&mut self.crossing.travel_since_m);
-        let turn = core::mem::take(&mut self.crossing.turn_since_rad);
-        let previous = self.crossing.previous.replace(AcceptedFix { magnet, offset_m });
+        let heading_rad = self.ekf.pose().heading_rad;
+        let previous = self.crossing.previous.replace(AcceptedFix { magnet, offset_m, heading_rad });
         let Some(from) = previous.filter(|p| p.magnet != magnet) else {
             return;
         };
@@ -162,7 +172,10 @@ impl Estimator<'_> {
         let length = a.distance_to(b);
         let e = &self.config;
         let skip = |reason| Event::HeadingFixSkipped { from: from.magnet, to: magnet, reason };
-        if travel > STRAIGHT_TRAVEL_RATIO * length + STRAIGHT_TRAVEL_SLACK_M
+        let turn = libm::fabs(angle_diff(heading_rad, from.heading_rad));
+        let on_route_m = 0.5 * f64::from(self.bar.count) * self.bar.pitch_m;
+        if !self.route.on_one_straight(a, b, on_route_m)
+            || travel > STRAIGHT_TRAVEL_RATIO * length + STRAIGHT_TRAVEL_SLACK_M
             || turn > e.heading_fix_max_turn_rad
         {
             return events.emit(stamp, skip(HeadingFixSkip::NotStraight));

@@ -210,7 +210,7 @@ impl<'a> Navigator<'a> {
             config,
             route,
             profile,
-            estimator: Estimator::new(&config, start, magnets),
+            estimator: Estimator::new(&config, route, magnets),
             supervisor: Supervisor::new(config.start_standstill_us > 0),
             clock: ReferenceClock::default(),
             avoider: config.avoidance.enabled.then(|| Avoider::new(&config.avoidance, start.position())),
@@ -276,6 +276,10 @@ impl<'a> Navigator<'a> {
         }
         let speed_ratio = if self.supervisor.slowed().any() { self.config.degraded_speed_ratio } else { 1.0 };
         let pose = self.estimator.pose();
+        if matches!(self.supervisor.mode(), Mode::Avoiding(_)) {
+            // Off the route: the magnets before and after a detour are no straight pair.
+            self.estimator.detoured();
+        }
         let decision = match self.avoider.as_mut() {
             Some(avoider) if Avoider::acts_in(self.supervisor.mode()) => {
                 let at = Situation { now, pose, speed_mps: self.estimator.speed_mps(), speed_ratio };

@@ -1,5 +1,5 @@
 use super::*;
-use crate::events::{DropReason, Event, Sensor, SlowReason};
+use crate::events::{DropReason, Event, HeadingFixSkip, Sensor, SlowReason};
 use crate::geometry::Pose;
 use crate::hall::BarGeometry;
 use crate::kinematics::DiffDrive;
@@ -347,4 +347,51 @@ fn relocalising_sets_the_pose_and_a_new_route_starts_from_where_the_robot_is() {
     assert!(step.reference.s_m < 1e-3 && (step.reference.pose.x_m - 1.5).abs() < 1e-3);
     assert!(log.any(|e| *e == Event::RouteChanged));
     assert!(log.any(|e| matches!(e, Event::Relocalised { .. })));
+}
+
+/// Drives the estimator 0.2 m/s straight along +x with the gyro reading a wobble of ±`wobble`
+/// rad/s every 10 ms (no net turn), and the bar crossing each magnet of `magnets_x` centred.
+fn wobbling_drive(route: &Route, magnets: &[Point], wobble_radps: f64) -> Log {
+    let mut nav = Navigator::new(config(EstimatorMode::EncoderImuHall), route, straight().1, magnets);
+    let mut log = Log::default();
+    let per_count = core::f64::consts::PI * 0.15 / 4096.0;
+    let mut travelled = 0.0f64;
+    for k in 0..400u64 {
+        let stamp = k * 10_000;
+        let rate = if k % 2 == 0 { wobble_radps } else { -wobble_radps };
+        nav.handle(Reading::Gyro { stamp, yaw_rate_radps: rate }, &mut log);
+        let counts = (travelled / per_count).floor() as i64;
+        nav.handle(Reading::Encoders { stamp, left_ticks: counts, right_ticks: counts }, &mut log);
+        let over = magnets.iter().any(|m| (m.x_m - travelled).abs() < 0.001);
+        nav.handle(Reading::HallBar { stamp, pattern: if over { 0b11 << 7 } else { 0 } }, &mut log);
+        travelled += 0.002;
+    }
+    log
+}
+
+#[test]
+fn a_wobble_with_no_net_turn_keeps_the_heading_fix_of_a_straight_pair() {
+    let (route, _) = straight();
+    let magnets = [Point::new(0.2, 0.0), Point::new(0.6, 0.0)];
+    // ±0.05 rad/s for 2 s: the intervals' |Δθ| add up to 0.1 rad, twice the 0.05 rad limit,
+    // while the net turn is nothing. A fix, not a skip.
+    let log = wobbling_drive(&route, &magnets, 0.05);
+    assert_eq!(log.0.iter().filter(|(_, e)| matches!(e, Event::MagnetAccepted { .. })).count(), 2);
+    assert!(log.any(|e| matches!(e, Event::HeadingFixed { from: 0, to: 1, .. })), "{:?}", log.0);
+}
+
+#[test]
+fn magnets_on_two_straights_give_no_heading_fix() {
+    // The same drive, but the route turns between the magnets' straights: the map says they
+    // are no pair, whatever the robot's own heading did.
+    let specs = [
+        SegmentSpec::Line { length_m: 0.4 },
+        SegmentSpec::Arc { radius_m: 1.0, turn_rad: 0.5 },
+        SegmentSpec::Line { length_m: 1.0 },
+    ];
+    let route = Route::new(Pose::new(0.0, 0.0, 0.0), &specs).unwrap();
+    let magnets = [Point::new(0.2, 0.0), Point::new(0.6, 0.0)];
+    let log = wobbling_drive(&route, &magnets, 0.0);
+    assert!(!log.any(|e| matches!(e, Event::HeadingFixed { .. })));
+    assert!(log.any(|e| matches!(e, Event::HeadingFixSkipped { reason: HeadingFixSkip::NotStraight, .. })));
 }
