@@ -56,7 +56,7 @@ fn one_hour(c: &mut Criterion) {
     group.sample_size(10).measurement_time(Duration::from_secs(30));
     group.bench_function("one hour at dt 0.01: decimate 360k rows, draw 4 plots", |b| {
         b.iter(|| {
-            let mut keeper = RowKeeper::new(&plots::PLOTTED, ROWS * DT_US, 4_000);
+            let mut keeper = RowKeeper::new(&plots::PLOTTED, 2_000);
             let mut timeline = Timeline::default();
             let mut path_rows = Vec::new();
             for k in 0..ROWS {

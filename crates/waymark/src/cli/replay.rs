@@ -72,8 +72,7 @@ pub fn replay(args: ReplayArgs, print: Printer) -> Result<(), Failure> {
     }
     let dir = super::out_dir(&args.out, &prepared, "replay");
     let mut out = own(&dir)?;
-    let mut files =
-        RunFiles::create(&dir, ticks, span).with_context(|| format!("cannot write in {}", dir.display()))?;
+    let mut files = RunFiles::create(&dir).with_context(|| format!("cannot write in {}", dir.display()))?;
     let commands_partial = dir.join(".commands.csv.partial");
     let file = std::fs::File::create(&commands_partial)
         .with_context(|| format!("cannot write {}", commands_partial.display()))?;

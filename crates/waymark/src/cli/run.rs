@@ -121,11 +121,8 @@ fn stream_run(
     log: Option<LogWriter>,
 ) -> anyhow::Result<Streamed> {
     let dir = out.root().join(sub);
-    let s = &prepared.scenario;
-    let ticks = (s.max_time_s / s.dt_s).ceil() as u64 + 1;
-    let mut files = RunFiles::create(&dir, ticks, (s.max_time_s * 1e6) as u64)
-        .with_context(|| format!("cannot write in {}", dir.display()))?
-        .with_log(log);
+    let mut files =
+        RunFiles::create(&dir).with_context(|| format!("cannot write in {}", dir.display()))?.with_log(log);
     let (summary, histograms) =
         runner::run_into(prepared, options, &mut files, Some(super::interrupt_flag()));
     let kept = files.finish(out, sub).with_context(|| format!("cannot write in {}", dir.display()))?;

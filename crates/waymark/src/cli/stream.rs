@@ -16,10 +16,12 @@ use waymark::report::frames::Frame;
 use waymark::runner::RunSink;
 use waymark_core::navigator::Reading;
 
-/// Rows kept for the paths on the floor at the most (every row is in `trajectory.csv`).
+/// Rows kept for the paths on the floor: between this and twice this many, evenly spaced, the
+/// stride doubling as the run goes (every row is in `trajectory.csv`).
 const PLOT_ROWS: u64 = 20_000;
-/// Time columns whose extremes are kept for the time plots (more than a plot has pixels).
-const PLOT_COLUMNS: u64 = 4_000;
+/// Time columns whose extremes are kept for the time plots: between this and twice this many,
+/// whatever the run's length (more than a plot has pixel columns).
+const PLOT_COLUMNS: u64 = 2_000;
 
 /// What a run keeps for its plots and report.
 pub struct Kept {
@@ -53,8 +55,8 @@ fn partial(dir: &Path, name: &str) -> PathBuf {
 }
 
 impl RunFiles {
-    /// Starts the two streams in `dir` for a run of at most `ticks` rows.
-    pub fn create(dir: &Path, ticks: u64, duration_us: u64) -> io::Result<Self> {
+    /// Starts the two streams in `dir`.
+    pub fn create(dir: &Path) -> io::Result<Self> {
         std::fs::create_dir_all(dir)?;
         let trajectory =
             csv::Writer::from_writer(BufWriter::new(File::create(partial(dir, "trajectory.csv"))?));
@@ -63,11 +65,11 @@ impl RunFiles {
             dir: dir.to_path_buf(),
             trajectory,
             events,
-            stride: ticks.div_ceil(PLOT_ROWS).max(1),
+            stride: 1,
             seen: 0,
             last: None,
             kept: Vec::new(),
-            extremes: RowKeeper::new(&waymark::plots::PLOTTED, duration_us, PLOT_COLUMNS),
+            extremes: RowKeeper::new(&waymark::plots::PLOTTED, PLOT_COLUMNS),
             timeline: Timeline::default(),
             frames: Vec::new(),
             error: None,
@@ -114,6 +116,15 @@ impl RunSink for RunFiles {
         }
         if self.seen % self.stride == 0 {
             self.kept.push(*row);
+            if self.kept.len() as u64 > 2 * PLOT_ROWS {
+                // Every other kept row is every (2·stride)-th row: the stride doubles.
+                let mut index = 0;
+                self.kept.retain(|_| {
+                    index += 1;
+                    index % 2 == 1
+                });
+                self.stride *= 2;
+            }
         }
         self.extremes.push(row);
         self.timeline.observe_row(row);

@@ -66,33 +66,48 @@ pub fn path(points: impl Iterator<Item = (f64, f64)>, min_step: f64) -> Vec<(f64
 /// A quantity of a row that a plot draws over time.
 pub type Channel = fn(&TrajectoryRow) -> f64;
 
-/// Keeps, of a stream of rows, what the time plots need: per column of `column_us`, the first
-/// and last row and the rows where each channel is lowest and highest.
+/// Keeps, of a stream of rows, what the time plots need: per time column, the first and last
+/// row and the rows where each channel is lowest and highest. Columns start one millisecond
+/// wide and double whenever more than `columns` of them hold rows (the rows kept are then
+/// selected again over the wider columns: exact, since each narrow column's extremes are among
+/// them), so a run of any length ends with between `columns` and twice that many, whatever its
+/// length compared with its `max_time_s`.
 pub struct RowKeeper {
     channels: &'static [Channel],
+    columns: u64,
     column_us: u64,
     current: Option<u64>,
     first: Option<TrajectoryRow>,
     last: Option<TrajectoryRow>,
     extremes: Vec<(f64, TrajectoryRow, f64, TrajectoryRow)>,
     kept: Vec<TrajectoryRow>,
+    closed: u64,
 }
 
 impl RowKeeper {
-    /// A keeper with `columns` columns over a run of at most `duration_us`.
-    pub fn new(channels: &'static [Channel], duration_us: u64, columns: u64) -> Self {
+    /// A keeper ending with about `columns` columns.
+    pub fn new(channels: &'static [Channel], columns: u64) -> Self {
         Self {
             channels,
-            column_us: duration_us.div_ceil(columns.max(1)).max(1),
+            columns: columns.max(1),
+            column_us: 1_000,
             current: None,
             first: None,
             last: None,
             extremes: Vec::with_capacity(channels.len()),
             kept: Vec::new(),
+            closed: 0,
         }
     }
 
     pub fn push(&mut self, row: &TrajectoryRow) {
+        if self.current != Some(row.t_us / self.column_us) {
+            self.close();
+            if self.closed > 2 * self.columns {
+                self.widen();
+            }
+        }
+        // After a widening the open column may be this row's, or an earlier one.
         let column = row.t_us / self.column_us;
         if self.current != Some(column) {
             self.close();
@@ -113,12 +128,29 @@ impl RowKeeper {
     }
 
     fn close(&mut self) {
+        if self.first.is_none() {
+            return;
+        }
         let mut rows: Vec<TrajectoryRow> = self.first.take().into_iter().collect();
         rows.extend(self.extremes.drain(..).flat_map(|(_, lo, _, hi)| [lo, hi]));
         rows.extend(self.last.take());
         rows.sort_by_key(|r| r.t_us);
         rows.dedup_by_key(|r| r.t_us);
         self.kept.extend(rows);
+        self.closed += 1;
+    }
+
+    /// Doubles the columns' width, selecting the kept rows again over the wider columns.
+    fn widen(&mut self) {
+        self.close();
+        let rows = std::mem::take(&mut self.kept);
+        self.column_us *= 2;
+        self.closed = 0;
+        self.current = None;
+        for row in &rows {
+            self.push(row);
+        }
+        // The last column stays open: the next row may belong to it.
     }
 
     /// The rows kept, in time order.
@@ -164,7 +196,7 @@ mod tests {
     #[test]
     fn the_keeper_holds_every_columns_extremes_of_every_channel() {
         static CHANNELS: [Channel; 2] = [|r| r.cross_track_m, |r| r.cmd_v_mps];
-        let mut keeper = RowKeeper::new(&CHANNELS, 1_000_000, 10);
+        let mut keeper = RowKeeper::new(&CHANNELS, 10);
         let mut all = Vec::new();
         for k in 0..10_000u64 {
             let t = k as f64 * 1e-4;
@@ -175,13 +207,16 @@ mod tests {
             all.push(row);
         }
         let kept = keeper.finish();
-        assert!(kept.len() <= 10 * 6);
-        for c in 0..10u64 {
-            let column: Vec<_> = all.iter().filter(|r| r.t_us / 100_000 == c).collect();
+        // 1 ms columns doubled until at most 20 hold rows: 1 s / 2^k ms with k = 6, 64 ms wide.
+        let width_us = 64_000;
+        let columns = 1_000_000u64.div_ceil(width_us);
+        assert!(kept.len() <= columns as usize * 6, "{}", kept.len());
+        for c in 0..columns {
+            let column: Vec<_> = all.iter().filter(|r| r.t_us / width_us == c).collect();
             for f in CHANNELS {
                 let hi = column.iter().map(|r| f(r)).fold(f64::NEG_INFINITY, f64::max);
                 let lo = column.iter().map(|r| f(r)).fold(f64::INFINITY, f64::min);
-                let values: Vec<f64> = kept.iter().filter(|r| r.t_us / 100_000 == c).map(f).collect();
+                let values: Vec<f64> = kept.iter().filter(|r| r.t_us / width_us == c).map(f).collect();
                 assert!(values.contains(&hi) && values.contains(&lo), "column {c}");
             }
         }
