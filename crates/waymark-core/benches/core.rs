@@ -1,7 +1,7 @@
 //! Budgets (issue #2): one EKF predict + update ≤ 150 ns; one tracker step.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use nalgebra::{Matrix2, SMatrix, Vector2};
+use nalgebra::{Matrix2, Vector2};
 use waymark_core::ekf::{Ekf, HeadingSource, ProcessNoise};
 use waymark_core::geometry::Pose;
 use waymark_core::kinematics::Twist;
@@ -12,6 +12,7 @@ const NOISE: ProcessNoise = ProcessNoise {
     wheel_travel_std_floor_m: 3.3e-5,
     gyro_rate_std_radps: 0.0017,
     gyro_bias_walk_radps_per_sqrt_s: 8.7e-5,
+    wheel_scale_walk_per_sqrt_m: 1e-4,
 };
 
 /// One prediction with the gyro's heading, as the navigator makes it every 10 ms.
@@ -21,17 +22,17 @@ fn predict(filter: &mut Ekf) -> bool {
 }
 
 fn ekf(c: &mut Criterion) {
-    let h = SMatrix::<f64, 2, 4>::new(-1.0, 0.0, 0.0, 0.0, 0.0, -1.0, -0.0, 0.0);
+    let h = waymark_core::ekf::pose_jacobian([[-1.0, 0.0, 0.0], [0.0, -1.0, -0.0]]);
     let r = Matrix2::from_diagonal(&Vector2::new(9e-6, 9e-6));
     c.bench_function("ekf predict (gyro) + 2-D update", |b| {
-        let mut filter = Ekf::new(Pose::new(0.0, 0.0, 0.1), 0.005, 0.01, 0.001);
+        let mut filter = Ekf::new(Pose::new(0.0, 0.0, 0.1), 0.005, 0.01, 0.001, 0.01);
         b.iter(|| {
             predict(&mut filter);
             let _ = black_box(filter.update(&black_box(Vector2::new(1e-4, -2e-4)), &h, &r, 1e9));
         })
     });
     c.bench_function("ekf predict (gyro)", |b| {
-        let mut filter = Ekf::new(Pose::new(0.0, 0.0, 0.1), 0.005, 0.01, 0.001);
+        let mut filter = Ekf::new(Pose::new(0.0, 0.0, 0.1), 0.005, 0.01, 0.001, 0.01);
         b.iter(|| predict(&mut filter))
     });
 }

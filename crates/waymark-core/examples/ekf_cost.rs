@@ -13,10 +13,11 @@ fn main() {
         wheel_travel_std_floor_m: 3.3e-5,
         gyro_rate_std_radps: 0.0017,
         gyro_bias_walk_radps_per_sqrt_s: 8.7e-5,
+        wheel_scale_walk_per_sqrt_m: 1e-4,
     };
-    let h = SMatrix::<f64, 2, 4>::new(-1.0, 0.0, 0.0, 0.0, 0.0, -1.0, -0.0, 0.0);
+    let h = waymark_core::ekf::pose_jacobian([[-1.0, 0.0, 0.0], [0.0, -1.0, -0.0]]);
     let r = Matrix2::from_diagonal(&Vector2::new(9e-6, 9e-6));
-    let mut filter = Ekf::new(Pose::new(0.0, 0.0, 0.1), 0.005, 0.01, 0.001);
+    let mut filter = Ekf::new(Pose::new(0.0, 0.0, 0.1), 0.005, 0.01, 0.001, 0.01);
     let n: usize = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(100000);
     for _ in 0..n {
         let heading = HeadingSource::Gyro { mean_rate_radps: std::hint::black_box(0.01) };

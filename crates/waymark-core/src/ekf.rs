@@ -1,19 +1,25 @@
 //! The extended Kalman filter (paper Sect. 2.3, rebuilt as an EKF per ERRATA Eqs. 7-10).
 //!
-//! State: x = [x (m), y (m), θ (rad), b (rad/s, gyro bias)], world frame. Covariance P (4×4).
+//! State: x = [x (m), y (m), θ (rad), b (rad/s, gyro bias), k_c, k_d], world frame, with k_c
+//! the wheels' common scale error and k_d their differential one (ratios): a wheel's true
+//! travel is its counted travel times s_l = 1 + k_c − k_d/2 (left) or s_r = 1 + k_c + k_d/2
+//! (right), as a worn tyre or a load makes it. The along-track magnet fixes calibrate k_c as the
+//! heading fixes calibrate b; k_d matters where the encoders give the heading. Covariance P
+//! (6×6).
 //!
 //! Prediction, driven by the inputs (ERRATA 2.3: the encoders drive the prediction):
-//! - wheel travels Δl, Δr (m) from the encoder counts over the interval between two stamps:
-//!   Δs = (Δl + Δr)/2;
-//! - heading change Δθ = (Δr − Δl)/L from the encoders, or Δθ = (ω̄ − b)·Δt from the gyro's mean
+//! - wheel travels Δl, Δr (m) from the encoder counts over the interval between two stamps,
+//!   scaled: l = s_l·Δl, r = s_r·Δr, Δs = (l + r)/2;
+//! - heading change Δθ = (r − l)/L from the encoders, or Δθ = (ω̄ − b)·Δt from the gyro's mean
 //!   rate ω̄ over the same Δt (gyrodometry: the gyro is far better at heading than two wheels of
 //!   slightly unequal diameter, and a bias state lets the Hall heading fixes calibrate it);
 //! - the pose moves along the exact arc ([`integrate_arc`]); F = ∂f/∂x (for θ: the ERRATA's
 //!   \[\[1,0,−Δs c sin φ\],\[0,1,Δs c cos φ\],\[0,0,1\]\] with φ = θ + Δθ/2 and c = sinc(Δθ/2), the
-//!   factor that makes it exact; for b: −Δt ∂f/∂Δθ), G = ∂f/∂u, and
-//!   P ← F P Fᵀ + G M Gᵀ + Q_b, with M the input noise: each wheel σ = k·|Δ| + σ_q
-//!   (k the travel noise ratio, σ_q the count quantisation), the gyro (σ_ω Δt)², and
-//!   Q_b = σ_bw² Δt on b (random walk). Prediction always starts from the posterior.
+//!   factor that makes it exact; for b: −Δt ∂f/∂Δθ; for k_c, k_d: ∂f/∂Δs·∂Δs/∂k +
+//!   ∂f/∂Δθ·∂Δθ/∂k), G = ∂f/∂u, and P ← F P Fᵀ + G M Gᵀ + Q, with M the input noise: each
+//!   wheel σ = k·|Δ| + σ_q (k the travel noise ratio, σ_q the count quantisation), the gyro
+//!   (σ_ω Δt)², and Q: σ_bw² Δt on b and σ_kw²·|Δs| on k_c and k_d (random walks, the scales'
+//!   per metre driven). Prediction always starts from the posterior.
 //!
 //! Update (Eq. 10 made robust): innovation ν = z − h(x), S = H P Hᵀ + R, Mahalanobis gate
 //! ν ᵀ S⁻¹ ν ≤ χ², K = P Hᵀ S⁻¹, x ← x + K ν, and the Joseph form
@@ -25,10 +31,36 @@ use crate::geometry::Pose;
 use crate::kinematics::integrate_arc;
 use nalgebra::{SMatrix, SVector};
 
-/// The state x = [x m, y m, θ rad, b rad/s].
-pub type State = SVector<f64, 4>;
+/// The state's size.
+pub const N: usize = 6;
+/// Index of the common wheel-scale error k_c in the state.
+pub const K_COMMON: usize = 4;
+/// Index of the differential wheel-scale error k_d in the state.
+pub const K_DIFFERENTIAL: usize = 5;
+/// The state x = [x m, y m, θ rad, b rad/s, k_c, k_d].
+pub type State = SVector<f64, N>;
 /// The state's covariance P.
-pub type Covariance = SMatrix<f64, 4, 4>;
+pub type Covariance = SMatrix<f64, N, N>;
+/// A measurement Jacobian H (M rows).
+pub type Jacobian<const M: usize> = SMatrix<f64, M, N>;
+
+/// H of a measurement of the pose alone: rows of ∂h/∂(x, y, θ), zeros for b, k_c, k_d.
+pub fn pose_jacobian<const M: usize>(rows: [[f64; 3]; M]) -> Jacobian<M> {
+    let mut h = Jacobian::<M>::zeros();
+    for (i, row) in rows.iter().enumerate() {
+        for (j, v) in row.iter().enumerate() {
+            h[(i, j)] = *v;
+        }
+    }
+    h
+}
+
+/// H of a measurement of one state component.
+pub fn component_jacobian(index: usize) -> Jacobian<1> {
+    let mut h = Jacobian::<1>::zeros();
+    h[(0, index)] = 1.0;
+    h
+}
 
 /// Where a prediction takes its heading change from.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -53,6 +85,8 @@ pub struct ProcessNoise {
     pub gyro_rate_std_radps: f64,
     /// σ_bw: random walk of the gyro bias, rad/s per √s.
     pub gyro_bias_walk_radps_per_sqrt_s: f64,
+    /// σ_kw: random walk of each wheel-scale error, per √m driven.
+    pub wheel_scale_walk_per_sqrt_m: f64,
 }
 
 /// Why an update was not applied.
@@ -96,32 +130,48 @@ pub struct Ekf {
 }
 
 impl Ekf {
-    /// A filter at `pose` with diagonal initial standard deviations.
-    pub fn new(pose: Pose, position_std_m: f64, heading_std_rad: f64, bias_std_radps: f64) -> Self {
-        let state = State::new(pose.x_m, pose.y_m, pose.heading_rad, 0.0);
-        let diag = SVector::<f64, 4>::new(
+    /// A filter at `pose` with diagonal initial standard deviations (the wheel scales' shared:
+    /// common and differential alike).
+    pub fn new(
+        pose: Pose,
+        position_std_m: f64,
+        heading_std_rad: f64,
+        bias_std_radps: f64,
+        scale_std: f64,
+    ) -> Self {
+        let state = State::from_column_slice(&[pose.x_m, pose.y_m, pose.heading_rad, 0.0, 0.0, 0.0]);
+        let diag = State::from_column_slice(&[
             position_std_m * position_std_m,
             position_std_m * position_std_m,
             heading_std_rad * heading_std_rad,
             bias_std_radps * bias_std_radps,
-        );
+            scale_std * scale_std,
+            scale_std * scale_std,
+        ]);
         Self { state, covariance: Covariance::from_diagonal(&diag) }
     }
 
     /// Sets the pose, with diagonal standard deviations for it and no correlation with the
-    /// gyro bias, which keeps its estimate and variance (a relocalisation).
+    /// gyro bias and wheel scales, which keep their estimates and variances (a relocalisation).
     pub fn reset_pose(&mut self, pose: Pose, position_std_m: f64, heading_std_rad: f64) {
-        let bias_var = self.covariance[(3, 3)];
-        let diag = SVector::<f64, 4>::new(
-            position_std_m * position_std_m,
-            position_std_m * position_std_m,
-            heading_std_rad * heading_std_rad,
-            bias_var,
-        );
+        let mut p = Covariance::zeros();
+        for i in 3..N {
+            for j in 3..N {
+                p[(i, j)] = self.covariance[(i, j)];
+            }
+        }
+        p[(0, 0)] = position_std_m * position_std_m;
+        p[(1, 1)] = position_std_m * position_std_m;
+        p[(2, 2)] = heading_std_rad * heading_std_rad;
         self.state[0] = pose.x_m;
         self.state[1] = pose.y_m;
         self.state[2] = pose.heading_rad;
-        self.covariance = Covariance::from_diagonal(&diag);
+        self.covariance = p;
+    }
+
+    /// The wheel-scale errors (k_c, k_d).
+    pub fn wheel_scale(&self) -> (f64, f64) {
+        (self.state[K_COMMON], self.state[K_DIFFERENTIAL])
     }
 
     /// The estimated pose.
@@ -168,9 +218,12 @@ impl Ekf {
         if !(left_m.is_finite() && right_m.is_finite() && rate.is_finite() && dt_s >= 0.0) {
             return false;
         }
-        let ds = 0.5 * (left_m + right_m);
+        let (kc, kd) = self.wheel_scale();
+        let (scale_l, scale_r) = (1.0 + kc - 0.5 * kd, 1.0 + kc + 0.5 * kd);
+        let (l, r) = (scale_l * left_m, scale_r * right_m);
+        let ds = 0.5 * (l + r);
         let dtheta = match heading {
-            HeadingSource::Encoders => (right_m - left_m) / wheel_base_m,
+            HeadingSource::Encoders => (r - l) / wheel_base_m,
             HeadingSource::Gyro { .. } => (rate - self.state[3]) * dt_s,
         };
         let theta = self.state[2];
@@ -182,12 +235,25 @@ impl Ekf {
         let d_ds = [c * cos_phi, c * sin_phi, 0.0];
         let d_dtheta =
             [ds * (dc * cos_phi - 0.5 * c * sin_phi), ds * (dc * sin_phi + 0.5 * c * cos_phi), 1.0];
+        // ∂Δs/∂(k_c, k_d) and, from the encoders, ∂Δθ/∂(k_c, k_d).
+        let ds_dk = [0.5 * (left_m + right_m), 0.25 * (right_m - left_m)];
+        let dtheta_dk = match heading {
+            HeadingSource::Encoders => {
+                [(right_m - left_m) / wheel_base_m, 0.5 * (left_m + right_m) / wheel_base_m]
+            }
+            HeadingSource::Gyro { .. } => [0.0, 0.0],
+        };
 
         let mut f = Covariance::identity();
         f[(0, 2)] = -ds * c * sin_phi;
         f[(1, 2)] = ds * c * cos_phi;
-        // Inputs: left, right travel, and the gyro rate.
-        let mut g = SMatrix::<f64, 4, 3>::zeros();
+        for r in 0..3 {
+            for k in 0..2 {
+                f[(r, K_COMMON + k)] = d_ds[r] * ds_dk[k] + d_dtheta[r] * dtheta_dk[k];
+            }
+        }
+        // Inputs: left, right counted travel, and the gyro rate.
+        let mut g = SMatrix::<f64, N, 3>::zeros();
         let mut input_var = SVector::<f64, 3>::zeros();
         let wheel_std =
             |d: f64| noise.wheel_travel_std_ratio * libm::fabs(d) + noise.wheel_travel_std_floor_m;
@@ -197,14 +263,14 @@ impl Ekf {
         match heading {
             HeadingSource::Encoders => {
                 for r in 0..3 {
-                    g[(r, 0)] = 0.5 * d_ds[r] - d_dtheta[r] / wheel_base_m;
-                    g[(r, 1)] = 0.5 * d_ds[r] + d_dtheta[r] / wheel_base_m;
+                    g[(r, 0)] = scale_l * (0.5 * d_ds[r] - d_dtheta[r] / wheel_base_m);
+                    g[(r, 1)] = scale_r * (0.5 * d_ds[r] + d_dtheta[r] / wheel_base_m);
                 }
             }
             HeadingSource::Gyro { .. } => {
                 for r in 0..3 {
-                    g[(r, 0)] = 0.5 * d_ds[r];
-                    g[(r, 1)] = 0.5 * d_ds[r];
+                    g[(r, 0)] = scale_l * 0.5 * d_ds[r];
+                    g[(r, 1)] = scale_r * 0.5 * d_ds[r];
                     g[(r, 2)] = d_dtheta[r] * dt_s;
                     f[(r, 3)] = -d_dtheta[r] * dt_s;
                 }
@@ -213,17 +279,25 @@ impl Ekf {
                     noise.gyro_bias_walk_radps_per_sqrt_s * noise.gyro_bias_walk_radps_per_sqrt_s * dt_s;
             }
         }
+        let scale_var =
+            noise.wheel_scale_walk_per_sqrt_m * noise.wheel_scale_walk_per_sqrt_m * libm::fabs(ds);
         let pose = integrate_arc(self.pose(), ds, dtheta);
         self.state[0] = pose.x_m;
         self.state[1] = pose.y_m;
         self.state[2] = pose.heading_rad;
         let mut p = transformed(&self.covariance, &f);
-        // G M Gᵀ with M diagonal: one rank-1 update per input.
+        // G M Gᵀ with M diagonal: one rank-1 update per input, on the pose block only (G's
+        // other rows are zero).
         for (input, var) in input_var.iter().enumerate() {
-            let column = g.column(input);
-            p += (column * column.transpose()) * *var;
+            for i in 0..3 {
+                for j in 0..3 {
+                    p[(i, j)] += g[(i, input)] * g[(j, input)] * var;
+                }
+            }
         }
         p[(3, 3)] += bias_var;
+        p[(K_COMMON, K_COMMON)] += scale_var;
+        p[(K_DIFFERENTIAL, K_DIFFERENTIAL)] += scale_var;
         self.covariance = symmetrised(&p);
         true
     }
@@ -233,11 +307,11 @@ impl Ekf {
     pub fn update<const M: usize>(
         &mut self,
         innovation: &SVector<f64, M>,
-        h: &SMatrix<f64, M, 4>,
+        h: &Jacobian<M>,
         r: &SMatrix<f64, M, M>,
         gate_chi2: f64,
     ) -> Result<UpdateOutcome, UpdateRejection> {
-        self.update_masked(innovation, h, r, gate_chi2, [true; 4])
+        self.update_masked(innovation, h, r, gate_chi2, [true; N])
     }
 
     /// [`Self::update`] that corrects only the state components where `correct` is true (the
@@ -247,10 +321,10 @@ impl Ekf {
     pub fn update_masked<const M: usize>(
         &mut self,
         innovation: &SVector<f64, M>,
-        h: &SMatrix<f64, M, 4>,
+        h: &Jacobian<M>,
         r: &SMatrix<f64, M, M>,
         gate_chi2: f64,
-        correct: [bool; 4],
+        correct: [bool; N],
     ) -> Result<UpdateOutcome, UpdateRejection> {
         let scored = self.score(innovation, h, r)?;
         if scored.mahalanobis2 > gate_chi2 {
@@ -264,27 +338,29 @@ impl Ekf {
     pub fn score<const M: usize>(
         &self,
         innovation: &SVector<f64, M>,
-        h: &SMatrix<f64, M, 4>,
+        h: &Jacobian<M>,
         r: &SMatrix<f64, M, M>,
     ) -> Result<Scored<M>, UpdateRejection> {
         if innovation.iter().chain(h.iter()).chain(r.iter()).any(|v| !v.is_finite()) {
             return Err(UpdateRejection::NonFinite);
         }
-        let s = h * self.covariance * h.transpose() + r;
+        let hp = h * self.covariance;
+        let s = hp * h.transpose() + r;
         let s_inv = s.try_inverse().ok_or(UpdateRejection::Singular)?;
         let mahalanobis2 = (innovation.transpose() * s_inv * innovation)[(0, 0)];
         if !mahalanobis2.is_finite() {
             return Err(UpdateRejection::Singular);
         }
-        Ok(Scored { innovation: *innovation, h: *h, s, s_inv, mahalanobis2 })
+        Ok(Scored { innovation: *innovation, h: *h, hp, s, s_inv, mahalanobis2 })
     }
 
     /// Applies a scored measurement (no gate: the caller has judged it), correcting the
     /// components where `correct` is true.
-    pub fn apply<const M: usize>(&mut self, scored: &Scored<M>, correct: [bool; 4]) -> UpdateOutcome {
+    pub fn apply<const M: usize>(&mut self, scored: &Scored<M>, correct: [bool; N]) -> UpdateOutcome {
         let p = self.covariance;
-        let h = &scored.h;
-        let mut k = p * h.transpose() * scored.s_inv;
+        // K = P Hᵀ S⁻¹ = (H P)ᵀ S⁻¹, P being symmetric.
+        let hp = &scored.hp;
+        let mut k = hp.transpose() * scored.s_inv;
         for (row, keep) in correct.iter().enumerate() {
             if !keep {
                 k.row_mut(row).fill(0.0);
@@ -295,7 +371,6 @@ impl Ekf {
         self.state[2] = wrap_angle(self.state[2]);
         // The Joseph form (I − KH)P(I − KH)ᵀ + KRKᵀ, expanded: P − K(HP) − (HP)ᵀKᵀ + K S Kᵀ.
         // The same matrix for any K (also the masked one), from M×4 products only.
-        let hp = h * p;
         let khp = k * hp;
         let joseph = p - khp - khp.transpose() + k * scored.s * k.transpose();
         self.covariance = symmetrised(&joseph);
@@ -309,7 +384,9 @@ pub struct Scored<const M: usize> {
     /// ν = z − h(x).
     pub innovation: SVector<f64, M>,
     /// H = ∂h/∂x.
-    pub h: SMatrix<f64, M, 4>,
+    pub h: Jacobian<M>,
+    /// H P, formed once for S and the gain.
+    pub hp: Jacobian<M>,
     /// S = H P Hᵀ + R.
     pub s: SMatrix<f64, M, M>,
     /// S⁻¹.
@@ -318,22 +395,20 @@ pub struct Scored<const M: usize> {
     pub mahalanobis2: f64,
 }
 
-/// F P Fᵀ for an F that is the identity but for its last two columns (the θ and b
-/// sensitivities of x, y, θ): row and column operations instead of two full products.
+/// F P Fᵀ for an F that is the identity but for its first three rows (the pose's sensitivities
+/// to θ, b, k_c and k_d): row and column operations instead of two full products.
 fn transformed(p: &Covariance, f: &Covariance) -> Covariance {
     let off = f - Covariance::identity();
     let mut fp = *p;
     for i in 0..3 {
-        let (a, b) = (off[(i, 2)], off[(i, 3)]);
-        for j in 0..4 {
-            fp[(i, j)] += a * p[(2, j)] + b * p[(3, j)];
+        for j in 0..N {
+            fp[(i, j)] += (2..N).map(|k| off[(i, k)] * p[(k, j)]).sum::<f64>();
         }
     }
     let mut out = fp;
     for j in 0..3 {
-        let (a, b) = (off[(j, 2)], off[(j, 3)]);
-        for i in 0..4 {
-            out[(i, j)] += a * fp[(i, 2)] + b * fp[(i, 3)];
+        for i in 0..N {
+            out[(i, j)] += (2..N).map(|k| off[(j, k)] * fp[(i, k)]).sum::<f64>();
         }
     }
     out
@@ -358,7 +433,11 @@ mod transform_tests {
         f[(0, 3)] = 0.01;
         f[(1, 3)] = -0.02;
         f[(2, 3)] = -0.01;
-        let a = SMatrix::<f64, 4, 4>::from_fn(|i, j| (i * 4 + j) as f64 * 0.1 + 1.0);
+        f[(0, 4)] = 0.9;
+        f[(1, 5)] = -0.05;
+        f[(2, 4)] = 0.002;
+        let a =
+            Covariance::from_fn(|i, j| ((i * 7 + j * 3) % 11) as f64 * 0.1 + if i == j { 1.0 } else { 0.0 });
         let p = a * a.transpose();
         let full = f * p * f.transpose();
         assert!((transformed(&p, &f) - full).abs().max() < 1e-12);

@@ -81,6 +81,11 @@ pub struct TrajectoryRow {
     pub est_heading_std_rad: f64,
     #[serde(rename = "gyro_bias_est_dps", serialize_with = "deg")]
     pub gyro_bias_est_radps: f64,
+    /// The estimated common and differential wheel-scale errors (ratios, 10⁻⁶).
+    #[serde(serialize_with = "micro")]
+    pub wheel_scale_common_est: f64,
+    #[serde(serialize_with = "micro")]
+    pub wheel_scale_differential_est: f64,
     #[serde(serialize_with = "micro")]
     pub ref_x_m: f64,
     #[serde(serialize_with = "micro")]
@@ -162,6 +167,8 @@ impl Recorder {
             est_xy_cov_m2: ekf.covariance()[(0, 1)],
             est_heading_std_rad: sth,
             gyro_bias_est_radps: ekf.gyro_bias_radps(),
+            wheel_scale_common_est: ekf.wheel_scale().0,
+            wheel_scale_differential_est: ekf.wheel_scale().1,
             ref_x_m: step.reference.pose.x_m,
             ref_y_m: step.reference.pose.y_m,
             ref_heading_rad: step.reference.pose.heading_rad,

@@ -67,6 +67,10 @@ pub struct EstimatorConfig {
     pub initial_heading_std_rad: f64,
     /// P₀ of the gyro bias, rad/s.
     pub initial_gyro_bias_std_radps: f64,
+    /// P₀ of each wheel-scale error (common and differential), a ratio: a tyre's tolerance.
+    pub initial_wheel_scale_std: f64,
+    /// σ_kw: random walk of each wheel-scale error, per √m driven (wear, load).
+    pub wheel_scale_walk_per_sqrt_m: f64,
     /// Std of a crossing's along-track position (sampling and timing), m.
     pub hall_along_std_m: f64,
     /// Std of a crossing's decoded lateral offset, m.
@@ -102,6 +106,8 @@ impl Default for EstimatorConfig {
             initial_position_std_m: 0.005,
             initial_heading_std_rad: 0.5f64.to_radians(),
             initial_gyro_bias_std_radps: 0.05f64.to_radians(),
+            initial_wheel_scale_std: 0.01,
+            wheel_scale_walk_per_sqrt_m: 1e-4,
             hall_along_std_m: 0.003,
             hall_lateral_std_m: 0.003,
             heading_fix_std_floor_rad: 0.2f64.to_radians(),

@@ -24,7 +24,7 @@ use crate::geometry::{Point, Pose};
 use crate::hall::BarGeometry;
 use crate::route::Route;
 use crate::Stamp;
-use nalgebra::{Matrix1, RowVector4, Vector1};
+use nalgebra::{Matrix1, Vector1};
 
 /// Encoder intervals with no count moved, while commanded still, before the robot counts as
 /// standing (heading held, gyro bias calibrated).
@@ -106,6 +106,7 @@ impl<'a> Estimator<'a> {
                 e.initial_position_std_m,
                 e.initial_heading_std_rad,
                 e.initial_gyro_bias_std_radps,
+                e.initial_wheel_scale_std,
             ),
             counters: Counters::default(),
             crossing: super::magnets::CrossingTrack::default(),
@@ -114,6 +115,7 @@ impl<'a> Estimator<'a> {
                 wheel_travel_std_floor_m: travel_per_count_m / libm::sqrt(12.0),
                 gyro_rate_std_radps: e.gyro_rate_std_radps,
                 gyro_bias_walk_radps_per_sqrt_s: e.gyro_bias_walk_radps_per_sqrt_s,
+                wheel_scale_walk_per_sqrt_m: e.wheel_scale_walk_per_sqrt_m,
             },
             wheel_base_m: config.drive.wheel_base_m,
             max_wheel_speed_mps: config.drive.max_wheel_speed_mps,
@@ -245,10 +247,13 @@ impl<'a> Estimator<'a> {
     fn calibrate_bias(&mut self, stamp: Stamp, mean_rate: f64, samples: u32, events: &mut impl EventSink) {
         let std = self.config.gyro_rate_std_radps;
         let r = Matrix1::new(std * std / samples as f64);
-        let h = RowVector4::new(0.0, 0.0, 0.0, 1.0);
+        let h = crate::ekf::component_jacobian(3);
         let innovation = Vector1::new(mean_rate - self.ekf.gyro_bias_radps());
         let gate = self.config.heading_gate_chi2;
-        let applied = self.ekf.update_masked(&innovation, &h, &r, gate, [false, false, false, true]).is_ok();
+        let applied = self
+            .ekf
+            .update_masked(&innovation, &h, &r, gate, [false, false, false, true, false, false])
+            .is_ok();
         self.still_samples = if applied { self.still_samples + 1 } else { 0 };
         if self.still_samples == STILL_SAMPLES_REPORTED {
             events.emit(stamp, Event::GyroBiasCalibrated { bias_radps: self.ekf.gyro_bias_radps() });

@@ -29,7 +29,7 @@ use crate::geometry::Pose;
 
 use crate::hall::{bar_measurement, heading_from_pair, Crossing, CrossingStep};
 use crate::Stamp;
-use nalgebra::{Matrix1, Matrix2, RowVector4, SMatrix, Vector1, Vector2};
+use nalgebra::{Matrix1, Matrix2, Vector1, Vector2};
 
 /// Most mapped magnets the estimator uses: events name a magnet by a `u16` index, so those
 /// beyond the first 65,536 of the slice are never associated.
@@ -100,7 +100,7 @@ impl Estimator<'_> {
         };
         match outcome {
             Ok(candidate) => {
-                let mahalanobis2 = self.ekf.apply(&candidate.scored, [true; 4]).mahalanobis2;
+                let mahalanobis2 = self.ekf.apply(&candidate.scored, [true; crate::ekf::N]).mahalanobis2;
                 self.counters.magnets_accepted += 1;
                 let magnet = candidate.magnet;
                 events.emit(stamp, Event::MagnetAccepted { magnet, offset_m, mahalanobis2 });
@@ -126,7 +126,7 @@ impl Estimator<'_> {
             }
             let ([along, lateral], j) = bar_measurement(pose, self.bar.mount_forward_m, magnet);
             let innovation = Vector2::new(0.0 - along, offset_m - lateral);
-            let h = SMatrix::<f64, 2, 4>::new(j[0][0], j[0][1], j[0][2], 0.0, j[1][0], j[1][1], j[1][2], 0.0);
+            let h = crate::ekf::pose_jacobian(j);
             let Ok(scored) = self.ekf.score(&innovation, &h, &r) else { continue };
             let candidate = Candidate { magnet: index as u16, scored };
             let in_gate = |c: &Candidate| c.scored.mahalanobis2 <= e.magnet_gate_chi2;
@@ -185,7 +185,7 @@ impl Estimator<'_> {
         };
         let var = 2.0 * sq(e.hall_lateral_std_m / length) + sq(e.heading_fix_std_floor_rad);
         let innovation = Vector1::new(wrap_angle(heading - self.ekf.pose().heading_rad));
-        let h = RowVector4::new(0.0, 0.0, 1.0, 0.0);
+        let h = crate::ekf::component_jacobian(2);
         match self.ekf.update(&innovation, &h, &Matrix1::new(var), e.heading_gate_chi2) {
             Ok(_) => {
                 self.counters.heading_fixes += 1;

@@ -135,6 +135,8 @@ fn navigator_config(s: &Scenario, mode: EstimatorMode) -> NavigatorConfig {
             initial_position_std_m: e.initial_position_std_m,
             initial_heading_std_rad: deg_to_rad(e.initial_heading_std_deg),
             initial_gyro_bias_std_radps: deg_to_rad(e.initial_gyro_bias_std_dps),
+            initial_wheel_scale_std: e.initial_wheel_scale_std,
+            wheel_scale_walk_per_sqrt_m: e.wheel_scale_walk_per_sqrt_m,
             hall_along_std_m: e.hall_along_std_m,
             hall_lateral_std_m: e.hall_lateral_std_m,
             heading_fix_std_floor_rad: deg_to_rad(e.heading_fix_std_floor_deg),

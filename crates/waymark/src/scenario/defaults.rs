@@ -81,6 +81,8 @@ impl Default for EstimatorSpec {
             initial_position_std_m: e.initial_position_std_m,
             initial_heading_std_deg: degrees(e.initial_heading_std_rad),
             initial_gyro_bias_std_dps: degrees(e.initial_gyro_bias_std_radps),
+            initial_wheel_scale_std: e.initial_wheel_scale_std,
+            wheel_scale_walk_per_sqrt_m: e.wheel_scale_walk_per_sqrt_m,
             hall_along_std_m: e.hall_along_std_m,
             hall_lateral_std_m: e.hall_lateral_std_m,
             heading_fix_std_floor_deg: degrees(e.heading_fix_std_floor_rad),

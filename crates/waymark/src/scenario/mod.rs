@@ -222,6 +222,8 @@ pub struct EstimatorSpec {
     pub initial_position_std_m: f64,
     pub initial_heading_std_deg: f64,
     pub initial_gyro_bias_std_dps: f64,
+    pub initial_wheel_scale_std: f64,
+    pub wheel_scale_walk_per_sqrt_m: f64,
     pub hall_along_std_m: f64,
     pub hall_lateral_std_m: f64,
     pub heading_fix_std_floor_deg: f64,

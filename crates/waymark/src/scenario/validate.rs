@@ -168,6 +168,8 @@ fn estimator(s: &Scenario) -> Check {
         ("initial_position_std_m", e.initial_position_std_m),
         ("initial_heading_std_deg", e.initial_heading_std_deg),
         ("initial_gyro_bias_std_dps", e.initial_gyro_bias_std_dps),
+        ("initial_wheel_scale_std", e.initial_wheel_scale_std),
+        ("wheel_scale_walk_per_sqrt_m", e.wheel_scale_walk_per_sqrt_m),
         ("heading_fix_std_floor_deg", e.heading_fix_std_floor_deg),
         ("start_standstill_s", e.start_standstill_s),
     ] {
