@@ -153,17 +153,55 @@ fn leaves(prefix: &str, value: &serde_json::Value, out: &mut Vec<(String, String
     }
 }
 
+/// One summary as a two-column table; several side by side, a column each (the keys of all,
+/// in the order they first appear), so that a compare or a sweep reads across.
 fn summary_tables(report: &Report) -> String {
+    let tables: Vec<(String, Vec<(String, String)>)> = report
+        .summaries
+        .iter()
+        .map(|(heading, value)| {
+            let mut rows = Vec::new();
+            leaves("", value, &mut rows);
+            (heading.clone(), rows)
+        })
+        .collect();
     let mut html = String::new();
-    for (heading, value) in &report.summaries {
-        let mut rows = Vec::new();
-        leaves("", value, &mut rows);
+    if let [(heading, rows)] = tables.as_slice() {
         let _ = write!(html, "<h3>{}</h3><div class=\"columns\"><table class=\"summary\">", escape(heading));
         for (k, v) in rows {
-            let _ = write!(html, "<tr><td>{}</td><td class=\"v\">{}</td></tr>", escape(&k), escape(&v));
+            let _ = write!(html, "<tr><td>{}</td><td class=\"v\">{}</td></tr>", escape(k), escape(v));
         }
         html.push_str("</table></div>");
+        return html;
     }
+    // A key one table lacks goes after the key it follows in the table that has it.
+    let mut keys: Vec<&str> = Vec::new();
+    for (_, rows) in &tables {
+        let mut at = 0;
+        for (k, _) in rows {
+            match keys.iter().position(|known| known == k) {
+                Some(i) => at = i + 1,
+                None => {
+                    keys.insert(at, k);
+                    at += 1;
+                }
+            }
+        }
+    }
+    html.push_str("<div class=\"wide\"><table class=\"summary\"><tr><th></th>");
+    for (heading, _) in &tables {
+        let _ = write!(html, "<th>{}</th>", escape(heading));
+    }
+    html.push_str("</tr>");
+    for key in keys {
+        let _ = write!(html, "<tr><td>{}</td>", escape(key));
+        for (_, rows) in &tables {
+            let value = rows.iter().find(|(k, _)| k == key).map_or("", |(_, v)| v.as_str());
+            let _ = write!(html, "<td class=\"v\">{}</td>", escape(value));
+        }
+        html.push_str("</tr>");
+    }
+    html.push_str("</table></div>");
     html
 }
 
@@ -229,6 +267,30 @@ mod tests {
         assert!(page.contains("<title>a &lt;b&gt; &amp; c</title>"));
         assert_eq!(page.matches("</script>").count(), 2, "only the two elements' own ends");
         assert!(page.contains("default-src 'none'"));
+    }
+
+    #[test]
+    fn several_summaries_read_across_a_column_each() {
+        let report = Report {
+            title: "t".into(),
+            subtitle: String::new(),
+            summaries: vec![
+                ("a".into(), serde_json::json!({"x": 1, "y": {"z": 2}})),
+                ("b".into(), serde_json::json!({"x": 3, "v": 5, "w": 4})),
+            ],
+            plots: Vec::new(),
+            animation: None,
+            crossings: Vec::new(),
+        };
+        let page = html(&report);
+        assert!(page.contains("<tr><th></th><th>a</th><th>b</th></tr>"));
+        assert!(page.contains("<tr><td>x</td><td class=\"v\">1</td><td class=\"v\">3</td></tr>"));
+        assert!(page.contains("<tr><td>y.z</td><td class=\"v\">2</td><td class=\"v\"></td></tr>"));
+        assert!(page.contains("<tr><td>w</td><td class=\"v\"></td><td class=\"v\">4</td></tr>"));
+        // b's keys (in serde_json's sorted order v, w, x) missing from a go before the x they
+        // precede in b; a's y.z stays after x.
+        let at = |k: &str| page.find(&format!("<tr><td>{k}</td>")).expect(k);
+        assert!(at("v") < at("w") && at("w") < at("x") && at("x") < at("y.z"), "{page}");
     }
 
     #[test]
