@@ -102,7 +102,7 @@ impl Default for EstimatorConfig {
             mode: EstimatorMode::EncoderImuHall,
             wheel_travel_std_ratio: 0.02,
             gyro_rate_std_radps: 0.1f64.to_radians(),
-            gyro_bias_walk_radps_per_sqrt_s: 0.005f64.to_radians(),
+            gyro_bias_walk_radps_per_sqrt_s: 0.01f64.to_radians(),
             initial_position_std_m: 0.005,
             initial_heading_std_rad: 0.5f64.to_radians(),
             initial_gyro_bias_std_radps: 0.05f64.to_radians(),
