@@ -144,16 +144,7 @@ fn interrupted(summary: &waymark::Summary) -> Result<(), Failure> {
 }
 
 pub(crate) fn scene(prepared: &Prepared) -> Scene<'_> {
-    let magnets = prepared
-        .scenario
-        .map
-        .magnets
-        .iter()
-        .zip(&prepared.magnets)
-        .map(|(m, p)| (m.name.clone(), *p))
-        .collect();
-    let obstacles = prepared.world.obstacles().iter().map(plots::outline).collect();
-    Scene { route: &prepared.route, magnets, obstacles }
+    Scene::of(prepared)
 }
 
 /// The one-line summary of a run: how it ended, and its figures.

@@ -28,6 +28,22 @@ pub struct Scene<'a> {
     pub obstacles: Vec<Outline>,
 }
 
+impl<'a> Scene<'a> {
+    /// The scene of a prepared scenario: its route, its named magnets, its obstacles' outlines.
+    pub fn of(prepared: &'a crate::Prepared) -> Self {
+        let magnets = prepared
+            .scenario
+            .map
+            .magnets
+            .iter()
+            .zip(&prepared.magnets)
+            .map(|(m, p)| (m.name.clone(), *p))
+            .collect();
+        let obstacles = prepared.world.obstacles().iter().map(outline).collect();
+        Scene { route: &prepared.route, magnets, obstacles }
+    }
+}
+
 const START: RGBColor = RGBColor(0, 158, 115);
 const GOAL: RGBColor = RGBColor(0, 0, 0);
 const MAGNET: RGBColor = RGBColor(230, 159, 0);

@@ -63,20 +63,11 @@ pub struct PageMagnet {
 impl PageScene {
     pub fn of(prepared: &Prepared) -> Self {
         let route = crate::plots::route_points(&prepared.route).into_iter().map(|(x, y)| [x, y]).collect();
-        let magnets = prepared
-            .scenario
-            .map
-            .magnets
-            .iter()
-            .zip(&prepared.magnets)
-            .map(|(m, p)| PageMagnet { name: m.name.clone(), x_m: p.x_m, y_m: p.y_m })
-            .collect();
-        let obstacles = prepared
-            .world
-            .obstacles()
-            .iter()
-            .map(|o| crate::plots::outline(o).into_iter().map(|(x, y)| [x, y]).collect())
-            .collect();
+        let scene = crate::plots::Scene::of(prepared);
+        let magnets =
+            scene.magnets.into_iter().map(|(name, p)| PageMagnet { name, x_m: p.x_m, y_m: p.y_m }).collect();
+        let obstacles =
+            scene.obstacles.into_iter().map(|o| o.into_iter().map(|(x, y)| [x, y]).collect()).collect();
         let sonar = &prepared.sonar;
         Self {
             route,
