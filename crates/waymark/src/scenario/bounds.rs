@@ -97,6 +97,19 @@ pub fn check(s: &Scenario) -> Check {
     if !(0.01..=1.0).contains(&a.cell_m) {
         return Err(("avoidance.cell_m".into(), format!("a cell of 0.01 to 1 m, found {}", a.cell_m)));
     }
+    // The wheel-scale states are ratios of a wheel's travel: beyond these they are no tyre.
+    at_most(
+        "estimator.initial_wheel_scale_std",
+        s.estimator.initial_wheel_scale_std,
+        0.5,
+        "a wheel-size uncertainty (a ratio) a real wheel can have",
+    )?;
+    at_most(
+        "estimator.wheel_scale_walk_per_sqrt_m",
+        s.estimator.wheel_scale_walk_per_sqrt_m,
+        0.1,
+        "a wheel-size drift per √m a real wheel can have",
+    )?;
     let standstill = s.estimator.start_standstill_s;
     if standstill > s.max_time_s {
         return Err((
