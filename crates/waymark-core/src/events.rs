@@ -184,8 +184,18 @@ pub enum Event {
     BackingUp,
     /// No way forward for a while: turning on the spot to look again.
     LookingRound,
-    /// A look-round spin or a back-up has ended: looking for a way again.
+    /// No direction was admissible: a local plan round the obstacle was made.
+    Replanned {
+        /// Its length, m.
+        length_m: f64,
+    },
+    /// A look-round spin, a back-up or a local plan has ended: looking for a way again.
     RecoveryDone,
+    /// The retries are over: the navigator ends the run on its own and stands, for the reason.
+    GaveUp {
+        /// Why.
+        reason: StopReason,
+    },
     /// The caller set the pose (relocalised the robot).
     Relocalised {
         /// The new estimate's x, m.

@@ -89,7 +89,13 @@ pub enum EventBody {
     AvoidanceLeft,
     BackingUp,
     LookingRound,
+    Replanned {
+        length_m: Option<f64>,
+    },
     RecoveryDone,
+    GaveUp {
+        reason: StopReason,
+    },
     Relocalised {
         x_m: Option<f64>,
         y_m: Option<f64>,
@@ -186,7 +192,9 @@ impl EventNamer<'_> {
             Event::AvoidanceLeft => EventBody::AvoidanceLeft,
             Event::BackingUp => EventBody::BackingUp,
             Event::LookingRound => EventBody::LookingRound,
+            Event::Replanned { length_m } => EventBody::Replanned { length_m: metres(length_m) },
             Event::RecoveryDone => EventBody::RecoveryDone,
+            Event::GaveUp { reason } => EventBody::GaveUp { reason },
             Event::Relocalised { x_m, y_m, heading_rad } => EventBody::Relocalised {
                 x_m: metres(x_m),
                 y_m: metres(y_m),

@@ -75,7 +75,7 @@ pub struct Summary {
     pub estimator: String,
     pub outcome: Outcome,
     /// For `stopped`, the reason in snake_case; else null.
-    pub stop_reason: Option<String>,
+    pub stop_reason: Option<waymark_core::events::StopReason>,
     pub arrived: bool,
     pub reached_goal: bool,
     pub collided: bool,
@@ -89,6 +89,21 @@ pub struct Summary {
     pub driven_length_m: f64,
     /// NEES and NIS ([`crate::consistency`]).
     pub consistency: crate::consistency::ConsistencyStats,
+    /// Detours round obstacles.
+    pub avoidance: AvoidanceStats,
+}
+
+/// `summary.json` `avoidance` (CONTRACT.md).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct AvoidanceStats {
+    /// Times the robot left its route for an obstacle (`avoidance_entered`).
+    pub episodes: u32,
+    /// Time spent avoiding or blocked, s.
+    pub time_s: f64,
+    /// The excess detour (the route-aware detour issue); null until measured.
+    pub max_excess_deviation_m: Option<f64>,
+    /// Local plans made when no direction was admissible (`replanned`).
+    pub replans: u32,
 }
 
 /// Accumulates the per-tick errors.
@@ -205,6 +220,7 @@ impl Metrics {
             route_length_m: round(prepared.route.length_m()),
             driven_length_m: round(robot.driven_m()),
             consistency: Default::default(),
+            avoidance: AvoidanceStats::default(),
         }
     }
 }

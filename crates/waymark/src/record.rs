@@ -40,9 +40,11 @@ pub fn mode_name(mode: Mode) -> &'static str {
         Mode::Avoiding(Manoeuvre::Steering) => "avoiding_steering",
         Mode::Avoiding(Manoeuvre::Spinning { .. }) => "avoiding_spinning",
         Mode::Avoiding(Manoeuvre::BackingUp { .. }) => "avoiding_backing_up",
+        Mode::Avoiding(Manoeuvre::FollowingPlan) => "avoiding_following_plan",
         Mode::Settling => "settling",
         Mode::Arrived => "arrived",
         Mode::Stopped(_) => "stopped",
+        Mode::GaveUp(_) => "gave_up",
     }
 }
 
@@ -153,7 +155,7 @@ impl Recorder {
             t_us: now,
             mode: mode_name(step.mode),
             stop_reason: match step.mode {
-                Mode::Stopped(reason) => Some(reason),
+                Mode::Stopped(reason) | Mode::GaveUp(reason) => Some(reason),
                 _ => None,
             },
             true_x_m: truth.x_m,

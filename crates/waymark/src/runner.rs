@@ -14,7 +14,7 @@ use crate::record::{Recorder, TrajectoryRow};
 use crate::report::frames::{Frame, LatestRanges};
 use crate::scenario::Prepared;
 use waymark_core::events::{Event, EventSink};
-use waymark_core::navigator::{Navigator, Reading};
+use waymark_core::navigator::{Mode, Navigator, Reading};
 use waymark_core::vfh::Steering;
 use waymark_core::Stamp;
 use waymark_sim::encoders::Encoders;
@@ -108,12 +108,17 @@ struct TickEvents {
     events: Vec<(Stamp, Event)>,
     /// NEES a tick and the NIS of every accepted fix, kept whatever `keep` says.
     consistency: Consistency,
+    /// Episodes and plans, counted whatever `keep` says.
+    avoidance: crate::metrics::AvoidanceStats,
 }
 
 impl EventSink for TickEvents {
     fn emit(&mut self, stamp: Stamp, event: Event) {
-        if let Event::MagnetAccepted { mahalanobis2, .. } = event {
-            self.consistency.fix(mahalanobis2);
+        match event {
+            Event::MagnetAccepted { mahalanobis2, .. } => self.consistency.fix(mahalanobis2),
+            Event::AvoidanceEntered => self.avoidance.episodes += 1,
+            Event::Replanned { .. } => self.avoidance.replans += 1,
+            _ => {}
         }
         if self.keep {
             self.events.push((stamp, event));
@@ -163,8 +168,14 @@ pub fn run_into(
         Navigator::new(prepared.navigator, &prepared.route, prepared.profile, &prepared.magnets);
     let mut metrics = Metrics::new(prepared);
     let recorder = Recorder::new(prepared);
-    let mut tick_events =
-        TickEvents { keep: options.events, events: Vec::new(), consistency: Consistency::default() };
+    let mut tick_events = TickEvents {
+        keep: options.events,
+        events: Vec::new(),
+        consistency: Consistency::default(),
+        avoidance: Default::default(),
+    };
+    let mut avoiding_ticks = 0u64;
+    let mut gave_up = None;
     let mut interrupted = false;
     let mut last_yaw_rate = 0.0;
     let dt_us = prepared.dt_us;
@@ -235,6 +246,14 @@ pub fn run_into(
             sink.tick(&log_tick(now, &navigator, truth, robot.twist(), &step, last_yaw_rate));
         }
 
+        if navigator.is_avoiding() {
+            avoiding_ticks += 1;
+        }
+        if let Mode::GaveUp(reason) = step.mode {
+            // The navigator has ended the run on its own.
+            gave_up = Some(reason);
+            break;
+        }
         let (v, omega) = robot.twist();
         let still = v.abs() < STILL_V_MPS && omega.abs() < STILL_OMEGA_RADPS;
         still_since = if still { still_since.or(Some(now)) } else { None };
@@ -267,6 +286,14 @@ pub fn run_into(
     let mut summary = metrics.summary(prepared, arrived, end_stamp, &robot, hall.crossings(), counters);
     summary.collided = collided;
     summary.consistency = tick_events.consistency.stats();
+    summary.avoidance = crate::metrics::AvoidanceStats {
+        time_s: crate::metrics::round(avoiding_ticks as f64 * dt_s),
+        ..tick_events.avoidance
+    };
+    if let Some(reason) = gave_up {
+        summary.outcome = crate::metrics::Outcome::Stopped;
+        summary.stop_reason = Some(reason);
+    }
     if collided {
         summary.outcome = crate::metrics::Outcome::Collided;
     }

@@ -70,7 +70,8 @@ fn replaying_a_bag_and_a_csv_log_reproduces_the_run_byte_for_byte() {
     ok(&waymark(&dir, &["replay", "bag", "--out", "from-bag", "--quiet"]));
     ok(&waymark(&dir, &["replay", "log.csv", "--scenario", &obstacles(), "--out", "from-csv", "--quiet"]));
     let original = columns(&dir.join("run/trajectory.csv"), ESTIMATE);
-    assert!(original.len() > 5000 && original.iter().any(|r| r[1] == "avoiding_steering"));
+    // The whole run (about 43 s at 100 Hz) with its detours.
+    assert!(original.len() > 4000 && original.iter().any(|r| r[1] == "avoiding_steering"));
     assert_eq!(columns(&dir.join("from-bag/trajectory.csv"), ESTIMATE), original);
     assert_eq!(columns(&dir.join("from-csv/trajectory.csv"), ESTIMATE), original);
     // The commands it would have sent are the ones recorded, and the truth errors are the run's.

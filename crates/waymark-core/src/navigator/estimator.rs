@@ -88,6 +88,7 @@ pub struct Estimator<'a> {
     still_intervals: u32,
     still_samples: u32,
     speed_mps: f64,
+    turn_rate_radps: f64,
 }
 
 impl<'a> Estimator<'a> {
@@ -127,6 +128,7 @@ impl<'a> Estimator<'a> {
             still_intervals: 0,
             still_samples: 0,
             speed_mps: 0.0,
+            turn_rate_radps: 0.0,
         }
     }
 
@@ -148,6 +150,11 @@ impl<'a> Estimator<'a> {
     /// Forward speed over the last encoder interval, m/s.
     pub fn speed_mps(&self) -> f64 {
         self.speed_mps
+    }
+
+    /// Turn rate over the last encoder interval, from the wheels, rad/s.
+    pub fn turn_rate_radps(&self) -> f64 {
+        self.turn_rate_radps
     }
 
     /// Stamp of the last encoder reading used.
@@ -222,6 +229,7 @@ impl<'a> Estimator<'a> {
         }
         self.last_encoders = Some(sample);
         self.speed_mps = 0.5 * (left_m + right_m) / dt_s;
+        self.turn_rate_radps = (right_m - left_m) / (self.wheel_base_m * dt_s);
         let window = core::mem::take(&mut self.gyro);
         let moved = left != last.left_ticks || right != last.right_ticks;
         let still = !moved && self.commanded_still;

@@ -91,7 +91,7 @@
 //! assert!((pose.x_m - 2.0).abs() < 0.002 && pose.y_m.abs() < 0.002);
 //! ```
 
-mod avoidance;
+pub mod avoidance;
 pub mod clock;
 mod config;
 pub mod controller;
@@ -236,7 +236,7 @@ impl<'a> Navigator<'a> {
 
     /// What was done with the readings.
     pub fn counters(&self) -> Counters {
-        let dropped_range = self.avoider.as_ref().map_or(0, |a| a.dropped);
+        let dropped_range = self.avoider.as_ref().map_or(0, |a| a.dropped());
         Counters { dropped_range, ..self.estimator.counters() }
     }
 
@@ -280,9 +280,15 @@ impl<'a> Navigator<'a> {
             // Off the route: the magnets before and after a detour are no straight pair.
             self.estimator.detoured();
         }
+        let at = Situation {
+            now,
+            pose,
+            speed_mps: self.estimator.speed_mps(),
+            turn_rate_radps: self.estimator.turn_rate_radps(),
+            speed_ratio,
+        };
         let decision = match self.avoider.as_mut() {
             Some(avoider) if Avoider::acts_in(self.supervisor.mode()) => {
-                let at = Situation { now, pose, speed_mps: self.estimator.speed_mps(), speed_ratio };
                 avoider.decide(&self.config.avoidance, self.route, &at, &mut self.supervisor, events)
             }
             _ => Decision::Track,
@@ -307,6 +313,10 @@ impl<'a> Navigator<'a> {
             (Mode::Settling, _) => self.settle(now, events),
             (Mode::Avoiding(_), Decision::Steer(twist)) => twist,
             _ => Twist::default(),
+        };
+        let twist = match self.avoider.as_ref() {
+            Some(avoider) => avoider.protect(&self.config.avoidance, &at, twist),
+            None => twist,
         };
         let twist = controller::limit(&self.config.drive, twist);
         self.estimator.set_commanded_still(twist == Twist::default());
@@ -448,6 +458,18 @@ impl<'a> Navigator<'a> {
     /// The VFH+ state, when avoidance is enabled (its grid and last histograms).
     pub fn vfh(&self) -> Option<&crate::vfh::Vfh> {
         self.avoider.as_ref().map(|a| &a.vfh)
+    }
+
+    /// The last local plan round an obstacle, while one is held (avoidance's [`planner`]).
+    ///
+    /// [`planner`]: avoidance::planner
+    pub fn plan(&self) -> Option<&avoidance::planner::Path> {
+        self.avoider.as_ref().and_then(|a| a.plan())
+    }
+
+    /// The local planner, when avoidance is enabled (its last search's window).
+    pub fn planner(&self) -> Option<&avoidance::planner::Planner> {
+        self.avoider.as_ref().map(|a| a.planner())
     }
 
     /// The measured forward speed, m/s (what VFH+ uses for its turning circles).

@@ -4,7 +4,8 @@
 //! controller's goal check, avoidance). Outputs: the next [`State`] and the mode event that
 //! says so, with its reason. No other code changes the mode, and no other code emits a mode event
 //! (`started`, `reference_finished`, `arrived`, `stopped`, `resumed`, `slowed`, `recovered`,
-//! `avoidance_entered`, `avoidance_left`, `looking_round`, `backing_up`, `recovery_done`).
+//! `avoidance_entered`, `avoidance_left`, `looking_round`, `backing_up`, `replanned`,
+//! `recovery_done`, `gave_up`).
 //!
 //! Rules ([`transition`]; a cause that does not apply in a mode changes nothing and emits
 //! nothing, so level-triggered causes may be raised every tick):
@@ -16,7 +17,11 @@
 //!   or the route ends; `Avoiding(_)` →
 //!   `Stopped(Blocked)` when no direction is free; `Stopped(Blocked)` → `Avoiding(Steering)` when
 //!   one opens, or → `Avoiding(Spinning | BackingUp)` for a recovery, which ends in
-//!   `Avoiding(Steering)`;
+//!   `Avoiding(Steering)`; `Avoiding(Steering)` or `Stopped(Blocked)` → `Avoiding(FollowingPlan)`
+//!   when a local plan is found, which ends in `Avoiding(Steering)` at its end, or in
+//!   `Stopped(Blocked)` when it is lost;
+//! - avoiding or blocked, → `GaveUp(reason)` when the retries are over: the navigator has ended
+//!   the run on its own; only a new route moves it again;
 //! - a fault stops a robot in any mode but `Arrived`; a more severe fault replaces a less severe
 //!   one (estimate invalid > encoders stale > range sensors faulty > blocked); a fault that
 //!   clears resumes `Tracking`, re-timed, only from its own stop;
@@ -47,6 +52,8 @@ pub enum Manoeuvre {
         /// Where it started backing.
         from: Point,
     },
+    /// Following a local plan over the grid round what blocks every direction.
+    FollowingPlan,
 }
 
 /// The robot's mode: one for the whole robot.
@@ -64,6 +71,8 @@ pub enum Mode {
     Arrived,
     /// Standing still, for the reason.
     Stopped(StopReason),
+    /// Standing still for good: the navigator has given up, for the reason.
+    GaveUp(StopReason),
 }
 
 /// The slow-downs in force (a small set of [`SlowReason`]s).
@@ -127,6 +136,13 @@ pub enum Cause {
     Recovery(Manoeuvre),
     /// The recovery manoeuvre has ended.
     ManoeuvreDone,
+    /// A local plan round the obstacle was found, this long (m).
+    PlanFound {
+        /// The plan's length, m.
+        length_m: f64,
+    },
+    /// The retries are over: end the run on its own, for the reason.
+    GiveUp(StopReason),
     /// A fault holds (raised every tick while it does).
     Fault(StopReason),
     /// The fault no longer holds.
@@ -197,9 +213,21 @@ pub fn transition(state: State, cause: Cause) -> Transition {
         (Mode::Stopped(StopReason::Blocked), Cause::Recovery(m @ Manoeuvre::BackingUp { .. })) => {
             to(Mode::Avoiding(m), Event::BackingUp, false)
         }
-        (Mode::Avoiding(Manoeuvre::Spinning { .. } | Manoeuvre::BackingUp { .. }), Cause::ManoeuvreDone) => {
-            to(Mode::Avoiding(Manoeuvre::Steering), Event::RecoveryDone, false)
+        (
+            Mode::Avoiding(
+                Manoeuvre::Spinning { .. } | Manoeuvre::BackingUp { .. } | Manoeuvre::FollowingPlan,
+            ),
+            Cause::ManoeuvreDone,
+        ) => to(Mode::Avoiding(Manoeuvre::Steering), Event::RecoveryDone, false),
+        (
+            Mode::Avoiding(Manoeuvre::Steering) | Mode::Stopped(StopReason::Blocked),
+            Cause::PlanFound { length_m },
+        ) => to(Mode::Avoiding(Manoeuvre::FollowingPlan), Event::Replanned { length_m }, false),
+        (Mode::Avoiding(_) | Mode::Stopped(StopReason::Blocked), Cause::GiveUp(reason)) => {
+            to(Mode::GaveUp(reason), Event::GaveUp { reason }, false)
         }
+        (Mode::GaveUp(_), Cause::NewRoute) => to(Mode::Tracking, Event::RouteChanged, true),
+        (Mode::GaveUp(_), _) => same,
         (Mode::Stopped(StopReason::Aborted), Cause::NewRoute) => same,
         (Mode::Calibrating, Cause::NewRoute) => to(Mode::Calibrating, Event::RouteChanged, false),
         (_, Cause::NewRoute) => to(Mode::Tracking, Event::RouteChanged, true),

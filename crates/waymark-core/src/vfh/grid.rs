@@ -9,11 +9,31 @@
 //! to `max_range_m`; −Inf (closer than `min_range_m`) adds +3 at `min_range_m` on the axis (the
 //! nearest place the sensor can vouch for). NaN never reaches the grid.
 //!
+//! The cone's free space (Waymark's addition, `docs/avoidance.md`): a sonar reports the
+//! nearest echo anywhere in its cone, so nothing lies nearer than the range anywhere in it
+//! (Moravec & Elfes 1985's empty region). With the beam's half-width given, −1 also goes along
+//! `CONE_RAYS` − 1 more rays spread over the cone, each to `CONE_SHORT_CELLS` short of the range: an echo
+//! from the cone's edge, which HIMM puts on the axis, is cleared by the next reading whose cone
+//! holds it nearer than that reading's range; a cell echoed twice (`CONE_KEEPS_CERTAINTY`) is
+//! left to the axes, as a small obstacle just outside a cone shares cells with its edge rays.
+//! With the cone, −Inf changes nothing: its obstacle
+//! is somewhere in the cone within the minimum range, and putting it on the axis would only
+//! make a phantom (the protective stop handles −Inf, `navigator::avoidance::protective`).
+//!
 //! Scrolling: world cell (i, j) = (⌊x/cell⌋, ⌊y/cell⌋) is stored at (i mod n, j mod n); when
 //! the robot's cell moves, only the rows and columns that enter the grid are cleared, so what the
 //! grid holds survives the move.
 
 use crate::geometry::{Point, Pose};
+
+/// Rays a cone's free space is cleared along, the acoustic axis included (odd).
+pub const CONE_RAYS: usize = 5;
+/// The cone's other rays stop this many cells short of the echo: a cell the ray enters before
+/// that can hold no part of what echoed (a cell's diagonal is 1.41 cells).
+const CONE_SHORT_CELLS: f64 = 2.0;
+/// The cone's other rays leave cells of at least this certainty alone (echoed at least twice):
+/// a small obstacle just outside a cone shares cells with its edge rays.
+const CONE_KEEPS_CERTAINTY: u8 = 6;
 
 /// ⌊x⌋ as an integer, without a call into `libm` (this runs for every cell a ray crosses).
 fn floor_to_i32(x: f64) -> i32 {
@@ -281,6 +301,43 @@ impl HistogramGrid {
 
     /// The HIMM update of one reading from a sensor at `sensor` (position and acoustic axis).
     pub fn update(&mut self, sensor: Pose, range: Range, min_range_m: f64, max_range_m: f64) {
+        self.update_cone(sensor, range, min_range_m, max_range_m, 0.0);
+    }
+
+    /// The HIMM update with the cone's free space (module docs): also −1 along `CONE_RAYS` − 1
+    /// more rays spread evenly over ±`half_beam_rad`, each to `CONE_SHORT_CELLS` short of the echo.
+    pub fn update_cone(
+        &mut self,
+        sensor: Pose,
+        range: Range,
+        min_range_m: f64,
+        max_range_m: f64,
+        half_beam_rad: f64,
+    ) {
+        if half_beam_rad > 0.0 && range == Range::TooClose {
+            return; // the cone model: somewhere within the minimum range, place unknown
+        }
+        if half_beam_rad > 0.0 {
+            let side_to = match range {
+                Range::Echo(r) => r - CONE_SHORT_CELLS * self.cell_m,
+                Range::NoEcho => max_range_m,
+                Range::TooClose => 0.0,
+            };
+            let hit_cell = match range {
+                Range::Echo(r) => Some(self.cell_of(sensor.transform_point(r, 0.0))),
+                _ => None,
+            };
+            let half = (CONE_RAYS / 2) as i32;
+            for k in (-half..=half).filter(|&k| k != 0) {
+                let offset = half_beam_rad * k as f64 / half as f64;
+                let ray = Pose::new(sensor.x_m, sensor.y_m, sensor.heading_rad + offset);
+                self.for_each_cell_on_ray(ray, side_to, &mut |grid: &mut Self, cell| {
+                    if Some(cell) != hit_cell && grid.get(cell) < CONE_KEEPS_CERTAINTY {
+                        grid.add(cell, -1);
+                    }
+                });
+            }
+        }
         let (clear_to, hit) = match range {
             Range::Echo(r) => (r, Some(r)),
             Range::NoEcho => (max_range_m, None),

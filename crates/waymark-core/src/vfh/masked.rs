@@ -11,6 +11,14 @@
 //! and the left side likewise with the left centre (condition 2); φ_r or φ_l then moves to β.
 //! Both start at θ + π. H^m_k is free only if H^b_k is free and kα lies between φ_r and φ_l
 //! through θ.
+//!
+//! Evidence that does not depend on an obstacle's size (Waymark's addition, `docs/avoidance.md`):
+//! H^p sums m over the cells of a sector, so a wall of many cells crosses τ_high where a thin
+//! post of one cell (m ≤ c²·a) may not. VFH+ enlarges every cell by γ = asin(r/d) so that the
+//! robot may be treated as a point (Ulrich & Borenstein 1998, Sect. 2.1); here a cell of
+//! certainty ≥ `blocking_certainty` also blocks its whole enlarged interval [β − γ, β + γ] in
+//! H^m, whatever the sum: one certain cell blocks the directions that would bring the
+//! robot within r of it, as a wall does.
 
 use super::binary::BinaryHistogram;
 use super::polar::{WindowCells, WindowGeometry, MAX_SECTORS};
@@ -63,10 +71,13 @@ pub fn masked_histogram(
 ) -> MaskedHistogram {
     let ((xr, yr), (xl, yl)) = turning_centres(heading_rad, turn_radius_m);
     let (mut right, mut left) = (-PI, PI);
+    let n = binary.sectors;
+    let mut blocked = [false; MAX_SECTORS];
     for (cell, c) in cells.iter(window) {
         if c < blocking_certainty {
             continue;
         }
+        cell.for_each_sector(n, |k| blocked[k] = true);
         let (dx, dy) = (cell.di as f64 * window.cell_m(), cell.dj as f64 * window.cell_m());
         let relative = wrap_angle(cell.beta_rad - heading_rad);
         if relative < 0.0 && relative > right && blocks(dx, dy, xr, yr, turn_radius_m, r_m) {
@@ -75,8 +86,6 @@ pub fn masked_histogram(
             left = relative;
         }
     }
-    let n = binary.sectors;
-    let mut blocked = [true; MAX_SECTORS];
     for (k, b) in blocked.iter_mut().enumerate().take(n) {
         // kα ∈ [0, 2π) and θ ∈ (−π, π]: one or two turns bring the difference into (−π, π].
         let mut relative = k as f64 * window.sector_rad - heading_rad;
@@ -86,7 +95,10 @@ pub fn masked_histogram(
         if relative <= -PI {
             relative += 2.0 * PI;
         }
-        *b = binary.blocked[k] || relative < right || relative > left;
+        *b |= binary.blocked[k] || relative < right || relative > left;
+    }
+    for b in blocked.iter_mut().skip(n) {
+        *b = true;
     }
     MaskedHistogram { blocked, sectors: n, right_limit_rad: right, left_limit_rad: left }
 }

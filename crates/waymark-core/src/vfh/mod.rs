@@ -183,17 +183,18 @@ impl Vfh {
         crate::angle::wrap_angle(k as f64 * self.window.sector_rad())
     }
 
-    /// Takes one range reading from a sensor at `sensor`, the grid kept centred on `robot`.
+    /// Takes one range reading from a sensor at `sensor` whose cone is ±`half_beam_rad` wide
+    /// (0: the acoustic axis alone), the grid kept centred on `robot`.
     pub fn integrate(
         &mut self,
         robot: Point,
         sensor: Pose,
         range: Range,
-        min_range_m: f64,
-        max_range_m: f64,
+        (min_range_m, max_range_m): (f64, f64),
+        half_beam_rad: f64,
     ) {
         self.grid.recentre(robot);
-        self.grid.update(sensor, range, min_range_m, max_range_m);
+        self.grid.update_cone(sensor, range, min_range_m, max_range_m, half_beam_rad);
     }
 
     /// One VFH+ cycle (module docs).
@@ -214,17 +215,20 @@ impl Vfh {
             c.enlargement_radius_m(),
             c.blocking_certainty,
         );
+        let masked = self.masked.blocked;
+        self.select_among(&masked[..self.sectors()], pose, target_rad)
+    }
+
+    /// The selection stage (Eqs. 32-35) again on `blocked` (the last masked histogram with more
+    /// sectors closed, as a caller's rule such as a dead-end bound asks), from `pose` toward
+    /// `target_rad`; it counts as the cycle's outcome.
+    pub fn select_among(&mut self, blocked: &[bool], pose: Pose, target_rad: f64) -> Steering {
+        let c = self.config;
         let n = self.sectors();
         let target = sector_of(target_rad, n);
         let current = sector_of(pose.heading_rad, n);
-        let steering = select::select(
-            self.masked.as_slice(),
-            c.wide_opening_sectors,
-            target,
-            current,
-            self.previous,
-            &c.weights,
-        );
+        let steering =
+            select::select(blocked, c.wide_opening_sectors, target, current, self.previous, &c.weights);
         if let Steering::Direction { sector } = steering {
             self.previous = Some(sector);
         }

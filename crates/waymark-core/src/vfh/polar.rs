@@ -30,6 +30,20 @@ pub(super) struct WindowCell {
     factor: f64,
 }
 
+impl WindowCell {
+    /// Calls `f` with every sector of the cell's enlarged interval [β − γ, β + γ], modulo n.
+    pub(super) fn for_each_sector(&self, sectors: usize, mut f: impl FnMut(usize)) {
+        let mut k = (self.first_sector as i32).rem_euclid(sectors as i32) as usize;
+        for _ in 0..self.sector_count {
+            f(k);
+            k += 1;
+            if k == sectors {
+                k = 0;
+            }
+        }
+    }
+}
+
 /// The window's geometry, computed once for a configuration.
 #[derive(Clone, Debug, PartialEq)]
 pub struct WindowGeometry {
@@ -202,19 +216,11 @@ pub fn primary_histogram(
 
 /// H^p from the window's non-empty cells.
 pub fn primary_from(cells: &WindowCells, window: &WindowGeometry) -> PolarHistogram {
-    let n = window.sectors as i32;
     let mut h = PolarHistogram::zero(window.sectors);
     for (cell, c) in cells.iter(window) {
         let m = (c as f64) * (c as f64) * cell.factor;
         // The sectors first..first + count, modulo n: one division, then a wrap at most once.
-        let mut k = (cell.first_sector as i32).rem_euclid(n) as usize;
-        for _ in 0..cell.sector_count {
-            h.values[k] += m;
-            k += 1;
-            if k == window.sectors {
-                k = 0;
-            }
-        }
+        cell.for_each_sector(window.sectors, |k| h.values[k] += m);
     }
     h
 }

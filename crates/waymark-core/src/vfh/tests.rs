@@ -124,8 +124,11 @@ fn turning_circles_block_each_side_per_the_corrected_equations() {
     let m = mask(&grid);
     assert!((m.right_limit_rad + PI / 4.0).abs() < 1e-12);
     assert_eq!(m.left_limit_rad, PI);
-    // Sectors right of −45° are masked; −45° itself and everything to the left stay free.
-    assert!(m.blocked[62] && !m.blocked[63] && !m.blocked[0] && !m.blocked[30]);
+    // Sectors right of −45° are masked by the turning circle; the cell itself, certain, blocks
+    // its enlarged interval −45° ± asin(0.4/0.707) = [−79.4°, −10.6°] (sectors 57-69); −10° and
+    // everything to the left stay free.
+    assert!(m.blocked[56] && m.blocked[63] && m.blocked[69]);
+    assert!(!m.blocked[70] && !m.blocked[0] && !m.blocked[30]);
     // (0.3, 0.6): 0.5 m from the left centre: blocks left at atan2(0.6, 0.3).
     grid.set((robot.0 + 3, robot.1 + 6), 15);
     let m = mask(&grid);
@@ -135,6 +138,43 @@ fn turning_circles_block_each_side_per_the_corrected_equations() {
     faint.set((robot.0 + 5, robot.1 - 5), 2);
     let m = mask(&faint);
     assert_eq!((m.right_limit_rad, m.left_limit_rad), (-PI, PI));
+}
+
+#[test]
+fn one_certain_cell_blocks_its_enlarged_interval_as_a_wall_would() {
+    // A thin post: one cell 1 m ahead (β = 0), certainty 3, far below τ_low in H^p
+    // (m = 9·(a − b) ≈ 9·(1 + 2.56)), and a binary histogram that is all free.
+    let at = Point::new(0.05, 0.05);
+    let mut grid = HistogramGrid::new(81, 0.1, at);
+    let robot = grid.cell_of(at);
+    grid.set((robot.0 + 10, robot.1), 3);
+    let free = BinaryHistogram::free(72);
+    // R = 0: no turning circle reaches the cell; γ = asin(0.4 / 1.0) = 23.58°: −20°..20° blocked.
+    let m = masked_histogram(
+        &free,
+        &WindowCells::read(&grid, robot, &window()),
+        &window(),
+        0.0,
+        0.0,
+        R_ENLARGE,
+        3,
+    );
+    for k in [68, 69, 70, 71, 0, 1, 2, 3, 4] {
+        assert!(m.blocked[k], "sector {k} must be blocked");
+    }
+    assert!(!m.blocked[5] && !m.blocked[67], "25° and −25° stay free");
+    // Below the blocking certainty the cell is only evidence in H^p.
+    grid.set((robot.0 + 10, robot.1), 2);
+    let m = masked_histogram(
+        &free,
+        &WindowCells::read(&grid, robot, &window()),
+        &window(),
+        0.0,
+        0.0,
+        R_ENLARGE,
+        3,
+    );
+    assert!(m.as_slice().iter().all(|b| !b));
 }
 
 fn collect_openings(blocked: &[bool]) -> Vec<(usize, usize)> {

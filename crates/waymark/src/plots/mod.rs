@@ -8,6 +8,7 @@
 //! crossings ([`marks`]).
 
 pub mod axis;
+pub mod bars;
 pub mod decimate;
 mod distribution;
 mod histograms;

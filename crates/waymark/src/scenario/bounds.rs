@@ -91,9 +91,42 @@ pub fn check(s: &Scenario) -> Check {
         ("avoidance.progress_ahead_m", a.progress_ahead_m),
         ("avoidance.end_of_route_m", a.end_of_route_m),
         ("avoidance.safety_distance_m", a.safety_distance_m),
+        ("avoidance.protective_margin_m", a.protective_margin_m),
     ] {
         at_most(key, v, 100.0, "a distance the robot's sensors can judge")?;
     }
+    // The protective field counts on a deceleration the drive can give: no more than its
+    // wheels' acceleration limit, or the field would let the robot run into what it sees.
+    if a.protective_decel_mps2 > s.robot.max_wheel_accel_mps2 {
+        return Err((
+            "avoidance.protective_decel_mps2".into(),
+            format!(
+                "at most robot.max_wheel_accel_mps2 = {} (the robot cannot brake harder), found {}",
+                s.robot.max_wheel_accel_mps2, a.protective_decel_mps2
+            ),
+        ));
+    }
+    // The numeric squeeze rule: closer than the safety distance only at ≤ 0.1 m/s, never
+    // under 0.03 m.
+    if a.squeeze_speed_mps > 0.1 {
+        return Err((
+            "avoidance.squeeze_speed_mps".into(),
+            format!(
+                "at most 0.1 m/s (nearer an obstacle than the safety distance), found {}",
+                a.squeeze_speed_mps
+            ),
+        ));
+    }
+    if !(0.03..=1.0).contains(&a.min_gap_m) {
+        return Err((
+            "avoidance.min_gap_m".into(),
+            format!(
+                "a gap of 0.03 to 1 m (the footprint never passes nearer an obstacle), found {}",
+                a.min_gap_m
+            ),
+        ));
+    }
+    at_most("avoidance.blocked_retry_s", a.blocked_retry_s, 3600.0, "a retry time of at most an hour")?;
     if !(0.01..=1.0).contains(&a.cell_m) {
         return Err(("avoidance.cell_m".into(), format!("a cell of 0.01 to 1 m, found {}", a.cell_m)));
     }

@@ -203,6 +203,7 @@ fn avoidance_config(s: &Scenario) -> AvoidanceConfig {
             mount_radius_m: u.mount_radius_m,
             min_range_m: u.min_range_m,
             max_range_m: u.max_range_m,
+            beam_width_rad: deg_to_rad(u.beam_width_deg),
         },
         trigger_distance_m: a.trigger_distance_m,
         lookahead_m: a.lookahead_m,
@@ -216,6 +217,11 @@ fn avoidance_config(s: &Scenario) -> AvoidanceConfig {
         progress_behind_m: a.progress_behind_m,
         progress_ahead_m: a.progress_ahead_m,
         end_of_route_m: a.end_of_route_m,
+        protective_margin_m: a.protective_margin_m,
+        protective_decel_mps2: a.protective_decel_mps2,
+        min_gap_m: a.min_gap_m,
+        squeeze_speed_mps: a.squeeze_speed_mps,
+        blocked_retry_us: micros(a.blocked_retry_s),
     }
 }
 

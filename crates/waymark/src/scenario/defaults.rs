@@ -58,8 +58,8 @@ impl Default for UltrasonicSpec {
             mount_radius_m: s.mount_radius_m,
             min_range_m: s.min_range_m,
             max_range_m: s.max_range_m,
-            // The simulated sonars' truth: the paper's cone, rate and noise.
-            beam_width_deg: 25.0,
+            beam_width_deg: degrees(s.beam_width_rad),
+            // The simulated sonars' truth: the paper's rate and noise.
             rate_hz: 10.0,
             noise_std_m: 0.01,
             nan_probability: 0.0,
@@ -152,6 +152,11 @@ impl Default for AvoidanceSpec {
             progress_behind_m: a.progress_behind_m,
             progress_ahead_m: a.progress_ahead_m,
             end_of_route_m: a.end_of_route_m,
+            protective_margin_m: a.protective_margin_m,
+            protective_decel_mps2: a.protective_decel_mps2,
+            min_gap_m: a.min_gap_m,
+            squeeze_speed_mps: a.squeeze_speed_mps,
+            blocked_retry_s: seconds(a.blocked_retry_us),
         }
     }
 }

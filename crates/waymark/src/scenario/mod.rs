@@ -290,6 +290,11 @@ pub struct AvoidanceSpec {
     pub progress_behind_m: f64,
     pub progress_ahead_m: f64,
     pub end_of_route_m: f64,
+    pub protective_margin_m: f64,
+    pub protective_decel_mps2: f64,
+    pub min_gap_m: f64,
+    pub squeeze_speed_mps: f64,
+    pub blocked_retry_s: f64,
 }
 
 /// An obstacle: `circle = { .. }` or `box = { .. }` in a file.

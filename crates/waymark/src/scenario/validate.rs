@@ -261,6 +261,11 @@ fn avoidance(s: &Scenario) -> Check {
     non_negative("avoidance.progress_behind_m", a.progress_behind_m)?;
     positive("avoidance.progress_ahead_m", a.progress_ahead_m)?;
     non_negative("avoidance.end_of_route_m", a.end_of_route_m)?;
+    positive("avoidance.protective_margin_m", a.protective_margin_m)?;
+    positive("avoidance.protective_decel_mps2", a.protective_decel_mps2)?;
+    positive("avoidance.min_gap_m", a.min_gap_m)?;
+    positive("avoidance.squeeze_speed_mps", a.squeeze_speed_mps)?;
+    positive("avoidance.blocked_retry_s", a.blocked_retry_s)?;
     Ok(())
 }
 

@@ -1,0 +1,242 @@
+//! The range sensors' health and their latest echoes.
+//!
+//! Inputs: range readings (REP-117: metres, +Inf no echo, −Inf closer than `min_range_m`, NaN
+//! erroneous), stamped (µs), with the sensor's index and its estimated world pose. Outputs: the
+//! reading to put in the grid, or why it was dropped; the count of faulty sensors; the latest
+//! echo of each sensor as a world point, for the protective stop.
+//!
+//! - Dropped, counted and reported: NaN (`non_finite`), a sensor index beyond the configured
+//!   count (`unknown_sensor`), a reading older than that sensor's last good one (`out_of_order`).
+//! - A sensor with no good reading for `stale_after_us` (silent, or NaN all that time) is faulty.
+//! - The latest echo: a finite range's point on the acoustic axis; −Inf's point at `min_range_m`
+//!   on the axis, marked too close (the obstacle is nearer still); +Inf clears it.
+//! - Recent near echoes: the last `RECENT_ECHOES` finite echoes within `NEAR_ECHO_M` of their
+//!   sensor, as world points. A sonar reads −Inf within `min_range_m`, so an obstacle the robot
+//!   passes closely was last seen as such an echo; the protective stop remembers it.
+
+use super::config::{RangeSensors, MAX_RANGE_SENSORS};
+use crate::events::DropReason;
+use crate::geometry::{Point, Pose};
+use crate::vfh::grid::Range;
+use crate::Stamp;
+
+/// A sensor's latest echo.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Echo {
+    /// When it was read, µs.
+    pub stamp: Stamp,
+    /// Where, on the acoustic axis (world frame), m.
+    pub at: Point,
+    /// −Inf: the obstacle is nearer than `at`.
+    pub too_close: bool,
+    /// The sensor's pose when it read this (world frame).
+    pub sensor: Pose,
+}
+
+/// How many recent near echoes are remembered.
+pub const RECENT_ECHOES: usize = 256;
+/// Echoes nearer their sensor than this are remembered, m.
+pub const NEAR_ECHO_M: f64 = 1.0;
+
+/// The range sensors' last good readings and echoes.
+#[derive(Clone, Debug)]
+pub struct RangeHealth {
+    last_good: [Option<Stamp>; MAX_RANGE_SENSORS],
+    echoes: [Option<Echo>; MAX_RANGE_SENSORS],
+    recent: [Option<Echo>; RECENT_ECHOES],
+    next_recent: usize,
+    /// Readings dropped so far.
+    pub dropped: u32,
+}
+
+impl Default for RangeHealth {
+    fn default() -> Self {
+        Self {
+            last_good: [None; MAX_RANGE_SENSORS],
+            echoes: [None; MAX_RANGE_SENSORS],
+            recent: [None; RECENT_ECHOES],
+            next_recent: 0,
+            dropped: 0,
+        }
+    }
+}
+
+impl RangeHealth {
+    /// Checks one reading (module docs); a good one is recorded and returned for the grid.
+    pub fn accept(
+        &mut self,
+        sensors: &RangeSensors,
+        sensor_pose: Pose,
+        stamp: Stamp,
+        sensor: u8,
+        range_m: f64,
+    ) -> Result<Range, DropReason> {
+        let i = sensor as usize;
+        if i >= sensors.count.min(MAX_RANGE_SENSORS) {
+            self.dropped += 1;
+            return Err(DropReason::UnknownSensor);
+        }
+        let Some(range) = Range::from_reading(range_m) else {
+            self.dropped += 1;
+            return Err(DropReason::NonFinite);
+        };
+        if self.last_good[i].is_some_and(|last| stamp < last) {
+            self.dropped += 1;
+            return Err(DropReason::OutOfOrder);
+        }
+        self.last_good[i] = Some(stamp);
+        if let Range::Echo(r) = range {
+            if r <= NEAR_ECHO_M {
+                let at = sensor_pose.transform_point(r, 0.0);
+                self.recent[self.next_recent] =
+                    Some(Echo { stamp, at, too_close: false, sensor: sensor_pose });
+                self.next_recent = (self.next_recent + 1) % RECENT_ECHOES;
+            }
+        }
+        self.echoes[i] = match range {
+            Range::Echo(r) => Some(Echo {
+                stamp,
+                at: sensor_pose.transform_point(r, 0.0),
+                too_close: false,
+                sensor: sensor_pose,
+            }),
+            Range::TooClose => Some(Echo {
+                stamp,
+                at: sensor_pose.transform_point(sensors.min_range_m, 0.0),
+                too_close: true,
+                sensor: sensor_pose,
+            }),
+            Range::NoEcho => None,
+        };
+        Ok(range)
+    }
+
+    /// Sensors with no good reading for `stale_after_us` at `now` (`start`: since the run began).
+    pub fn faulty(&self, sensors: &RangeSensors, stale_after_us: u64, now: Stamp, start: Stamp) -> usize {
+        self.last_good[..sensors.count.min(MAX_RANGE_SENSORS)]
+            .iter()
+            .filter(|last| now.saturating_sub(last.unwrap_or(start)) > stale_after_us)
+            .count()
+    }
+
+    /// The latest echoes no older than `max_age_us` at `now`.
+    pub fn fresh_echoes(&self, now: Stamp, max_age_us: u64) -> impl Iterator<Item = Echo> + '_ {
+        self.echoes.iter().flatten().copied().filter(move |e| now.saturating_sub(e.stamp) <= max_age_us)
+    }
+
+    /// The remembered near echoes no older than `max_age_us` at `now`.
+    pub fn recent_echoes(&self, now: Stamp, max_age_us: u64) -> impl Iterator<Item = Echo> + '_ {
+        self.recent.iter().flatten().copied().filter(move |e| now.saturating_sub(e.stamp) <= max_age_us)
+    }
+}
+
+/// Whether something at `p`, known to within `slack_m`, may lie in the cone of a sensor at
+/// `sensor` nearer than its minimum range (plus half the cone's width there): a −Inf reading
+/// of that sensor is then explained by it.
+pub fn in_cone(sensors: &RangeSensors, sensor: Pose, p: Point, slack_m: f64) -> bool {
+    let (ahead, left) = sensor.to_body(p);
+    let half = 0.5 * sensors.beam_width_rad;
+    let distance = libm::hypot(ahead, left);
+    let widen = libm::atan2(slack_m, distance.max(slack_m));
+    ahead > -slack_m
+        && distance <= sensors.min_range_m * (1.0 + libm::sin(half)) + slack_m
+        && libm::fabs(libm::atan2(left, ahead)) <= half + widen
+}
+
+/// Points of the arc across a sensor's cone at `range_m`, where the echo's obstacle may be: both
+/// edges, the axis, and halfway between.
+pub fn arc_samples(sensors: &RangeSensors, sensor: Pose, range_m: f64) -> impl Iterator<Item = Point> {
+    let half = 0.5 * sensors.beam_width_rad;
+    [-half, -0.5 * half, 0.0, 0.5 * half, half].into_iter().map(move |a| {
+        let (s, c) = libm::sincos(a);
+        sensor.transform_point(range_m * c, range_m * s)
+    })
+}
+
+/// Points of a sensor's cone within its minimum range, where a −Inf reading's obstacle may be:
+/// both edges and the axis, at `nearest_m`, half the minimum range and the minimum range.
+pub fn cone_samples(sensors: &RangeSensors, sensor: Pose, nearest_m: f64) -> impl Iterator<Item = Point> {
+    let half = 0.5 * sensors.beam_width_rad;
+    let min = sensors.min_range_m;
+    [-half, 0.0, half].into_iter().flat_map(move |a| {
+        let (s, c) = libm::sincos(a);
+        [nearest_m, 0.5 * min, min].into_iter().map(move |t| sensor.transform_point(t * c, t * s))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use std::{vec, vec::Vec};
+
+    fn sensors() -> RangeSensors {
+        RangeSensors::default()
+    }
+
+    #[test]
+    fn bad_readings_are_dropped_with_their_reason_and_good_ones_kept_as_echoes() {
+        let mut h = RangeHealth::default();
+        let pose = Pose::new(1.0, 0.0, 0.0);
+        assert_eq!(h.accept(&sensors(), pose, 10, 12, 1.0), Err(DropReason::UnknownSensor));
+        assert_eq!(h.accept(&sensors(), pose, 10, 200, 1.0), Err(DropReason::UnknownSensor));
+        assert_eq!(h.accept(&sensors(), pose, 10, 3, f64::NAN), Err(DropReason::NonFinite));
+        assert_eq!(h.accept(&sensors(), pose, 20, 3, 1.5), Ok(Range::Echo(1.5)));
+        assert_eq!(h.accept(&sensors(), pose, 15, 3, 1.5), Err(DropReason::OutOfOrder));
+        assert_eq!(h.dropped, 4);
+        let echoes: Vec<Echo> = h.fresh_echoes(20, 0).collect();
+        assert_eq!(
+            echoes,
+            vec![Echo { stamp: 20, at: Point::new(2.5, 0.0), too_close: false, sensor: pose }]
+        );
+        // −Inf: the point at the minimum range, too close; +Inf clears the echo.
+        assert_eq!(h.accept(&sensors(), pose, 30, 3, f64::NEG_INFINITY), Ok(Range::TooClose));
+        let e = h.fresh_echoes(30, 0).next().unwrap();
+        assert!(e.too_close && (e.at.x_m - 1.3).abs() < 1e-12);
+        assert_eq!(h.accept(&sensors(), pose, 40, 3, f64::INFINITY), Ok(Range::NoEcho));
+        assert_eq!(h.fresh_echoes(40, 1_000_000).count(), 0);
+    }
+
+    #[test]
+    fn a_too_close_reading_is_explained_by_an_echo_inside_its_cone_and_range() {
+        let s = sensors(); // 25° cones, 0.3 m minimum range
+        let sensor = Pose::new(0.0, 0.0, 0.0);
+        assert!(in_cone(&s, sensor, Point::new(0.2, 0.0), 0.0));
+        // 12.5° is the edge: 10° in, 15° out.
+        let at = |deg: f64, r: f64| Point::new(r * deg.to_radians().cos(), r * deg.to_radians().sin());
+        assert!(in_cone(&s, sensor, at(10.0, 0.25), 0.0) && !in_cone(&s, sensor, at(15.0, 0.25), 0.0));
+        // Up to 0.3·(1 + sin 12.5°) = 0.365 m; behind never.
+        assert!(in_cone(&s, sensor, at(0.0, 0.36), 0.0) && !in_cone(&s, sensor, at(0.0, 0.37), 0.0));
+        assert!(!in_cone(&s, sensor, Point::new(-0.1, 0.0), 0.0));
+        // A cell centre known to 0.07 m: 15° at 0.25 m is in (12.5° + atan(0.07/0.25) = 28.2°),
+        // 30° is not; 0.43 m on the axis is in, 0.44 m is not.
+        assert!(in_cone(&s, sensor, at(15.0, 0.25), 0.07) && !in_cone(&s, sensor, at(30.0, 0.25), 0.07));
+        assert!(in_cone(&s, sensor, at(0.0, 0.43), 0.07) && !in_cone(&s, sensor, at(0.0, 0.44), 0.07));
+        // Nine samples: three rays at 0.03, 0.15 and 0.3 m.
+        let samples: Vec<Point> = cone_samples(&s, sensor, 0.03).collect();
+        assert_eq!(samples.len(), 9);
+        assert!(samples.iter().all(|p| in_cone(&s, sensor, *p, 1e-9)));
+        assert!((samples[8].distance_to(at(12.5, 0.3))) < 1e-12);
+    }
+
+    #[test]
+    fn a_sensor_is_faulty_after_its_stale_time_without_a_good_reading() {
+        let mut h = RangeHealth::default();
+        let pose = Pose::new(0.0, 0.0, 0.0);
+        for i in 0..12 {
+            h.accept(&sensors(), pose, 100_000, i, 2.0).unwrap();
+        }
+        // Sensor 5 only NaN from then on.
+        for t in [200_000, 400_000, 600_000] {
+            for i in 0..12 {
+                let r = if i == 5 { f64::NAN } else { 2.0 };
+                let _ = h.accept(&sensors(), pose, t, i, r);
+            }
+        }
+        assert_eq!(h.faulty(&sensors(), 500_000, 600_000, 0), 0, "0.5 s exactly is not past");
+        assert_eq!(h.faulty(&sensors(), 500_000, 600_001, 0), 1);
+        // Echoes age out of the protective stop.
+        assert_eq!(h.fresh_echoes(600_000, 0).count(), 11);
+        assert_eq!(h.fresh_echoes(700_001, 100_000).count(), 0);
+    }
+}

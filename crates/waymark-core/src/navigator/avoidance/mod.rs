@@ -1,0 +1,530 @@
+//! Avoidance: the navigator's use of VFH+, the range sensors, a local planner and a protective
+//! stop, in parts with one concern each (`docs/avoidance.md`):
+//! [`health`] (the sensors' readings and faults), [`corridor`] (corridor and trigger geometry),
+//! [`choice`] (VFH+'s direction within the dead-end bound), [`planner`] (A* over the inflated
+//! grid), [`recovery`] (spins, back-ups, the retry clock) and [`protective`] (the protective
+//! field, apart from VFH+).
+//!
+//! Inputs: range readings (REP-117) from sensors whose nominal geometry is known, the estimate,
+//! the route and the measured speed. Output: the twist to drive, limited by the protective
+//! field, and causes raised with the supervisor. Modes are the supervisor's
+//! ([`super::supervisor`]); avoidance changes none of its own.
+//!
+//! - Every finite or ±Inf reading updates the grid at the sensor's estimated pose; a bad one is
+//!   dropped, counted and reported ([`health`]).
+//! - Every `CHECK_PERIOD_US` the route's corridor (half-width r = robot radius + safety
+//!   distance) from the robot's progress s to s + `trigger_distance_m` is checked against the
+//!   grid's certain cells. While it is free, the tracker drives.
+//! - Blocked: avoidance is entered. The target is the first free route point at least
+//!   `lookahead_m` beyond the blocked one; VFH+ steers toward it within the dead-end bound
+//!   ([`choice`]); ω = k_h·(φ − θ) and v = v_c·clamp(clearance/`slow_clearance_m`, v_min/v_c, 1)
+//!   ·max(0, cos(φ − θ)), clearance the distance from the footprint to the nearest certain cell.
+//! - No admissible direction: a local plan over the inflated grid to a route point beyond the
+//!   obstacle ([`planner`]); the robot follows it (a carrot `PLAN_CARROT_M` ahead on it, the same
+//!   speed law), re-planned every `PLAN_REFRESH_US`, until its end, then steers again. No plan:
+//!   the robot stops in front of the obstacle and retries ([`recovery`]: a plan every
+//!   `PLAN_RETRY_US`, spins, back-ups), then gives up after `blocked_retry_us` without progress.
+//! - Avoidance is left when the robot has passed the blocked point and the corridor ahead and
+//!   the way back to the route are free, or within `end_of_route_m` of the route's end; the
+//!   supervisor then has the reference re-timed from where the robot is.
+//! - Whatever the mode, the twist goes through the protective field ([`protective`]) before
+//!   the drive's limits.
+//! - The robot's progress along the route is its projection within
+//!   [s − `progress_behind_m`, s + `progress_ahead_m`] of the last one.
+
+pub mod choice;
+mod config;
+pub mod corridor;
+pub mod health;
+pub mod planner;
+pub mod protective;
+pub mod recovery;
+
+pub use config::{AvoidanceConfig, RangeSensors, MAX_RANGE_SENSORS};
+
+use super::supervisor::{Cause, Manoeuvre, Mode, Supervisor};
+use crate::angle::wrap_angle;
+use crate::events::{Event, EventSink, Sensor, StopReason};
+use crate::geometry::{Point, Pose};
+use crate::kinematics::Twist;
+use crate::route::Route;
+use crate::vfh::{Steering, Vfh};
+use crate::Stamp;
+use corridor::CertainCells;
+use health::RangeHealth;
+use planner::{Inflation, Planner};
+use protective::{limit_speed, ProtectiveField};
+use recovery::Recovery;
+
+/// How often the corridor ahead is checked, µs.
+const CHECK_PERIOD_US: u64 = 50_000;
+/// Waiting this long with no way and no plan, the robot starts a recovery manoeuvre, µs.
+const WAIT_BEFORE_RECOVERY_US: u64 = 3_000_000;
+/// While following a plan, it is made again from where the robot is this often, µs.
+const PLAN_REFRESH_US: u64 = 500_000;
+/// While blocked, a plan is tried this often, µs.
+const PLAN_RETRY_US: u64 = 1_000_000;
+/// The plan follower heads for the path point this far on, m.
+const PLAN_CARROT_M: f64 = 0.5;
+/// Following a plan directly ends after this much travel, and VFH+ steers again, m.
+const PLAN_FOLLOW_M: f64 = 1.0;
+/// Within this of the plan's end, the plan is done, m.
+const PLAN_REACHED_M: f64 = 0.2;
+/// Goals of a plan: points of a band `PLAN_GOAL_HALF_WIDTH_M` either side of the route, over
+/// `PLAN_GOAL_SPAN_M` from the target on, every `PLAN_GOAL_STEP_M` along and across; a goal
+/// off the route costs `PLAN_GOAL_OFFSET_COST` planner steps (10 per cell) per cell of offset,
+/// so that the plan ends on the route unless that costs three times the offset in path.
+const PLAN_GOAL_STEP_M: f64 = 0.1;
+const PLAN_GOAL_SPAN_M: f64 = 1.0;
+const PLAN_GOAL_HALF_WIDTH_M: f64 = 0.6;
+const PLAN_GOAL_OFFSET_COST: u16 = 30;
+/// A plan longer than this many times the straight distance to its goal leaves the route
+/// behind (the planner's dead-end rule: such a way round goes through space the sensors have
+/// not seen, such as the far side of a wall): it is not taken.
+const PLAN_MAX_DETOUR_RATIO: f64 = 3.0;
+/// How far the protective field looks at most, m.
+const PROTECTIVE_REACH_MAX_M: f64 = 3.0;
+/// A sensor within this of the heading looks along the travel: its −Inf is always braked for.
+const AHEAD_RAD: f64 = 0.5;
+/// The protective field remembers near echoes this long, µs.
+const ECHO_MEMORY_US: u64 = 5_000_000;
+
+/// What avoidance decided for this tick.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Decision {
+    /// Follow the tracker.
+    Track,
+    /// Drive this twist instead.
+    Steer(Twist),
+    /// Stand.
+    Stop,
+}
+
+/// What avoidance sees of the robot at a tick.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Situation {
+    pub now: Stamp,
+    pub pose: Pose,
+    /// The measured forward speed, m/s.
+    pub speed_mps: f64,
+    /// The measured turn rate, rad/s.
+    pub turn_rate_radps: f64,
+    /// 1, or `degraded_speed_ratio` while slowed.
+    pub speed_ratio: f64,
+}
+
+pub(super) struct Avoider {
+    pub vfh: Vfh,
+    health: RangeHealth,
+    planner: Planner,
+    last_plan: Option<Stamp>,
+    /// Whether the last plan reached a goal.
+    planned: bool,
+    /// Where the robot began to follow the plan directly.
+    following_from: Point,
+    progress_s_m: f64,
+    blocked_s_m: f64,
+    last_check: Option<Stamp>,
+    target_s_m: f64,
+    recovery: Recovery,
+}
+
+impl Avoider {
+    pub(super) fn new(config: &AvoidanceConfig, at: Point) -> Self {
+        Self {
+            vfh: Vfh::new(config.vfh, at),
+            health: RangeHealth::default(),
+            planner: Planner::new(),
+            last_plan: None,
+            planned: false,
+            following_from: at,
+            progress_s_m: 0.0,
+            blocked_s_m: 0.0,
+            last_check: None,
+            target_s_m: 0.0,
+            recovery: Recovery::default(),
+        }
+    }
+
+    /// The last local plan, if it reached a goal.
+    pub(super) fn plan(&self) -> Option<&planner::Path> {
+        self.planned.then(|| self.planner.path())
+    }
+
+    /// The planner (its last search's window).
+    pub(super) fn planner(&self) -> &Planner {
+        &self.planner
+    }
+
+    /// Readings dropped so far.
+    pub(super) fn dropped(&self) -> u32 {
+        self.health.dropped
+    }
+
+    /// Places the robot's progress on `route` afresh (a new route, or a new pose).
+    pub(super) fn relocate(&mut self, route: &Route, at: Point) {
+        self.progress_s_m = route.project(at, 0.0, route.length_m()).s_m;
+        self.last_check = None;
+    }
+
+    /// Whether avoidance acts in `mode`.
+    pub(super) fn acts_in(mode: Mode) -> bool {
+        matches!(
+            mode,
+            Mode::Tracking | Mode::Settling | Mode::Avoiding(_) | Mode::Stopped(StopReason::Blocked)
+        )
+    }
+
+    /// The world pose of sensor `i` on a robot at `robot`.
+    fn sensor_pose(config: &AvoidanceConfig, robot: Pose, i: usize) -> Pose {
+        let a = config.sensors.angles_rad.get(i).copied().unwrap_or(0.0);
+        let r = config.sensors.mount_radius_m;
+        let p = robot.transform_point(r * libm::cos(a), r * libm::sin(a));
+        Pose::new(p.x_m, p.y_m, robot.heading_rad + a)
+    }
+
+    pub(super) fn on_range(
+        &mut self,
+        config: &AvoidanceConfig,
+        robot: Pose,
+        stamp: Stamp,
+        sensor: u8,
+        range_m: f64,
+        events: &mut impl EventSink,
+    ) {
+        let pose = Self::sensor_pose(config, robot, sensor as usize);
+        match self.health.accept(&config.sensors, pose, stamp, sensor, range_m) {
+            Ok(range) => {
+                let s = &config.sensors;
+                let half_beam = 0.5 * s.beam_width_rad;
+                self.vfh.integrate(robot.position(), pose, range, (s.min_range_m, s.max_range_m), half_beam);
+            }
+            Err(reason) => events.emit(stamp, Event::ReadingDropped { sensor: Sensor::Range, reason }),
+        }
+    }
+
+    /// Sensors with no good reading for `stale_after_us` at `now` (`start`: since the run began).
+    pub(super) fn faulty_sensors(&self, config: &AvoidanceConfig, now: Stamp, start: Stamp) -> usize {
+        self.health.faulty(&config.sensors, config.stale_after_us, now, start)
+    }
+
+    fn certain(&self, config: &AvoidanceConfig) -> CertainCells<'_> {
+        CertainCells { grid: self.vfh.grid(), certainty: config.vfh.blocking_certainty }
+    }
+
+    /// The protective field of this robot (module docs of [`protective`]).
+    fn field(config: &AvoidanceConfig) -> ProtectiveField {
+        ProtectiveField {
+            swept_radius_m: config.vfh.robot_radius_m + config.min_gap_m,
+            margin_m: config.protective_margin_m,
+            decel_mps2: config.protective_decel_mps2,
+        }
+    }
+
+    /// `twist` limited by the protective field and the squeeze rule at `now` (module docs of
+    /// [`protective`]). Two arcs are checked: the command's, at the robot's present speed when
+    /// that is the greater (a robot told to stop still travels), and the one the robot is on
+    /// now (its wheels take time to change it).
+    pub(super) fn protect(&self, config: &AvoidanceConfig, at: &Situation, twist: Twist) -> Twist {
+        let (pose, now) = (at.pose, at.now);
+        let field = Self::field(config);
+        let sweep = if libm::fabs(at.speed_mps) > libm::fabs(twist.v_mps) {
+            Twist { v_mps: at.speed_mps, omega_radps: twist.omega_radps }
+        } else {
+            twist
+        };
+        let current = Twist { v_mps: at.speed_mps, omega_radps: at.turn_rate_radps };
+        let reach = field.reach_m(libm::fabs(sweep.v_mps)).min(PROTECTIVE_REACH_MAX_M);
+        let near = reach + field.swept_radius_m;
+        let mut free = reach;
+        let mut hit = |p: Point| {
+            for arc in [sweep, current] {
+                if let Some(s) = field.contact_distance(pose, arc, p) {
+                    free = free.min(s);
+                }
+            }
+        };
+        self.certain(config).near(pose.position(), near, &mut hit);
+        let recent = || {
+            self.health
+                .recent_echoes(now, ECHO_MEMORY_US)
+                .filter(|e| e.at.distance_to(pose.position()) <= near)
+        };
+        let sensors = &config.sensors;
+        // An echo's obstacle lies somewhere on the arc across the cone at its range.
+        let range = |e: &health::Echo| e.at.distance_to(e.sensor.position());
+        recent().for_each(|e| health::arc_samples(sensors, e.sensor, range(&e)).for_each(&mut hit));
+        let inside = sensors.min_range_m * (1.0 + libm::sin(0.5 * sensors.beam_width_rad));
+        // (−Inf puts nothing in the grid: a certain cell there was an echo once.)
+        for echo in self.health.fresh_echoes(now, config.stale_after_us) {
+            if !echo.too_close {
+                health::arc_samples(sensors, echo.sensor, range(&echo)).for_each(&mut hit);
+                continue;
+            }
+            // A sensor looking along the travel is never explained away: what it cannot range
+            // lies ahead.
+            let ahead = libm::fabs(wrap_angle(echo.sensor.heading_rad - pose.heading_rad)) <= AHEAD_RAD;
+            let mut explained = !ahead && recent().any(|e| health::in_cone(sensors, echo.sensor, e.at, 0.0));
+            let cell_slack = config.vfh.cell_m * core::f64::consts::FRAC_1_SQRT_2;
+            self.certain(config).near(echo.sensor.position(), inside + cell_slack, |c| {
+                explained |= !ahead && health::in_cone(sensors, echo.sensor, c, cell_slack);
+            });
+            if !explained {
+                // −Inf that no remembered echo explains: something may be anywhere in the cone
+                // within the minimum range; brake if the sweep reaches any of it.
+                health::cone_samples(&config.sensors, echo.sensor, config.min_gap_m).for_each(&mut hit);
+            }
+        }
+        let squeeze_reach = config.vfh.enlargement_radius_m();
+        let squeezed = self.certain(config).nearest(pose.position(), squeeze_reach).is_some()
+            || recent().any(|e| e.at.distance_to(pose.position()) < squeeze_reach);
+        let mut limit = field.speed_limit(free, at.speed_mps);
+        if squeezed {
+            limit = limit.min(config.squeeze_speed_mps);
+        }
+        limit_speed(twist, limit, at.speed_mps)
+    }
+
+    /// One tick of avoidance in the supervisor's present mode (module docs).
+    pub(super) fn decide(
+        &mut self,
+        config: &AvoidanceConfig,
+        route: &Route,
+        at: &Situation,
+        supervisor: &mut Supervisor,
+        events: &mut impl EventSink,
+    ) -> Decision {
+        let now = at.now;
+        let (behind, ahead) = (config.progress_behind_m, config.progress_ahead_m);
+        let projection =
+            route.project(at.pose.position(), self.progress_s_m - behind, self.progress_s_m + ahead);
+        self.progress_s_m = projection.s_m;
+        let due = self.last_check.is_none_or(|last| now.saturating_sub(last) >= CHECK_PERIOD_US);
+        let corridor_end = projection.s_m + config.trigger_distance_m;
+        let radius = config.vfh.enlargement_radius_m();
+        if matches!(supervisor.mode(), Mode::Tracking | Mode::Settling) {
+            if !due {
+                return Decision::Track;
+            }
+            self.last_check = Some(now);
+            let certain = self.certain(config);
+            let Some(blocked_s) = certain.first_blocked(route, projection.s_m, corridor_end, radius) else {
+                return Decision::Track;
+            };
+            self.blocked_s_m = blocked_s;
+            self.target_s_m = self.free_target(config, route);
+            self.recovery.reset();
+            self.recovery.watch(now, projection.s_m);
+            self.last_plan = None;
+            supervisor.apply(now, Cause::PathBlocked, events);
+        }
+        if self.recovery.exhausted(now, projection.s_m, config.blocked_retry_us) {
+            supervisor.apply(now, Cause::GiveUp(StopReason::Blocked), events);
+            return Decision::Stop;
+        }
+        match supervisor.mode() {
+            Mode::Avoiding(Manoeuvre::BackingUp { from }) => {
+                return self.back_up(config, at, from, supervisor, events);
+            }
+            Mode::Avoiding(Manoeuvre::Spinning { until, omega_radps }) if now < until => {
+                return Decision::Steer(Twist { v_mps: 0.0, omega_radps });
+            }
+            Mode::Avoiding(Manoeuvre::Spinning { .. }) => {
+                supervisor.apply(now, Cause::ManoeuvreDone, events);
+            }
+            _ => {}
+        }
+        if projection.s_m >= route.length_m() - config.end_of_route_m {
+            supervisor.apply(now, Cause::PathClear, events);
+            return Decision::Track;
+        }
+        if due {
+            self.last_check = Some(now);
+            let passed = projection.s_m > self.blocked_s_m;
+            // Rejoining heads for the route half a look-ahead on: that way must be free too.
+            let rejoin_at = route.pose_at(projection.s_m + 0.5 * config.lookahead_m).position();
+            let certain = self.certain(config);
+            if let Some(s) = certain.first_blocked(route, projection.s_m, corridor_end, radius) {
+                self.blocked_s_m = self.blocked_s_m.max(s);
+                self.target_s_m = self.free_target(config, route);
+            } else if passed && certain.segment_clear(at.pose.position(), rejoin_at, radius) {
+                supervisor.apply(now, Cause::PathClear, events);
+                return Decision::Track;
+            }
+        }
+        if supervisor.mode() == Mode::Avoiding(Manoeuvre::FollowingPlan) {
+            return self.follow_plan(config, route, at, supervisor, events);
+        }
+        self.steer(config, route, at, supervisor, events)
+    }
+
+    /// The first free route point at least `lookahead_m` beyond the blocked one.
+    fn free_target(&self, config: &AvoidanceConfig, route: &Route) -> f64 {
+        let mut target_s = (self.blocked_s_m + config.lookahead_m).min(route.length_m());
+        let step = self.vfh.grid().cell_m();
+        let certain = self.certain(config);
+        let radius = config.vfh.enlargement_radius_m();
+        while target_s < route.length_m()
+            && certain.first_blocked(route, target_s, target_s, radius).is_some()
+        {
+            target_s = (target_s + step).min(route.length_m());
+        }
+        target_s
+    }
+
+    /// Backing up straight, slowly, until `BACK_UP_M` from where it got stuck; then it tries
+    /// again to find a way round.
+    fn back_up(
+        &mut self,
+        config: &AvoidanceConfig,
+        at: &Situation,
+        from: Point,
+        supervisor: &mut Supervisor,
+        events: &mut impl EventSink,
+    ) -> Decision {
+        let reach = config.vfh.enlargement_radius_m() + recovery::BACK_UP_M;
+        let far_enough = at.pose.position().distance_to(from) >= recovery::BACK_UP_M;
+        if far_enough || !self.certain(config).rear_clear(at.pose, reach) {
+            supervisor.apply(at.now, Cause::ManoeuvreDone, events);
+            return Decision::Stop;
+        }
+        Decision::Steer(Twist { v_mps: -recovery::BACK_UP_MPS, omega_radps: 0.0 })
+    }
+
+    /// The avoiding speed law toward a direction `heading_rad` (module docs).
+    fn drive_toward(&self, config: &AvoidanceConfig, at: &Situation, heading_rad: f64) -> Twist {
+        let pose = at.pose;
+        let error = wrap_angle(heading_rad - pose.heading_rad);
+        let reach = config.slow_clearance_m + config.vfh.robot_radius_m;
+        let nearest = self.certain(config).nearest(pose.position(), reach).unwrap_or(reach);
+        let clearance = nearest - config.vfh.robot_radius_m;
+        let v_c = config.cruise_speed_mps;
+        let floor = (config.min_speed_mps / v_c).min(1.0);
+        let ratio = (clearance / config.slow_clearance_m).clamp(floor, 1.0);
+        let v_mps = v_c * ratio * libm::cos(error).max(0.0) * at.speed_ratio;
+        Twist { v_mps, omega_radps: config.heading_gain_per_s * error }
+    }
+
+    /// The goals of a plan: a band across the route from the target on (module docs).
+    fn plan_goals<'r>(&self, route: &'r Route) -> impl Iterator<Item = (Point, u16)> + 'r {
+        let (target, end) = (self.target_s_m, route.length_m());
+        let along = libm::round(PLAN_GOAL_SPAN_M / PLAN_GOAL_STEP_M) as i32;
+        let across = libm::round(PLAN_GOAL_HALF_WIDTH_M / PLAN_GOAL_STEP_M) as i32;
+        (0..=along).flat_map(move |i| {
+            let pose = route.pose_at((target + i as f64 * PLAN_GOAL_STEP_M).min(end));
+            (-across..=across).map(move |j| {
+                let cost = PLAN_GOAL_OFFSET_COST.saturating_mul(j.unsigned_abs() as u16);
+                (pose.transform_point(0.0, j as f64 * PLAN_GOAL_STEP_M), cost)
+            })
+        })
+    }
+
+    /// A plan from `pose` to the first reachable goal (module docs); its length if found.
+    fn make_plan(&mut self, config: &AvoidanceConfig, route: &Route, pose: Pose, now: Stamp) -> Option<f64> {
+        self.last_plan = Some(now);
+        self.planned = false;
+        // A cell's centre lies within half its diagonal of what echoed in it.
+        let half_diagonal = config.vfh.cell_m * core::f64::consts::FRAC_1_SQRT_2;
+        let r = config.vfh.robot_radius_m;
+        let inflation = Inflation {
+            certainty: config.vfh.blocking_certainty,
+            hard_m: r + config.min_gap_m + half_diagonal,
+            soft_m: r + config.vfh.safety_distance_m + half_diagonal,
+        };
+        let goals = self.plan_goals(route);
+        let from = pose.position();
+        let length = self
+            .planner
+            .plan(self.vfh.grid(), &inflation, from, goals)
+            .filter(|path| {
+                path.end().is_some_and(|end| path.length_m <= PLAN_MAX_DETOUR_RATIO * end.distance_to(from))
+            })
+            .map(|path| path.length_m);
+        self.planned = length.is_some();
+        length
+    }
+
+    /// Makes the plan again when `period_us` has passed since the last; whether one is held.
+    fn refresh_plan(
+        &mut self,
+        config: &AvoidanceConfig,
+        route: &Route,
+        pose: Pose,
+        now: Stamp,
+        period_us: u64,
+    ) -> bool {
+        if self.last_plan.is_none_or(|last| now.saturating_sub(last) >= period_us) {
+            self.make_plan(config, route, pose, now);
+        }
+        self.planned
+    }
+
+    fn follow_plan(
+        &mut self,
+        config: &AvoidanceConfig,
+        route: &Route,
+        at: &Situation,
+        supervisor: &mut Supervisor,
+        events: &mut impl EventSink,
+    ) -> Decision {
+        let (now, pose) = (at.now, at.pose);
+        if !self.refresh_plan(config, route, pose, now, PLAN_REFRESH_US) {
+            supervisor.apply(now, Cause::NoWayThrough, events);
+            return Decision::Stop;
+        }
+        let path = self.planner.path();
+        let done = path.end().is_none_or(|end| end.distance_to(pose.position()) < PLAN_REACHED_M)
+            || pose.position().distance_to(self.following_from) >= PLAN_FOLLOW_M;
+        if done {
+            supervisor.apply(now, Cause::ManoeuvreDone, events);
+            return Decision::Stop;
+        }
+        let carrot = path.carrot(pose.position(), PLAN_CARROT_M);
+        let heading = libm::atan2(carrot.y_m - pose.y_m, carrot.x_m - pose.x_m);
+        Decision::Steer(self.drive_toward(config, at, heading))
+    }
+
+    fn steer(
+        &mut self,
+        config: &AvoidanceConfig,
+        route: &Route,
+        at: &Situation,
+        supervisor: &mut Supervisor,
+        events: &mut impl EventSink,
+    ) -> Decision {
+        let (now, pose) = (at.now, at.pose);
+        let waiting = supervisor.mode() == Mode::Stopped(StopReason::Blocked);
+        let target = route.pose_at(self.target_s_m).position();
+        let target_rad = libm::atan2(target.y_m - pose.y_m, target.x_m - pose.x_m);
+        match choice::choose(&mut self.vfh, pose, at.speed_mps, target_rad, config.max_detour_rad) {
+            Steering::Direction { sector } => {
+                if waiting {
+                    supervisor.apply(now, Cause::WayFound, events);
+                }
+                Decision::Steer(self.drive_toward(config, at, self.vfh.sector_heading(sector)))
+            }
+            Steering::NoFreeDirection => {
+                let period = if waiting { PLAN_RETRY_US } else { 0 };
+                if self.refresh_plan(config, route, pose, now, period) {
+                    let length_m = self.planner.path().length_m;
+                    supervisor.apply(now, Cause::PlanFound { length_m }, events);
+                    self.following_from = pose.position();
+                    return self.follow_plan(config, route, at, supervisor, events);
+                }
+                if !waiting {
+                    supervisor.apply(now, Cause::NoWayThrough, events);
+                } else if now.saturating_sub(supervisor.entered_us()) >= WAIT_BEFORE_RECOVERY_US {
+                    let reach = config.vfh.enlargement_radius_m() + recovery::BACK_UP_M;
+                    let rear_clear = self.certain(config).rear_clear(pose, reach);
+                    if let Some(manoeuvre) = self.recovery.next(pose, now, target_rad, rear_clear) {
+                        supervisor.apply(now, Cause::Recovery(manoeuvre), events);
+                    }
+                }
+                Decision::Stop
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;
