@@ -73,5 +73,38 @@ fn vfh(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, ekf, tracker, vfh);
+/// One A* call of the local planner on an 81 × 81 window with a wall across the way, open only
+/// far to one side (the search expands most of the window), and one where no way exists.
+fn planner(c: &mut Criterion) {
+    use waymark_core::geometry::Point;
+    use waymark_core::navigator::avoidance::planner::{Inflation, Planner};
+    use waymark_core::vfh::grid::HistogramGrid;
+    let from = Point::new(0.05, 0.05);
+    let mut grid = HistogramGrid::new(81, 0.1, from);
+    // A wall 1 m ahead from y = −4 to 3.4 m: the only way round is 3.5 m to the left.
+    for j in -40..=34 {
+        grid.set((10, j), 15);
+    }
+    let inflation = Inflation { certainty: 3, hard_m: 0.37, soft_m: 0.47 };
+    let goals: Vec<(Point, u16)> = (0..=10).map(|i| (Point::new(2.05 + 0.1 * i as f64, 0.05), 0)).collect();
+    let mut planner = Planner::new();
+    c.bench_function("planner A* (81x81 window, wall with a far gap, 11 goals)", |b| {
+        b.iter(|| {
+            planner.plan(black_box(&grid), &inflation, black_box(from), goals.iter().copied()).is_some()
+        })
+    });
+    // Closed all round: the search exhausts every reachable cell and fails.
+    for j in -40..=40 {
+        for cell in [(10, j), (-10, j), (j, 10), (j, -10)] {
+            grid.set(cell, 15);
+        }
+    }
+    c.bench_function("planner A* (81x81 window, boxed in: no way, exhaustive)", |b| {
+        b.iter(|| {
+            planner.plan(black_box(&grid), &inflation, black_box(from), goals.iter().copied()).is_some()
+        })
+    });
+}
+
+criterion_group!(benches, ekf, tracker, vfh, planner);
 criterion_main!(benches);

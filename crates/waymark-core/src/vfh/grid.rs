@@ -12,7 +12,8 @@
 //! The cone's free space (Waymark's addition, `docs/avoidance.md`): a sonar reports the
 //! nearest echo anywhere in its cone, so nothing lies nearer than the range anywhere in it
 //! (Moravec & Elfes 1985's empty region). With the beam's half-width given, −1 also goes along
-//! `CONE_RAYS` − 1 more rays spread over the cone, each to `CONE_SHORT_CELLS` short of the range: an echo
+//! `CONE_RAYS` − 1 more rays spread over the cone (its edges), each to `CONE_SHORT_CELLS` short
+//! of the range and at most `CONE_CLEARS_TO_M`: an echo
 //! from the cone's edge, which HIMM puts on the axis, is cleared by the next reading whose cone
 //! holds it nearer than that reading's range; a cell echoed twice (`CONE_KEEPS_CERTAINTY`) is
 //! left to the axes, as a small obstacle just outside a cone shares cells with its edge rays.
@@ -27,7 +28,9 @@
 use crate::geometry::{Point, Pose};
 
 /// Rays a cone's free space is cleared along, the acoustic axis included (odd).
-pub const CONE_RAYS: usize = 5;
+pub const CONE_RAYS: usize = 3;
+/// The cone's other rays clear at most this far, m (phantoms matter near the robot).
+const CONE_CLEARS_TO_M: f64 = 2.0;
 /// The cone's other rays stop this many cells short of the echo: a cell the ray enters before
 /// that can hold no part of what echoed (a cell's diagonal is 1.41 cells).
 const CONE_SHORT_CELLS: f64 = 2.0;
@@ -322,7 +325,8 @@ impl HistogramGrid {
                 Range::Echo(r) => r - CONE_SHORT_CELLS * self.cell_m,
                 Range::NoEcho => max_range_m,
                 Range::TooClose => 0.0,
-            };
+            }
+            .min(CONE_CLEARS_TO_M);
             let hit_cell = match range {
                 Range::Echo(r) => Some(self.cell_of(sensor.transform_point(r, 0.0))),
                 _ => None,

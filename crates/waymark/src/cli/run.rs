@@ -150,8 +150,14 @@ pub(crate) fn scene(prepared: &Prepared) -> Scene<'_> {
 /// The one-line summary of a run: how it ended, and its figures.
 fn summary_line(s: &waymark::Summary) -> String {
     let clearance = s.min_clearance_m.map_or("-".to_string(), |c| format!("{c:.3} m"));
+    // `stopped` says why, in the name summary.json gives it.
+    let reason = s
+        .stop_reason
+        .and_then(|r| serde_json::to_value(r).ok())
+        .and_then(|v| v.as_str().map(|r| format!(" ({r})")))
+        .unwrap_or_default();
     format!(
-        "{:<17} outcome={} reached_goal={} collided={} min_clearance={} final_error={:.4} m cross_track_rmse={:.4} m estimation_rmse={:.4} m magnets {}/{}/{} t={:.2} s",
+        "{:<17} outcome={}{reason} reached_goal={} collided={} min_clearance={} final_error={:.4} m cross_track_rmse={:.4} m estimation_rmse={:.4} m magnets {}/{}/{} t={:.2} s",
         s.estimator,
         s.outcome.name(),
         s.reached_goal,

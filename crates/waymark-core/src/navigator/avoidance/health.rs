@@ -12,7 +12,8 @@
 //!   on the axis, marked too close (the obstacle is nearer still); +Inf clears it.
 //! - Recent near echoes: the last `RECENT_ECHOES` finite echoes within `NEAR_ECHO_M` of their
 //!   sensor, as world points. A sonar reads −Inf within `min_range_m`, so an obstacle the robot
-//!   passes closely was last seen as such an echo; the protective stop remembers it.
+//!   passes closely was last seen as such an echo; the protective stop remembers it. A sensor's
+//!   echo within `SAME_ECHO_M` of its last remembered one renews that one.
 
 use super::config::{RangeSensors, MAX_RANGE_SENSORS};
 use crate::events::DropReason;
@@ -31,12 +32,29 @@ pub struct Echo {
     pub too_close: bool,
     /// The sensor's pose when it read this (world frame).
     pub sensor: Pose,
+    /// Where on the arc across the cone at that range the obstacle may be ([`arc_samples`]).
+    pub arc: [Point; ARC_SAMPLES],
 }
 
+impl Echo {
+    fn new(sensors: &RangeSensors, sensor: Pose, stamp: Stamp, range_m: f64, too_close: bool) -> Self {
+        let mut arc = [sensor.position(); ARC_SAMPLES];
+        for (slot, p) in arc.iter_mut().zip(arc_samples(sensors, sensor, range_m)) {
+            *slot = p;
+        }
+        Self { stamp, at: sensor.transform_point(range_m, 0.0), too_close, sensor, arc }
+    }
+}
+
+/// Points an echo's arc is sampled at: both edges of the cone and its axis.
+pub const ARC_SAMPLES: usize = 3;
+
 /// How many recent near echoes are remembered.
-pub const RECENT_ECHOES: usize = 256;
+pub const RECENT_ECHOES: usize = 128;
 /// Echoes nearer their sensor than this are remembered, m.
-pub const NEAR_ECHO_M: f64 = 1.0;
+pub const NEAR_ECHO_M: f64 = 0.8;
+/// A sensor's echo this near its last remembered one renews it instead of taking a place, m.
+pub const SAME_ECHO_M: f64 = 0.05;
 
 /// The range sensors' last good readings and echoes.
 #[derive(Clone, Debug)]
@@ -45,6 +63,8 @@ pub struct RangeHealth {
     echoes: [Option<Echo>; MAX_RANGE_SENSORS],
     recent: [Option<Echo>; RECENT_ECHOES],
     next_recent: usize,
+    /// Where each sensor's last remembered echo is in `recent`.
+    last_recent: [Option<usize>; MAX_RANGE_SENSORS],
     /// Readings dropped so far.
     pub dropped: u32,
 }
@@ -56,6 +76,7 @@ impl Default for RangeHealth {
             echoes: [None; MAX_RANGE_SENSORS],
             recent: [None; RECENT_ECHOES],
             next_recent: 0,
+            last_recent: [None; MAX_RANGE_SENSORS],
             dropped: 0,
         }
     }
@@ -85,29 +106,26 @@ impl RangeHealth {
             return Err(DropReason::OutOfOrder);
         }
         self.last_good[i] = Some(stamp);
-        if let Range::Echo(r) = range {
-            if r <= NEAR_ECHO_M {
-                let at = sensor_pose.transform_point(r, 0.0);
-                self.recent[self.next_recent] =
-                    Some(Echo { stamp, at, too_close: false, sensor: sensor_pose });
-                self.next_recent = (self.next_recent + 1) % RECENT_ECHOES;
-            }
-        }
         self.echoes[i] = match range {
-            Range::Echo(r) => Some(Echo {
-                stamp,
-                at: sensor_pose.transform_point(r, 0.0),
-                too_close: false,
-                sensor: sensor_pose,
-            }),
-            Range::TooClose => Some(Echo {
-                stamp,
-                at: sensor_pose.transform_point(sensors.min_range_m, 0.0),
-                too_close: true,
-                sensor: sensor_pose,
-            }),
+            Range::Echo(r) => Some(Echo::new(sensors, sensor_pose, stamp, r, false)),
+            Range::TooClose => Some(Echo::new(sensors, sensor_pose, stamp, sensors.min_range_m, true)),
             Range::NoEcho => None,
         };
+        if let (Range::Echo(r), Some(echo)) = (range, self.echoes[i]) {
+            // The same place again from the same sensor renews the one remembered.
+            let same = self.last_recent[i]
+                .and_then(|k| self.recent[k].as_mut())
+                .filter(|last| last.at.distance_to(echo.at) < SAME_ECHO_M);
+            match same {
+                Some(last) => *last = echo,
+                None if r <= NEAR_ECHO_M => {
+                    self.recent[self.next_recent] = Some(echo);
+                    self.last_recent[i] = Some(self.next_recent);
+                    self.next_recent = (self.next_recent + 1) % RECENT_ECHOES;
+                }
+                None => {}
+            }
+        }
         Ok(range)
     }
 
@@ -144,10 +162,10 @@ pub fn in_cone(sensors: &RangeSensors, sensor: Pose, p: Point, slack_m: f64) -> 
 }
 
 /// Points of the arc across a sensor's cone at `range_m`, where the echo's obstacle may be: both
-/// edges, the axis, and halfway between.
+/// edges and the axis.
 pub fn arc_samples(sensors: &RangeSensors, sensor: Pose, range_m: f64) -> impl Iterator<Item = Point> {
     let half = 0.5 * sensors.beam_width_rad;
-    [-half, -0.5 * half, 0.0, 0.5 * half, half].into_iter().map(move |a| {
+    [-half, 0.0, half].into_iter().map(move |a| {
         let (s, c) = libm::sincos(a);
         sensor.transform_point(range_m * c, range_m * s)
     })
@@ -185,16 +203,21 @@ mod tests {
         assert_eq!(h.accept(&sensors(), pose, 15, 3, 1.5), Err(DropReason::OutOfOrder));
         assert_eq!(h.dropped, 4);
         let echoes: Vec<Echo> = h.fresh_echoes(20, 0).collect();
-        assert_eq!(
-            echoes,
-            vec![Echo { stamp: 20, at: Point::new(2.5, 0.0), too_close: false, sensor: pose }]
-        );
+        assert_eq!(echoes.len(), 1);
+        assert_eq!((echoes[0].stamp, echoes[0].at, echoes[0].too_close), (20, Point::new(2.5, 0.0), false));
+        // The arc's ends at ±12.5° of 1.5 m from the sensor at (1, 0).
+        let edge = Point::new(1.0 + 1.5 * 12.5f64.to_radians().cos(), 1.5 * 12.5f64.to_radians().sin());
+        assert!(echoes[0].arc[2].distance_to(edge) < 1e-12 && echoes[0].arc[1] == echoes[0].at);
+        // Within 0.8 m it is remembered too; 1.5 m is not near.
+        assert_eq!(h.recent_echoes(20, 0).count(), 0);
+        h.accept(&sensors(), pose, 21, 4, 0.5).unwrap();
+        assert_eq!(h.recent_echoes(21, 0).count(), 1);
         // −Inf: the point at the minimum range, too close; +Inf clears the echo.
         assert_eq!(h.accept(&sensors(), pose, 30, 3, f64::NEG_INFINITY), Ok(Range::TooClose));
         let e = h.fresh_echoes(30, 0).next().unwrap();
         assert!(e.too_close && (e.at.x_m - 1.3).abs() < 1e-12);
         assert_eq!(h.accept(&sensors(), pose, 40, 3, f64::INFINITY), Ok(Range::NoEcho));
-        assert_eq!(h.fresh_echoes(40, 1_000_000).count(), 0);
+        assert_eq!(h.fresh_echoes(40, 1_000_000).filter(|e| e.stamp != 21).count(), 0);
     }
 
     #[test]

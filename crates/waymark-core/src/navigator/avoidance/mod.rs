@@ -86,6 +86,9 @@ const PLAN_MAX_DETOUR_RATIO: f64 = 3.0;
 const PROTECTIVE_REACH_MAX_M: f64 = 3.0;
 /// A sensor within this of the heading looks along the travel: its −Inf is always braked for.
 const AHEAD_RAD: f64 = 0.5;
+/// Turn rates and speeds this close count as one arc, rad/s and m/s.
+const SAME_TURN_RADPS: f64 = 0.05;
+const SAME_SPEED_MPS: f64 = 0.02;
 /// The protective field remembers near echoes this long, µs.
 const ECHO_MEMORY_US: u64 = 5_000_000;
 
@@ -237,52 +240,80 @@ impl Avoider {
         let reach = field.reach_m(libm::fabs(sweep.v_mps)).min(PROTECTIVE_REACH_MAX_M);
         let near = reach + field.swept_radius_m;
         let mut free = reach;
+        // The arc the robot is on now, when it differs from the command's.
+        let differs = libm::fabs(current.omega_radps - sweep.omega_radps) > SAME_TURN_RADPS
+            || libm::fabs(current.v_mps - sweep.v_mps) > SAME_SPEED_MPS;
+        let arcs = [field.sweep(pose, sweep), field.sweep(pose, current)];
+        let arcs = if differs { &arcs[..] } else { &arcs[..1] };
+        let here = pose.position();
         let mut hit = |p: Point| {
-            for arc in [sweep, current] {
-                if let Some(s) = field.contact_distance(pose, arc, p) {
-                    free = free.min(s);
+            // Beyond the reach plus the swept radius nothing is hit within the reach.
+            if libm::fabs(p.x_m - here.x_m) <= near && libm::fabs(p.y_m - here.y_m) <= near {
+                for arc in arcs {
+                    if let Some(s) = arc.contact(p) {
+                        free = free.min(s);
+                    }
                 }
             }
         };
         self.certain(config).near(pose.position(), near, &mut hit);
+        let near2 = near * near;
         let recent = || {
-            self.health
-                .recent_echoes(now, ECHO_MEMORY_US)
-                .filter(|e| e.at.distance_to(pose.position()) <= near)
+            self.health.recent_echoes(now, ECHO_MEMORY_US).filter(move |e| {
+                let (dx, dy) = (e.at.x_m - here.x_m, e.at.y_m - here.y_m);
+                dx * dx + dy * dy <= near2
+            })
         };
         let sensors = &config.sensors;
+        let squeeze_reach = config.vfh.enlargement_radius_m();
+        let mut squeezed = false;
         // An echo's obstacle lies somewhere on the arc across the cone at its range.
-        let range = |e: &health::Echo| e.at.distance_to(e.sensor.position());
-        recent().for_each(|e| health::arc_samples(sensors, e.sensor, range(&e)).for_each(&mut hit));
-        let inside = sensors.min_range_m * (1.0 + libm::sin(0.5 * sensors.beam_width_rad));
-        // (−Inf puts nothing in the grid: a certain cell there was an echo once.)
+        for e in recent() {
+            e.arc.iter().for_each(|p| hit(*p));
+            squeezed |= e.at.distance_to(here) < squeeze_reach;
+        }
         for echo in self.health.fresh_echoes(now, config.stale_after_us) {
             if !echo.too_close {
-                health::arc_samples(sensors, echo.sensor, range(&echo)).for_each(&mut hit);
-                continue;
-            }
-            // A sensor looking along the travel is never explained away: what it cannot range
-            // lies ahead.
-            let ahead = libm::fabs(wrap_angle(echo.sensor.heading_rad - pose.heading_rad)) <= AHEAD_RAD;
-            let mut explained = !ahead && recent().any(|e| health::in_cone(sensors, echo.sensor, e.at, 0.0));
-            let cell_slack = config.vfh.cell_m * core::f64::consts::FRAC_1_SQRT_2;
-            self.certain(config).near(echo.sensor.position(), inside + cell_slack, |c| {
-                explained |= !ahead && health::in_cone(sensors, echo.sensor, c, cell_slack);
-            });
-            if !explained {
-                // −Inf that no remembered echo explains: something may be anywhere in the cone
+                echo.arc.iter().for_each(|p| hit(*p));
+            } else if !self.explained(config, &echo, pose, recent()) {
+                // −Inf that nothing remembered explains: something may be anywhere in the cone
                 // within the minimum range; brake if the sweep reaches any of it.
-                health::cone_samples(&config.sensors, echo.sensor, config.min_gap_m).for_each(&mut hit);
+                health::cone_samples(sensors, echo.sensor, config.min_gap_m).for_each(&mut hit);
             }
         }
-        let squeeze_reach = config.vfh.enlargement_radius_m();
-        let squeezed = self.certain(config).nearest(pose.position(), squeeze_reach).is_some()
-            || recent().any(|e| e.at.distance_to(pose.position()) < squeeze_reach);
+        squeezed |= self.certain(config).nearest(here, squeeze_reach).is_some();
         let mut limit = field.speed_limit(free, at.speed_mps);
         if squeezed {
             limit = limit.min(config.squeeze_speed_mps);
         }
         limit_speed(twist, limit, at.speed_mps)
+    }
+
+    /// Whether a −Inf `echo` is explained by something remembered in its cone within the
+    /// minimum range (a near echo, or a certain cell: −Inf puts nothing in the grid, so such a
+    /// cell was an echo once). A sensor looking along the travel is never explained away: what
+    /// it cannot range lies ahead.
+    fn explained(
+        &self,
+        config: &AvoidanceConfig,
+        echo: &health::Echo,
+        pose: Pose,
+        mut recent: impl Iterator<Item = health::Echo>,
+    ) -> bool {
+        let sensors = &config.sensors;
+        if libm::fabs(wrap_angle(echo.sensor.heading_rad - pose.heading_rad)) <= AHEAD_RAD {
+            return false;
+        }
+        if recent.any(|e| health::in_cone(sensors, echo.sensor, e.at, 0.0)) {
+            return true;
+        }
+        let inside = sensors.min_range_m * (1.0 + libm::sin(0.5 * sensors.beam_width_rad));
+        let cell_slack = config.vfh.cell_m * core::f64::consts::FRAC_1_SQRT_2;
+        let mut explained = false;
+        self.certain(config).near(echo.sensor.position(), inside + cell_slack, |c| {
+            explained |= health::in_cone(sensors, echo.sensor, c, cell_slack);
+        });
+        explained
     }
 
     /// One tick of avoidance in the supervisor's present mode (module docs).

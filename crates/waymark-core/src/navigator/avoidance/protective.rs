@@ -47,25 +47,61 @@ pub struct ProtectiveField {
     pub decel_mps2: f64,
 }
 
+/// One sweep (a pose and a twist), with its frame worked out once for many points.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sweep {
+    origin: Point,
+    /// The travel frame: sin and cos of the heading, turned by π when backing.
+    sin: f64,
+    cos: f64,
+    /// 1 when turning left, −1 when right (the mirror), 0 when straight.
+    side: f64,
+    radius_m: f64,
+    rho_m: f64,
+    still: bool,
+}
+
+impl Sweep {
+    /// The arc length after which the swept disc contains `p` (module docs); `None` if it never
+    /// does within one turn.
+    pub fn contact(&self, p: Point) -> Option<f64> {
+        if self.still {
+            return None;
+        }
+        let (dx, dy) = (p.x_m - self.origin.x_m, p.y_m - self.origin.y_m);
+        let (x, y) = (dx * self.cos + dy * self.sin, -dx * self.sin + dy * self.cos);
+        if self.side == 0.0 {
+            straight_contact(x, y, self.rho_m)
+        } else {
+            circle_contact(x, self.side * y, self.radius_m, self.rho_m)
+        }
+    }
+}
+
 impl ProtectiveField {
+    /// The sweep of the disc of radius ρ from `pose` with `twist`.
+    pub fn sweep(&self, pose: Pose, twist: Twist) -> Sweep {
+        let backing = twist.v_mps < 0.0;
+        let heading = if backing { pose.heading_rad + core::f64::consts::PI } else { pose.heading_rad };
+        let (sin, cos) = libm::sincos(heading);
+        let speed = libm::fabs(twist.v_mps);
+        let kappa = if speed > 0.0 { twist.omega_radps / speed } else { 0.0 };
+        let straight = libm::fabs(kappa) < STRAIGHT_CURVATURE_PER_M;
+        Sweep {
+            origin: pose.position(),
+            sin,
+            cos,
+            side: if straight { 0.0 } else { libm::copysign(1.0, kappa) },
+            radius_m: if straight { f64::INFINITY } else { 1.0 / libm::fabs(kappa) },
+            rho_m: self.swept_radius_m,
+            still: speed < STILL_MPS,
+        }
+    }
+
     /// The arc length after which the disc of radius ρ sweeping from `pose` with `twist`
     /// contains `p` (module docs); `None` if it never does within one turn.
     pub fn contact_distance(&self, pose: Pose, twist: Twist, p: Point) -> Option<f64> {
-        if libm::fabs(twist.v_mps) < STILL_MPS {
-            return None;
-        }
-        let (mut x, mut y) = pose.to_body(p);
-        if twist.v_mps < 0.0 {
-            (x, y) = (-x, -y); // backing: the same sweep, in the body frame turned by π
-        }
-        let kappa = twist.omega_radps / libm::fabs(twist.v_mps);
-        let rho = self.swept_radius_m;
-        if libm::fabs(kappa) < STRAIGHT_CURVATURE_PER_M {
-            return straight_contact(x, y, rho);
-        }
-        // Turning right is turning left in the mirrored frame.
-        let y = if kappa > 0.0 { y } else { -y };
-        circle_contact(x, y, 1.0 / libm::fabs(kappa), rho)
+        self.sweep(pose, twist).contact(p)
     }
 
     /// The greatest speed that can stop `margin_m` short of an obstacle `free_m` ahead, for a

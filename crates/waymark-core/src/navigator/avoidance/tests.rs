@@ -1,1 +1,88 @@
+//! Avoidance as a whole on hand-built grids: the protective stop's limits worked by hand, a −Inf
+//! reading ahead, and a robot boxed in that stops, retries and gives up on time.
 
+extern crate std;
+use super::*;
+use crate::route::SegmentSpec;
+use std::vec::Vec;
+
+fn config() -> AvoidanceConfig {
+    AvoidanceConfig { enabled: true, ..AvoidanceConfig::default() }
+}
+
+const AT: Point = Point { x_m: 0.05, y_m: 0.05 };
+
+fn situation(now: Stamp, speed_mps: f64) -> Situation {
+    Situation { now, pose: Pose::new(AT.x_m, AT.y_m, 0.0), speed_mps, turn_rate_radps: 0.0, speed_ratio: 1.0 }
+}
+
+fn twist(v_mps: f64, omega_radps: f64) -> Twist {
+    Twist { v_mps, omega_radps }
+}
+
+#[test]
+fn the_protective_stop_brakes_for_one_thin_post_by_the_worked_limits() {
+    let c = config();
+    // ρ = 0.3 + 0.03; margin 0.05; a = 0.5; reaction 0.1 s at 0.5 m/s = 0.05 m.
+    let limited = |ahead_cells: i32| {
+        let mut a = Avoider::new(&c, AT);
+        let robot = a.vfh.grid().cell_of(AT);
+        a.vfh.grid_mut().set((robot.0 + ahead_cells, robot.1), c.vfh.blocking_certainty);
+        a.protect(&c, &situation(0, 0.5), twist(0.5, 0.2))
+    };
+    // 0.8 m ahead: contact after 0.47 m, room 0.37, limit √0.37 = 0.61 > 0.5: unchanged.
+    assert_eq!(limited(8), twist(0.5, 0.2));
+    // 0.5 m ahead: contact after 0.17 m, room 0.07, limit √0.07; ω follows v down. (The
+    // arc the robot is on now, straight, meets the post first.)
+    let t = limited(5);
+    let v = 0.07f64.sqrt();
+    assert!((t.v_mps - v).abs() < 1e-9 && (t.omega_radps - 0.2 * v / 0.5).abs() < 1e-9, "{t:?}");
+    // 0.4 m ahead: contact after 0.07 m, no room: a stop, and no turn while still moving.
+    assert_eq!(limited(4), twist(0.0, 0.0));
+}
+
+#[test]
+fn a_front_sensor_too_close_to_range_brakes_a_moving_robot_and_lets_a_standing_one_turn() {
+    let c = config();
+    let mut a = Avoider::new(&c, AT);
+    let pose = Pose::new(AT.x_m, AT.y_m, 0.0);
+    let mut events = |_: Stamp, _: Event| {};
+    // Sensor 5 looks 7.5° right of ahead: −Inf, with nothing remembered to explain it.
+    a.on_range(&c, pose, 0, 5, f64::NEG_INFINITY, &mut events);
+    assert_eq!(a.protect(&c, &situation(10_000, 0.3), twist(0.3, 0.0)), twist(0.0, 0.0));
+    assert_eq!(a.protect(&c, &situation(10_000, 0.0), twist(0.2, 1.0)), twist(0.0, 1.0));
+    // Its reading goes stale after `stale_after_us`: the brake is released.
+    let later = c.stale_after_us + 1;
+    assert_eq!(a.protect(&c, &situation(later, 0.3), twist(0.3, 0.0)), twist(0.3, 0.0));
+}
+
+#[test]
+fn boxed_in_the_robot_stops_retries_and_gives_up_when_the_retry_time_is_over() {
+    let c = config();
+    let route = Route::new(Pose::new(AT.x_m, AT.y_m, 0.0), &[SegmentSpec::Line { length_m: 6.0 }]).unwrap();
+    let mut a = Avoider::new(&c, AT);
+    let robot = a.vfh.grid().cell_of(AT);
+    // A closed ring of certain cells 0.8 m out: no direction, no plan.
+    for step in 0..720 {
+        let (s, co) = libm::sincos((step as f64 * 0.5).to_radians());
+        let cell = (robot.0 + libm::round(8.0 * co) as i32, robot.1 + libm::round(8.0 * s) as i32);
+        a.vfh.grid_mut().set(cell, 15);
+    }
+    let mut supervisor = Supervisor::new(false);
+    let mut log: Vec<(Stamp, Event)> = Vec::new();
+    let mut events = |t: Stamp, e: Event| log.push((t, e));
+    let mut now = 0;
+    while now <= 40_000_000 && !matches!(supervisor.mode(), Mode::GaveUp(_)) {
+        a.decide(&c, &route, &situation(now, 0.0), &mut supervisor, &mut events);
+        now += 10_000;
+    }
+    let entered = log.iter().find(|(_, e)| *e == Event::AvoidanceEntered).map(|(t, _)| *t).unwrap();
+    let gave_up = log.iter().find(|(_, e)| matches!(e, Event::GaveUp { .. })).map(|(t, _)| *t).unwrap();
+    assert_eq!(gave_up - entered, c.blocked_retry_us, "gives up when the retry time is over, not before");
+    assert!(log.iter().any(|(_, e)| *e == Event::Stopped { reason: StopReason::Blocked }));
+    assert!(log.iter().any(|(_, e)| *e == Event::LookingRound), "it retried");
+    assert!(!log.iter().any(|(_, e)| matches!(e, Event::Replanned { .. })), "no plan leads out");
+    assert_eq!(supervisor.mode(), Mode::GaveUp(StopReason::Blocked));
+    // Given up, it stays so and commands nothing.
+    assert_eq!(Avoider::acts_in(supervisor.mode()), false);
+}

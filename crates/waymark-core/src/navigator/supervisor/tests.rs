@@ -6,8 +6,10 @@ use super::*;
 const SPIN: Manoeuvre = Manoeuvre::Spinning { until: 5, omega_radps: 0.6 };
 const BACK: Manoeuvre = Manoeuvre::BackingUp { from: Point { x_m: 1.0, y_m: 2.0 } };
 const STEER: Mode = Mode::Avoiding(Manoeuvre::Steering);
+const PLAN: Mode = Mode::Avoiding(Manoeuvre::FollowingPlan);
+const GAVE_UP: Mode = Mode::GaveUp(StopReason::Blocked);
 
-fn modes() -> [Mode; 10] {
+fn modes() -> [Mode; 12] {
     [
         Mode::Calibrating,
         Mode::Tracking,
@@ -19,10 +21,12 @@ fn modes() -> [Mode; 10] {
         Mode::Stopped(StopReason::Blocked),
         Mode::Stopped(StopReason::RangeSensorsFaulty),
         Mode::Stopped(StopReason::EncodersStale),
+        PLAN,
+        GAVE_UP,
     ]
 }
 
-fn causes() -> [Cause; 13] {
+fn causes() -> [Cause; 15] {
     [
         Cause::CalibrationDone,
         Cause::ReferenceFinished,
@@ -37,6 +41,8 @@ fn causes() -> [Cause; 13] {
         Cause::Fault(StopReason::EncodersStale),
         Cause::FaultCleared(StopReason::EncodersStale),
         Cause::Fault(StopReason::RangeSensorsFaulty),
+        Cause::PlanFound { length_m: 2.5 },
+        Cause::GiveUp(StopReason::Blocked),
     ]
 }
 
@@ -48,6 +54,14 @@ fn expected(mode: Mode, cause: Cause) -> Option<(Mode, Event, bool)> {
     let faulty = StopReason::RangeSensorsFaulty;
     let blocked = StopReason::Blocked;
     match (mode, cause) {
+        // Given up: only a new route moves it (not among these causes).
+        (GAVE_UP, _) => None,
+        (M::Avoiding(_) | M::Stopped(StopReason::Blocked), C::GiveUp(reason)) => {
+            Some((M::GaveUp(reason), Event::GaveUp { reason }, false))
+        }
+        (STEER | M::Stopped(StopReason::Blocked), C::PlanFound { length_m }) => {
+            Some((PLAN, Event::Replanned { length_m }, false))
+        }
         (M::Calibrating, C::CalibrationDone) => Some((M::Tracking, Event::Started, false)),
         (M::Tracking, C::ReferenceFinished) => Some((M::Settling, Event::ReferenceFinished, false)),
         (M::Settling, C::GoalReached) => Some((M::Arrived, Event::Arrived, false)),
@@ -67,7 +81,7 @@ fn expected(mode: Mode, cause: Cause) -> Option<(Mode, Event, bool)> {
         (M::Stopped(StopReason::Blocked), C::Recovery(BACK)) => {
             Some((M::Avoiding(BACK), Event::BackingUp, false))
         }
-        (M::Avoiding(SPIN) | M::Avoiding(BACK), C::ManoeuvreDone) => {
+        (M::Avoiding(SPIN) | M::Avoiding(BACK) | PLAN, C::ManoeuvreDone) => {
             Some((STEER, Event::RecoveryDone, false))
         }
         // Encoders stale outranks blocked and faulty range sensors, and stops every moving mode.
@@ -110,8 +124,11 @@ fn every_mode_and_cause_gives_the_tabled_mode_and_event() {
             }
         }
     }
-    // Counted by hand from the table above: 1 + 1 + 1 + 2 + 4 + 3 + 1 + 1 + 1 + 2 + 8 + 1 + 7.
-    assert_eq!(changes, 33);
+    // Counted by hand from the table above: 1 + 1 + 1 + 2 + 4 + 3 + 1 + 1 + 1 + 2 + 8 + 1 + 7
+    // for the first ten modes and thirteen causes; following a plan adds 5 (path clear, no way
+    // through, manoeuvre done, two faults); a plan found 2 (steering, blocked); giving up 5
+    // (four manoeuvres, blocked); given up none.
+    assert_eq!(changes, 45);
 }
 
 #[test]
