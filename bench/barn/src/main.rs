@@ -75,6 +75,8 @@ struct Scored {
     collided: bool,
     min_clearance_m: Option<f64>,
     sim_time_s: f64,
+    /// Where the run ended: the true distance to the goal, m.
+    final_position_error_m: f64,
 }
 
 /// Figures over a set of runs.
@@ -157,6 +159,7 @@ fn run_one(args: &Args, world: &World, seed: u64, overrides: &[Override]) -> Res
         collided: summary.collided,
         min_clearance_m: summary.min_clearance_m,
         sim_time_s: summary.sim_time_s,
+        final_position_error_m: summary.final_position_error_m,
     })
 }
 

@@ -73,7 +73,8 @@ fn every_suite_world_is_collision_free_and_every_passable_one_reaches_its_goal()
                 failures.push(format!("{name}: did not stop safely ({s:?})"));
             }
             // …and end the run itself, within the retry time, not stand until max_time_s.
-            let gave_up = out.events.iter().find(|e| e.event == EventBody::GaveUp { reason: StopReason::Blocked });
+            let gave_up =
+                out.events.iter().find(|e| e.event == EventBody::GaveUp { reason: StopReason::Blocked });
             let entered = out.events.iter().find(|e| e.event == EventBody::AvoidanceEntered);
             let retry_s = waymark_core::navigator::AvoidanceConfig::default().blocked_retry_us as f64 * 1e-6;
             let on_time = matches!((entered, gave_up), (Some(a), Some(g)) if g.t_s - a.t_s <= retry_s + 1e-6);

@@ -314,7 +314,7 @@ impl<'a> Navigator<'a> {
             (Mode::Avoiding(_), Decision::Steer(twist)) => twist,
             _ => Twist::default(),
         };
-        let twist = match self.avoider.as_ref() {
+        let twist = match self.avoider.as_mut() {
             Some(avoider) => avoider.protect(&self.config.avoidance, &at, twist),
             None => twist,
         };

@@ -24,6 +24,9 @@
 //!   speed law), re-planned every `PLAN_REFRESH_US`, until its end, then steers again. No plan:
 //!   the robot stops in front of the obstacle and retries ([`recovery`]: a plan every
 //!   `PLAN_RETRY_US`, spins, back-ups), then gives up after `blocked_retry_us` without progress.
+//! - Held still by the protective stop for `HELD_BEFORE_AVOIDING_US` while tracking or settling
+//!   (an obstacle in the way the robot drives but off the route's corridor), avoidance is
+//!   entered as for a blocked corridor.
 //! - Avoidance is left when the robot has passed the blocked point and the corridor ahead and
 //!   the way back to the route are free, or within `end_of_route_m` of the route's end; the
 //!   supervisor then has the reference re-timed from where the robot is.
@@ -58,6 +61,11 @@ use recovery::Recovery;
 
 /// How often the corridor ahead is checked, µs.
 const CHECK_PERIOD_US: u64 = 50_000;
+/// Held still by the protective stop this long while tracking or settling (an obstacle off the
+/// corridor, in the way the robot is driving), the robot starts avoiding, µs.
+const HELD_BEFORE_AVOIDING_US: u64 = 1_000_000;
+/// A command faster than this that the protective stop brings below it holds the robot, m/s.
+const HELD_MPS: f64 = 0.01;
 /// Waiting this long with no way and no plan, the robot starts a recovery manoeuvre, µs.
 const WAIT_BEFORE_RECOVERY_US: u64 = 3_000_000;
 /// While following a plan, it is made again from where the robot is this often, µs.
@@ -130,6 +138,8 @@ pub(super) struct Avoider {
     last_check: Option<Stamp>,
     target_s_m: f64,
     recovery: Recovery,
+    /// Since when the protective stop has held the robot still against its command.
+    held_since: Option<Stamp>,
 }
 
 impl Avoider {
@@ -146,6 +156,7 @@ impl Avoider {
             last_check: None,
             target_s_m: 0.0,
             recovery: Recovery::default(),
+            held_since: None,
         }
     }
 
@@ -228,7 +239,14 @@ impl Avoider {
     /// [`protective`]). Two arcs are checked: the command's, at the robot's present speed when
     /// that is the greater (a robot told to stop still travels), and the one the robot is on
     /// now (its wheels take time to change it).
-    pub(super) fn protect(&self, config: &AvoidanceConfig, at: &Situation, twist: Twist) -> Twist {
+    pub(super) fn protect(&mut self, config: &AvoidanceConfig, at: &Situation, twist: Twist) -> Twist {
+        let limited = self.protective_limit(config, at, twist);
+        let held = libm::fabs(twist.v_mps) > HELD_MPS && libm::fabs(limited.v_mps) <= HELD_MPS;
+        self.held_since = if held { self.held_since.or(Some(at.now)) } else { None };
+        limited
+    }
+
+    fn protective_limit(&self, config: &AvoidanceConfig, at: &Situation, twist: Twist) -> Twist {
         let (pose, now) = (at.pose, at.now);
         let field = Self::field(config);
         let sweep = if libm::fabs(at.speed_mps) > libm::fabs(twist.v_mps) {
@@ -269,7 +287,7 @@ impl Avoider {
         let mut squeezed = false;
         // An echo's obstacle lies somewhere on the arc across the cone at its range.
         for e in recent() {
-            e.arc.iter().for_each(|p| hit(*p));
+            hit(e.at);
             squeezed |= e.at.distance_to(here) < squeeze_reach;
         }
         for echo in self.health.fresh_echoes(now, config.stale_after_us) {
@@ -339,12 +357,17 @@ impl Avoider {
             }
             self.last_check = Some(now);
             let certain = self.certain(config);
-            let Some(blocked_s) = certain.first_blocked(route, projection.s_m, corridor_end, radius) else {
+            let held = self.held_since.is_some_and(|t| now.saturating_sub(t) >= HELD_BEFORE_AVOIDING_US);
+            let blocked = certain.first_blocked(route, projection.s_m, corridor_end, radius);
+            let Some(blocked_s) = blocked.or(held.then_some(projection.s_m)) else {
                 return Decision::Track;
             };
             self.blocked_s_m = blocked_s;
             self.target_s_m = self.free_target(config, route);
-            self.recovery.reset();
+            // A new obstacle: the manoeuvres are available again; the retry clock runs on
+            // unless the robot has made progress since it started (re-entering at once, as a
+            // robot held in place does, does not reset it).
+            self.recovery.new_obstacle();
             self.recovery.watch(now, projection.s_m);
             self.last_plan = None;
             supervisor.apply(now, Cause::PathBlocked, events);

@@ -11,7 +11,8 @@
 //!   already, at most `MAX_SPINS` times; then back up `BACK_UP_M` at `BACK_UP_MPS` when the grid
 //!   shows nothing behind, at most `MAX_BACK_UPS` times per obstacle.
 //! - The retry clock starts when avoidance begins, and restarts whenever the robot's progress
-//!   along the route has grown by `PROGRESS_M` since. When it has run `blocked_retry_us` (no
+//!   along the route has grown by `PROGRESS_M` since (entering avoidance again does not restart
+//!   it: a robot held in place that enters and leaves avoidance over and over still gives up). When it has run `blocked_retry_us` (no
 //!   way through, or a way round that leads nowhere), the navigator gives up (`gave_up`, reason
 //!   `blocked`): it never stands, or wanders, silently until a caller's time limit.
 
@@ -47,9 +48,16 @@ pub struct Recovery {
 }
 
 impl Recovery {
-    /// A new obstacle: every recovery is available again.
+    /// Progress made: every recovery is available again and the retry clock stops.
     pub fn reset(&mut self) {
         *self = Self::default();
+    }
+
+    /// A new obstacle: the spins and back-ups are available again; the retry clock keeps
+    /// running (only progress along the route stops it).
+    pub fn new_obstacle(&mut self) {
+        self.spins = 0;
+        self.back_ups = 0;
     }
 
     /// Avoiding at `now` with progress `progress_s_m`: starts the retry clock if it is not
@@ -118,6 +126,11 @@ mod tests {
         assert_eq!(r.next(pose, 0, 0.0, true), None);
         r.reset();
         assert!(matches!(r.next(pose, 0, 0.0, true), Some(Manoeuvre::Spinning { .. })));
+        // A new obstacle renews the manoeuvres but not the clock.
+        r.watch(0, 0.0);
+        r.new_obstacle();
+        assert!(matches!(r.next(pose, 0, 0.0, true), Some(Manoeuvre::Spinning { .. })));
+        assert!(r.exhausted(30_000_000, 0.0, 30_000_000));
     }
 
     #[test]

@@ -28,6 +28,7 @@ fn the_protective_stop_brakes_for_one_thin_post_by_the_worked_limits() {
         let mut a = Avoider::new(&c, AT);
         let robot = a.vfh.grid().cell_of(AT);
         a.vfh.grid_mut().set((robot.0 + ahead_cells, robot.1), c.vfh.blocking_certainty);
+        let mut a = a;
         a.protect(&c, &situation(0, 0.5), twist(0.5, 0.2))
     };
     // 0.8 m ahead: contact after 0.47 m, room 0.37, limit √0.37 = 0.61 > 0.5: unchanged.
