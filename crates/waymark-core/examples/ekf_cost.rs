@@ -4,7 +4,7 @@
 //! target/release/examples/ekf_cost 100000` compares two versions exactly
 //! (`docs/performance.md`).
 
-use nalgebra::{Matrix2, SMatrix, Vector2};
+use nalgebra::{Matrix2, Vector2};
 use waymark_core::ekf::{Ekf, HeadingSource, ProcessNoise};
 use waymark_core::geometry::Pose;
 fn main() {
