@@ -264,7 +264,15 @@ impl HistogramGrid {
     /// Only the grid's cells matter: the ray is cut at the grid's diagonal, and it takes at most
     /// two steps a cell of that length (so that no input, however far from the origin, makes it
     /// loop where floating point stops advancing).
-    fn for_each_cell_on_ray(&mut self, from: Pose, length_m: f64, f: &mut impl FnMut(&mut Self, (i32, i32))) {
+    ///
+    /// `f` also gets the cell's storage index when the cell is inside the grid (kept as the ray
+    /// steps, so that no cell costs a division).
+    fn for_each_cell_on_ray(
+        &mut self,
+        from: Pose,
+        length_m: f64,
+        f: &mut impl FnMut(&mut Self, (i32, i32), Option<usize>),
+    ) {
         let diagonal_m = self.n as f64 * self.cell_m * core::f64::consts::SQRT_2;
         let length_m = length_m.min(diagonal_m);
         if length_m.is_nan() || length_m <= 0.0 {
@@ -285,8 +293,20 @@ impl HistogramGrid {
         };
         let (step_i, mut next_x, delta_x) = axis(from.x_m, i, cos);
         let (step_j, mut next_y, delta_y) = axis(from.y_m, j, sin);
+        let n = self.n;
+        let (mut si, mut sj) = (i.rem_euclid(n), j.rem_euclid(n));
+        let wrap = |s: i32| {
+            if s == n {
+                0
+            } else if s < 0 {
+                n - 1
+            } else {
+                s
+            }
+        };
         loop {
-            f(self, (i, j));
+            let inside = self.contains((i, j));
+            f(self, (i, j), inside.then_some((si * n + sj) as usize));
             let t = next_x.min(next_y);
             steps_left = steps_left.saturating_sub(1);
             if t >= length_m || steps_left == 0 {
@@ -295,9 +315,11 @@ impl HistogramGrid {
             if next_x < next_y {
                 next_x += delta_x;
                 i += step_i;
+                si = wrap(si + step_i);
             } else {
                 next_y += delta_y;
                 j += step_j;
+                sj = wrap(sj + step_j);
             }
         }
     }
@@ -335,9 +357,11 @@ impl HistogramGrid {
             for k in (-half..=half).filter(|&k| k != 0) {
                 let offset = half_beam_rad * k as f64 / half as f64;
                 let ray = Pose::new(sensor.x_m, sensor.y_m, sensor.heading_rad + offset);
-                self.for_each_cell_on_ray(ray, side_to, &mut |grid: &mut Self, cell| {
-                    if Some(cell) != hit_cell && grid.get(cell) < CONE_KEEPS_CERTAINTY {
-                        grid.add(cell, -1);
+                self.for_each_cell_on_ray(ray, side_to, &mut |grid: &mut Self, cell, k| {
+                    if let Some(k) =
+                        k.filter(|&k| Some(cell) != hit_cell && grid.cells[k] < CONE_KEEPS_CERTAINTY)
+                    {
+                        grid.cells[k] = grid.cells[k].saturating_sub(1);
                     }
                 });
             }
@@ -348,9 +372,9 @@ impl HistogramGrid {
             Range::TooClose => (0.0, Some(min_range_m)),
         };
         let hit_cell = hit.map(|r| self.cell_of(sensor.transform_point(r, 0.0)));
-        let mut before = |grid: &mut Self, cell| {
-            if Some(cell) != hit_cell {
-                grid.add(cell, -1);
+        let mut before = |grid: &mut Self, cell, k: Option<usize>| {
+            if let Some(k) = k.filter(|_| Some(cell) != hit_cell) {
+                grid.cells[k] = grid.cells[k].saturating_sub(1);
             }
         };
         self.for_each_cell_on_ray(sensor, clear_to, &mut before);

@@ -274,7 +274,12 @@ impl Avoider {
                 }
             }
         };
-        self.certain(config).near(pose.position(), near, &mut hit);
+        let squeeze_reach = config.vfh.enlargement_radius_m();
+        let mut squeezed = false;
+        self.certain(config).near(here, near, |c| {
+            squeezed |= c.distance_to(here) <= squeeze_reach;
+            hit(c);
+        });
         let near2 = near * near;
         let recent = || {
             self.health.recent_echoes(now, ECHO_MEMORY_US).filter(move |e| {
@@ -283,8 +288,6 @@ impl Avoider {
             })
         };
         let sensors = &config.sensors;
-        let squeeze_reach = config.vfh.enlargement_radius_m();
-        let mut squeezed = false;
         // An echo's obstacle lies somewhere on the arc across the cone at its range.
         for e in recent() {
             hit(e.at);
@@ -299,7 +302,6 @@ impl Avoider {
                 health::cone_samples(sensors, echo.sensor, config.min_gap_m).for_each(&mut hit);
             }
         }
-        squeezed |= self.certain(config).nearest(here, squeeze_reach).is_some();
         let mut limit = field.speed_limit(free, at.speed_mps);
         if squeezed {
             limit = limit.min(config.squeeze_speed_mps);
