@@ -33,7 +33,7 @@ fn the_paper_obstacle_run_reaches_the_goal_with_room_to_spare() {
     assert!(clearance >= 0.05, "min clearance {clearance}");
     // Within the goal rule's 0.05 m. (It was ≤ 0.02 m while the detours crossed magnets A and H;
     // the wider detours of issue #9's size-independent evidence cross none, and the final error
-    // is then the odometry's over the route: 0.023 m on seed 1, p50 0.015 m over 1,000 seeds.
+    // is then the odometry's over the route: 0.031 m on seed 1, p50 0.015 m over 1,000 seeds.
     // Detours that keep the magnets are issue #10's.)
     assert!(s.final_position_error_m <= 0.05, "final error {}", s.final_position_error_m);
     assert!(out.events.iter().any(|e| e.event == EventBody::AvoidanceEntered));

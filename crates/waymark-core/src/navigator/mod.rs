@@ -468,11 +468,6 @@ impl<'a> Navigator<'a> {
         self.avoider.as_ref().and_then(|a| a.plan())
     }
 
-    /// The local planner, when avoidance is enabled (its last search's window).
-    pub fn planner(&self) -> Option<&avoidance::planner::Planner> {
-        self.avoider.as_ref().map(|a| a.planner())
-    }
-
     /// The measured forward speed, m/s (what VFH+ uses for its turning circles).
     pub fn speed_mps(&self) -> f64 {
         self.estimator.speed_mps()

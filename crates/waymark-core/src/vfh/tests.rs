@@ -149,31 +149,18 @@ fn one_certain_cell_blocks_its_enlarged_interval_as_a_wall_would() {
     let robot = grid.cell_of(at);
     grid.set((robot.0 + 10, robot.1), 3);
     let free = BinaryHistogram::free(72);
+    let mask = |g: &HistogramGrid| {
+        masked_histogram(&free, &WindowCells::read(g, robot, &window()), &window(), 0.0, 0.0, R_ENLARGE, 3)
+    };
     // R = 0: no turning circle reaches the cell; γ = asin(0.4 / 1.0) = 23.58°: −20°..20° blocked.
-    let m = masked_histogram(
-        &free,
-        &WindowCells::read(&grid, robot, &window()),
-        &window(),
-        0.0,
-        0.0,
-        R_ENLARGE,
-        3,
-    );
+    let m = mask(&grid);
     for k in [68, 69, 70, 71, 0, 1, 2, 3, 4] {
         assert!(m.blocked[k], "sector {k} must be blocked");
     }
     assert!(!m.blocked[5] && !m.blocked[67], "25° and −25° stay free");
     // Below the blocking certainty the cell is only evidence in H^p.
     grid.set((robot.0 + 10, robot.1), 2);
-    let m = masked_histogram(
-        &free,
-        &WindowCells::read(&grid, robot, &window()),
-        &window(),
-        0.0,
-        0.0,
-        R_ENLARGE,
-        3,
-    );
+    let m = mask(&grid);
     assert!(m.as_slice().iter().all(|b| !b));
 }
 

@@ -165,11 +165,6 @@ impl Avoider {
         self.planned.then(|| self.planner.path())
     }
 
-    /// The planner (its last search's window).
-    pub(super) fn planner(&self) -> &Planner {
-        &self.planner
-    }
-
     /// Readings dropped so far.
     pub(super) fn dropped(&self) -> u32 {
         self.health.dropped

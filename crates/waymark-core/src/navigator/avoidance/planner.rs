@@ -140,11 +140,6 @@ impl Planner {
         &self.path
     }
 
-    /// Whether world cell `cell` was closed (hard inflation) in the last search's window.
-    pub fn closed(&self, cell: (i32, i32)) -> bool {
-        self.local(cell).is_some_and(|k| self.hard[k])
-    }
-
     fn local(&self, (i, j): (i32, i32)) -> Option<usize> {
         let (u, v) = (i - self.corner.0, j - self.corner.1);
         let inside = (0..PLAN_SIDE as i32).contains(&u) && (0..PLAN_SIDE as i32).contains(&v);
