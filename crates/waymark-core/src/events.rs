@@ -34,6 +34,9 @@ pub enum DropReason {
     /// A value beyond what the sensor can report (a gyro rate past its full scale, encoder
     /// counts implying a wheel speed far past the drive's limit).
     OutOfRange,
+    /// A range sensor found stuck (one value while the robot moved): its readings are not used
+    /// until the value changes.
+    Stuck,
 }
 
 /// Why a magnet crossing was not used.
@@ -99,6 +102,10 @@ pub enum SlowReason {
     GyroStale,
     /// Some range sensors are stale or faulty.
     RangeSensorsDegraded,
+    /// The gyro disagrees with the encoders: heading from the encoders meanwhile.
+    GyroImplausible,
+    /// The Hall bar has missed magnets in a row: on odometry alone meanwhile.
+    HallBarSilent,
 }
 
 /// One event of the navigator.
@@ -195,6 +202,20 @@ pub enum Event {
     GaveUp {
         /// Why.
         reason: StopReason,
+    },
+    /// A health check found a fault (`navigator::health`).
+    FaultDetected {
+        /// What.
+        fault: crate::navigator::health::Fault,
+        /// The range sensor's index, for a range sensor's fault.
+        sensor: Option<u8>,
+    },
+    /// The fault no longer holds.
+    FaultCleared {
+        /// What.
+        fault: crate::navigator::health::Fault,
+        /// The range sensor's index, for a range sensor's fault.
+        sensor: Option<u8>,
     },
     /// The caller set the pose (relocalised the robot).
     Relocalised {

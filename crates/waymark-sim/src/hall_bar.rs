@@ -53,6 +53,8 @@ pub struct HallBar {
     magnets: Vec<Point>,
     /// Along-track coordinate of each magnet in the bar frame at the last check.
     last_along_m: Vec<f64>,
+    /// Magnets that give no field (a fault): crossed, never seen.
+    hidden: Vec<bool>,
     crossings: u32,
 }
 
@@ -62,12 +64,20 @@ impl HallBar {
             model,
             schedule: Schedule::new(model.rate_hz),
             last_along_m: Vec::new(),
+            hidden: vec![false; magnets.len()],
             magnets,
             crossings: 0,
         };
         let frame = BarFrame::of(&model, start);
         bar.last_along_m = bar.magnets.iter().map(|&m| frame.to_bar(m).0).collect();
         bar
+    }
+
+    /// Whether magnet `index` gives no field (a fault); out-of-range indices are ignored.
+    pub fn set_hidden(&mut self, index: usize, hidden: bool) {
+        if let Some(h) = self.hidden.get_mut(index) {
+            *h = hidden;
+        }
     }
 
     /// The true crossings counted so far.
@@ -98,7 +108,7 @@ impl HallBar {
         let half = 0.5 * (self.model.count as f64 - 1.0);
         let mut pattern = 0u32;
         let frame = BarFrame::of(&self.model, pose);
-        for &magnet in &self.magnets {
+        for (&magnet, _) in self.magnets.iter().zip(&self.hidden).filter(|(_, &hidden)| !hidden) {
             let (along, lateral) = frame.to_bar(magnet);
             if libm::fabs(along) > self.model.field_radius_m {
                 continue;

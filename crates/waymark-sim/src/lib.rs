@@ -9,6 +9,7 @@
 //! navigator. Time is an integer tick count; each sensor samples on an integer schedule.
 
 pub mod encoders;
+pub mod faults;
 pub mod hall_bar;
 pub mod imu;
 pub mod noise;

@@ -18,6 +18,7 @@ pub enum Source {
     Sonar = 5,
     SonarFaults = 6,
     Hall = 7,
+    Faults = 8,
 }
 
 /// One independent stream of random numbers.

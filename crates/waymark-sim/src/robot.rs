@@ -37,6 +37,8 @@ pub struct TrueRobot {
     omega_radps: f64,
     driven_m: f64,
     slip: [Stream; 2],
+    /// A slip std that replaces the model's (a fault: a wet patch, a spill).
+    slip_override: Option<f64>,
 }
 
 impl TrueRobot {
@@ -50,6 +52,7 @@ impl TrueRobot {
             omega_radps: 0.0,
             driven_m: 0.0,
             slip: [Stream::new(seed, Source::SlipLeft), Stream::new(seed, Source::SlipRight)],
+            slip_override: None,
         }
     }
 
@@ -75,9 +78,15 @@ impl TrueRobot {
         self.driven_m
     }
 
+    /// Sets a slip std that replaces the model's until cleared with `None`.
+    pub fn set_slip_override(&mut self, slip_std: Option<f64>) {
+        self.slip_override = slip_std;
+    }
+
     /// Advances the robot by `dt_s` under the wheel command `command`.
     pub fn step(&mut self, command: WheelSpeeds, dt_s: f64) {
         let m = self.model;
+        let slip_std = self.slip_override.unwrap_or(m.slip_std);
         let nominal_radius = 0.5 * m.wheel_diameter_m;
         let decay = libm::exp(-dt_s / m.motor_time_constant_s);
         let max_change = m.max_wheel_accel_mps2 * dt_s / nominal_radius;
@@ -91,7 +100,7 @@ impl TrueRobot {
             self.wheel_rate_radps[wheel] = next;
             self.wheel_angle_rad[wheel] += turned;
             let true_radius = nominal_radius * (1.0 + m.diameter_error[wheel]);
-            travel[wheel] = turned * true_radius * (1.0 + self.slip[wheel].gaussian(m.slip_std));
+            travel[wheel] = turned * true_radius * (1.0 + self.slip[wheel].gaussian(slip_std));
         }
         let (ds, dtheta) = body_motion(m.wheel_base_m, travel[0], travel[1]);
         self.pose = integrate_arc(self.pose, ds, dtheta);

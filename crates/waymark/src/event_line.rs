@@ -9,6 +9,7 @@ use waymark_core::angle::rad_to_deg;
 use waymark_core::events::{
     DropReason, Event, HeadingFixSkip, MagnetRejection, Sensor, SlowReason, StopReason,
 };
+use waymark_core::navigator::health::Fault;
 use waymark_core::Stamp;
 
 /// One line of `events.jsonl`.
@@ -95,6 +96,17 @@ pub enum EventBody {
     RecoveryDone,
     GaveUp {
         reason: StopReason,
+    },
+    FaultDetected {
+        fault: Fault,
+        /// A range sensor's fault: its index.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        sensor: Option<u8>,
+    },
+    FaultCleared {
+        fault: Fault,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        sensor: Option<u8>,
     },
     Relocalised {
         x_m: Option<f64>,
@@ -200,6 +212,8 @@ impl EventNamer<'_> {
                 y_m: metres(y_m),
                 heading_deg: degrees(heading_rad),
             },
+            Event::FaultDetected { fault, sensor } => EventBody::FaultDetected { fault, sensor },
+            Event::FaultCleared { fault, sensor } => EventBody::FaultCleared { fault, sensor },
             Event::RouteChanged => EventBody::RouteChanged,
         }
     }

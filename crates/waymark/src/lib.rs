@@ -7,6 +7,7 @@
 //! Only this crate sees both sides.
 
 pub mod consistency;
+pub mod delivery;
 pub mod event_line;
 pub mod fuzz;
 pub mod log;

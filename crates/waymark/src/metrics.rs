@@ -76,6 +76,8 @@ pub struct Summary {
     pub outcome: Outcome,
     /// For `stopped`, the reason in snake_case; else null.
     pub stop_reason: Option<waymark_core::events::StopReason>,
+    /// The faults the navigator's health checks flagged, in order.
+    pub faults_detected: Vec<FaultDetected>,
     pub arrived: bool,
     pub reached_goal: bool,
     pub collided: bool,
@@ -91,6 +93,16 @@ pub struct Summary {
     pub consistency: crate::consistency::ConsistencyStats,
     /// Detours round obstacles.
     pub avoidance: AvoidanceStats,
+}
+
+/// One entry of `summary.json` `faults_detected`: a fault a health check flagged, and when.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FaultDetected {
+    pub kind: waymark_core::navigator::health::Fault,
+    pub t_s: f64,
+    /// A range sensor's fault: its index.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sensor: Option<u8>,
 }
 
 /// `summary.json` `avoidance` (CONTRACT.md).
@@ -203,6 +215,7 @@ impl Metrics {
             estimator: prepared.mode.name().to_string(),
             outcome: if arrived { Outcome::Arrived } else { Outcome::TimedOut },
             stop_reason: None,
+            faults_detected: Vec::new(),
             arrived,
             reached_goal: arrived && final_error <= 0.05,
             collided: false,

@@ -17,7 +17,9 @@ use waymark_core::events::{Event, EventSink};
 use waymark_core::navigator::{Mode, Navigator, Reading};
 use waymark_core::vfh::Steering;
 use waymark_core::Stamp;
+use crate::delivery::{Commands, Deliveries};
 use waymark_sim::encoders::Encoders;
+use waymark_sim::faults::{Channel, Delivery, FaultPlan};
 use waymark_sim::hall_bar::HallBar;
 use waymark_sim::imu::Gyro;
 use waymark_sim::sonar::{SonarSample, Sonars};
@@ -110,7 +112,14 @@ struct TickEvents {
     consistency: Consistency,
     /// Episodes and plans, counted whatever `keep` says.
     avoidance: crate::metrics::AvoidanceStats,
+    /// The faults the health checks flagged, kept whatever `keep` says (at most
+    /// [`MAX_FAULTS_LISTED`]).
+    faults: Vec<crate::metrics::FaultDetected>,
 }
+
+/// `faults_detected` lists at most this many, so that a fault flapping for hours keeps the
+/// summary's memory bounded; `events.jsonl` has them all.
+pub const MAX_FAULTS_LISTED: usize = 1000;
 
 impl EventSink for TickEvents {
     fn emit(&mut self, stamp: Stamp, event: Event) {
@@ -118,6 +127,10 @@ impl EventSink for TickEvents {
             Event::MagnetAccepted { mahalanobis2, .. } => self.consistency.fix(mahalanobis2),
             Event::AvoidanceEntered => self.avoidance.episodes += 1,
             Event::Replanned { .. } => self.avoidance.replans += 1,
+            Event::FaultDetected { fault, sensor } if self.faults.len() < MAX_FAULTS_LISTED => {
+                let t_s = crate::event_line::seconds(stamp);
+                self.faults.push(crate::metrics::FaultDetected { kind: fault, t_s, sensor });
+            }
             _ => {}
         }
         if self.keep {
@@ -173,7 +186,12 @@ pub fn run_into(
         events: Vec::new(),
         consistency: Consistency::default(),
         avoidance: Default::default(),
+        faults: Vec::new(),
     };
+    let mut faults = FaultPlan::new(prepared.faults.clone(), prepared.sonar.angles_rad.len(), seed);
+    let mut deliveries = Deliveries::default();
+    let mut commands = Commands::default();
+    let (sonar_min_m, sonar_max_m) = (prepared.sonar.min_range_m, prepared.sonar.max_range_m);
     let mut avoiding_ticks = 0u64;
     let mut gave_up = None;
     let mut interrupted = false;
@@ -192,38 +210,53 @@ pub fn run_into(
             interrupted = true;
             break;
         }
-        let events = &mut tick_events;
         let truth = robot.pose();
-        let mut deliver = |reading: Reading, navigator: &mut Navigator, sink: &mut dyn RunSink| {
-            if options.log {
-                sink.reading(&reading);
+        deliveries.start_tick(now);
+        if !faults.is_empty() {
+            robot.set_slip_override(faults.slip_std(now));
+            if faults.has_magnet_faults() {
+                for i in 0..prepared.magnets.len() {
+                    hall.set_hidden(i, faults.magnet_missing(now, i));
+                }
             }
-            navigator.handle(reading, &mut *events);
+        }
+        let mut offer = |channel: Channel, reading: Reading, faults: &mut FaultPlan| {
+            let how = if faults.is_empty() { Delivery::Now } else { faults.delivery(now, channel) };
+            deliveries.offer(now, channel, reading, how);
         };
         if let Some(g) = gyro.sample(now, robot.twist().1) {
-            last_yaw_rate = g.yaw_rate_radps;
-            deliver(
-                Reading::Gyro { stamp: g.stamp_us, yaw_rate_radps: g.yaw_rate_radps },
-                &mut navigator,
-                sink,
-            );
+            let yaw_rate_radps = faults.gyro(now, g.yaw_rate_radps);
+            last_yaw_rate = yaw_rate_radps;
+            offer(Channel::Gyro, Reading::Gyro { stamp: g.stamp_us, yaw_rate_radps }, &mut faults);
         }
         if let Some(e) = encoders.sample(now, robot.wheel_angles_rad()) {
-            let reading =
-                Reading::Encoders { stamp: e.stamp_us, left_ticks: e.left_ticks, right_ticks: e.right_ticks };
-            deliver(reading, &mut navigator, sink);
+            if let Some((left_ticks, right_ticks)) = faults.encoders(now, (e.left_ticks, e.right_ticks)) {
+                let reading = Reading::Encoders { stamp: e.stamp_us, left_ticks, right_ticks };
+                offer(Channel::Encoders, reading, &mut faults);
+            }
         }
         if let Some(h) = hall.sample(now, truth) {
-            deliver(Reading::HallBar { stamp: h.stamp_us, pattern: h.pattern }, &mut navigator, sink);
+            let pattern = faults.hall(now, h.pattern);
+            offer(Channel::HallBar, Reading::HallBar { stamp: h.stamp_us, pattern }, &mut faults);
         }
         if use_sonars {
             sonar_buffer.clear();
             sonars.sample(now, truth, world, &mut sonar_buffer);
+            if !faults.is_empty() {
+                faults.sonar(now, &mut sonar_buffer, sonar_min_m, sonar_max_m);
+            }
             latest_ranges.update(&sonar_buffer);
             for r in &sonar_buffer {
                 let reading = Reading::Range { stamp: r.stamp_us, sensor: r.sensor, range_m: r.range_m };
-                deliver(reading, &mut navigator, sink);
+                offer(Channel::Ultrasonic, reading, &mut faults);
             }
+        }
+        let events = &mut tick_events;
+        for reading in deliveries.ready() {
+            if options.log {
+                sink.reading(reading);
+            }
+            navigator.handle(*reading, &mut *events);
         }
         let step = navigator.control(now, events);
         if histograms.is_none() && options.histograms_at_us.is_some_and(|at| now >= at) {
@@ -269,7 +302,7 @@ pub fn run_into(
             break;
         }
         if tick < last_tick {
-            robot.step(step.wheels, dt_s);
+            robot.step(commands.send(now, step.wheels, faults.command_delay_us(now)), dt_s);
             hall.track_crossings(robot.pose());
             if !world.is_empty() {
                 let clearance = world.distance(robot.pose().position(), radius + 1.0) - radius;
@@ -286,6 +319,7 @@ pub fn run_into(
     let mut summary = metrics.summary(prepared, arrived, end_stamp, &robot, hall.crossings(), counters);
     summary.collided = collided;
     summary.consistency = tick_events.consistency.stats();
+    summary.faults_detected = tick_events.faults;
     summary.avoidance = crate::metrics::AvoidanceStats {
         time_s: crate::metrics::round(avoiding_ticks as f64 * dt_s),
         ..tick_events.avoidance

@@ -4,8 +4,9 @@
 //! the name. The default robot is the paper's (wheel base 0.47 m, wheels 0.15 m, 4096 counts a
 //! turn, 1 m/s, 120 °/s, a 16-sensor bar at 10 mm).
 
-pub use super::avoidance::{AvoidanceConfig, RangeSensors, MAX_RANGE_SENSORS};
+pub use super::avoidance::{AvoidanceConfig, RangeSensors, StuckRule, MAX_RANGE_SENSORS};
 pub use super::controller::ControllerConfig;
+pub use super::health::HealthConfig;
 use crate::hall::BarGeometry;
 use crate::kinematics::DiffDrive;
 
@@ -151,6 +152,8 @@ pub struct NavigatorConfig {
     /// The robot stands this long before the reference starts, so that the zero-velocity
     /// update calibrates the gyro bias (as AGVs do at power-on), µs.
     pub start_standstill_us: u64,
+    /// The health checks' thresholds (`health`).
+    pub health: HealthConfig,
 }
 
 impl Default for NavigatorConfig {
@@ -167,6 +170,7 @@ impl Default for NavigatorConfig {
             degraded_speed_ratio: 0.5,
             avoidance: AvoidanceConfig::default(),
             start_standstill_us: 2_000_000,
+            health: HealthConfig::default(),
         }
     }
 }

@@ -18,6 +18,7 @@
 //! - Hall patterns feed the crossing detector and the magnet fixes (the `magnets` module).
 
 use super::config::{EstimatorConfig, NavigatorConfig};
+use super::health::{Fault, GyroCheck, GyroVerdict, HealthConfig, HallWatch};
 use crate::ekf::{Ekf, HeadingSource, ProcessNoise};
 use crate::events::{DropReason, Event, EventSink, Sensor};
 use crate::geometry::{Point, Pose};
@@ -89,6 +90,11 @@ pub struct Estimator<'a> {
     still_samples: u32,
     speed_mps: f64,
     turn_rate_radps: f64,
+    /// The last encoder reading whose counts changed.
+    moved_at: Option<Stamp>,
+    health: HealthConfig,
+    gyro_check: GyroCheck,
+    hall_watch: HallWatch,
 }
 
 impl<'a> Estimator<'a> {
@@ -129,6 +135,10 @@ impl<'a> Estimator<'a> {
             still_samples: 0,
             speed_mps: 0.0,
             turn_rate_radps: 0.0,
+            moved_at: None,
+            health: config.health,
+            gyro_check: GyroCheck::default(),
+            hall_watch: HallWatch::default(),
         }
     }
 
@@ -160,6 +170,26 @@ impl<'a> Estimator<'a> {
     /// Stamp of the last encoder reading used.
     pub fn last_encoders(&self) -> Option<Stamp> {
         self.last_encoders.map(|e| e.stamp)
+    }
+
+    /// Stamp of the last encoder reading whose counts changed.
+    pub fn last_moved(&self) -> Option<Stamp> {
+        self.moved_at
+    }
+
+    /// Whether the gyro disagrees with the encoders (`health`): heading from the encoders.
+    pub fn gyro_implausible(&self) -> bool {
+        self.gyro_check.implausible()
+    }
+
+    /// Whether the Hall bar has missed magnets in a row (`health`).
+    pub fn hall_silent(&self) -> bool {
+        self.config.mode.uses_hall() && self.hall_watch.silent(&self.health)
+    }
+
+    /// The decoder saw a magnet: the bar works.
+    pub(super) fn hall_detected(&mut self) {
+        self.hall_watch.detected();
     }
 
     /// Stamp of the last gyro reading used.
@@ -235,19 +265,77 @@ impl<'a> Estimator<'a> {
         let still = !moved && self.commanded_still;
         self.still_intervals = if still { self.still_intervals.saturating_add(1) } else { 0 };
         let standing = self.still_intervals >= STILL_INTERVALS_BEFORE_STANDING;
+        if moved {
+            self.moved_at = Some(stamp);
+        }
         let gyro_rate = (window.samples > 0).then(|| window.rate_sum_radps / window.samples as f64);
+        let verdict = match gyro_rate {
+            Some(rate) if !standing => {
+                let encoders_radps = self.scaled_turn_rate(left_m, right_m, dt_s);
+                let bias = self.ekf.gyro_bias_radps();
+                self.gyro_check.interval(&self.health, rate - bias, encoders_radps, stamp - last.stamp)
+            }
+            _ => GyroVerdict::Use,
+        };
         let heading = match gyro_rate {
-            Some(mean_rate_radps) if !standing => HeadingSource::Gyro { mean_rate_radps },
+            Some(mean_rate_radps) if !standing && verdict == GyroVerdict::Use => {
+                HeadingSource::Gyro { mean_rate_radps }
+            }
             _ => HeadingSource::Encoders,
         };
         let before = self.ekf.pose();
         self.ekf.predict(&self.process, self.wheel_base_m, left_m, right_m, heading, dt_s);
         self.crossing.on_motion(before, self.ekf.pose());
+        if self.config.mode.uses_hall() {
+            self.watch_magnets(stamp, before, events);
+        }
         match gyro_rate {
-            Some(rate) if self.config.zero_velocity_bias && standing => {
+            Some(rate) if self.config.zero_velocity_bias && standing && !self.gyro_check.implausible() => {
                 self.calibrate_bias(stamp, rate, window.samples, events)
             }
             _ => self.still_samples = 0,
+        }
+    }
+
+    /// The encoders' turn rate with the estimated wheel scales, rad/s.
+    fn scaled_turn_rate(&self, left_m: f64, right_m: f64, dt_s: f64) -> f64 {
+        let (kc, kd) = self.ekf.wheel_scale();
+        let (l, r) = ((1.0 + kc - 0.5 * kd) * left_m, (1.0 + kc + 0.5 * kd) * right_m);
+        (r - l) / (self.wheel_base_m * dt_s)
+    }
+
+    /// The Hall bar watch (`health`): a magnet the estimated bar swept well inside its span is
+    /// expected; one not detected in time is reported missed.
+    fn watch_magnets(&mut self, stamp: Stamp, before: Pose, events: &mut impl EventSink) {
+        let after = self.ekf.pose();
+        let travel = before.position().distance_to(after.position());
+        if self.hall_watch.travelled(travel) {
+            let fault = Fault::MagnetMissed;
+            events.emit(stamp, Event::FaultDetected { fault, sensor: None });
+        }
+        let p = self.ekf.covariance();
+        let (sin, cos) = libm::sincos(after.heading_rad);
+        let along_var = cos * cos * p[(0, 0)] + 2.0 * sin * cos * p[(0, 1)] + sin * sin * p[(1, 1)];
+        let lateral_var = sin * sin * p[(0, 0)] - 2.0 * sin * cos * p[(0, 1)] + cos * cos * p[(1, 1)];
+        let margin = self.health.hall_margin_m;
+        let half_span = 0.5 * (f64::from(self.bar.count) - 1.0) * self.bar.pitch_m;
+        let reach = half_span - 3.0 * libm::sqrt(lateral_var.max(0.0)) - margin;
+        if reach <= 0.0 {
+            return;
+        }
+        let forward = self.bar.mount_forward_m;
+        let (b0, b1) = (before.transform_point(forward, 0.0), after.transform_point(forward, 0.0));
+        let near = travel + reach + 0.1;
+        for &magnet in self.magnets.iter().take(super::magnets::MAX_MAGNETS) {
+            if b1.distance_to(magnet) > near {
+                continue;
+            }
+            let (a0, _) = before.to_body(magnet);
+            let (a1, lateral) = after.to_body(magnet);
+            let (a0, a1) = (a0 - forward, a1 - forward);
+            if (a0 > 0.0) != (a1 > 0.0) && libm::fabs(lateral) <= reach && b0 != b1 {
+                self.hall_watch.expect(3.0 * libm::sqrt(along_var.max(0.0)) + margin);
+            }
         }
     }
 

@@ -78,6 +78,7 @@ impl Estimator<'_> {
         match self.crossing.detector.step(&self.bar, stamp, pattern) {
             CrossingStep::Idle => {}
             CrossingStep::Entered => {
+                self.hall_detected();
                 self.crossing.first_pose = Some(pose);
                 self.crossing.last_pose = Some(pose);
             }

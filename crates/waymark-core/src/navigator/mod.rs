@@ -97,17 +97,19 @@ pub mod clock;
 mod config;
 pub mod controller;
 pub mod estimator;
+pub mod health;
 mod magnets;
 pub mod supervisor;
 
 pub use config::{
-    AvoidanceConfig, ControllerConfig, EstimatorConfig, EstimatorMode, NavigatorConfig, RangeSensors,
-    MAX_RANGE_SENSORS,
+    AvoidanceConfig, ControllerConfig, EstimatorConfig, EstimatorMode, HealthConfig, NavigatorConfig,
+    RangeSensors, StuckRule, MAX_RANGE_SENSORS,
 };
 pub use estimator::Counters;
 pub use supervisor::{Manoeuvre, Mode, Slowdowns};
 
 use crate::events::{EventSink, SlowReason, StopReason};
+use health::Fault;
 use crate::geometry::Point;
 use crate::kinematics::{Twist, WheelSpeeds};
 use crate::profile::SpeedProfile;
@@ -196,6 +198,11 @@ pub struct Navigator<'a> {
     clock: ReferenceClock,
     avoider: Option<Avoider>,
     estop_engaged: bool,
+    /// The faults in force, each reported once when it begins and ends.
+    faults: health::FaultSet,
+    frozen: health::FrozenWatch,
+    /// The larger wheel command of the last step, m/s (for the frozen-encoder check).
+    last_wheel_command_mps: f64,
 }
 
 impl<'a> Navigator<'a> {
@@ -216,6 +223,9 @@ impl<'a> Navigator<'a> {
             clock: ReferenceClock::default(),
             avoider: config.avoidance.enabled.then(|| Avoider::new(&config.avoidance, start.position())),
             estop_engaged: false,
+            faults: health::FaultSet::default(),
+            frozen: health::FrozenWatch::default(),
+            last_wheel_command_mps: 0.0,
         }
     }
 
@@ -321,8 +331,10 @@ impl<'a> Navigator<'a> {
         };
         let twist = controller::limit(&self.config.drive, twist);
         self.estimator.set_commanded_still(twist == Twist::default());
+        let wheels = self.config.drive.wheels_from_twist(twist);
+        self.last_wheel_command_mps = libm::fmax(libm::fabs(wheels.left_mps), libm::fabs(wheels.right_mps));
         ControlStep {
-            wheels: self.config.drive.wheels_from_twist(twist),
+            wheels,
             twist,
             reference,
             error,
@@ -343,27 +355,49 @@ impl<'a> Navigator<'a> {
     }
 
     /// Raises every health condition with the supervisor (level-triggered: each transition
-    /// happens once).
+    /// happens once) and reports each fault once when it begins and ends (`health`).
     fn check_health(&mut self, now: Stamp, start: Stamp, events: &mut impl EventSink) {
         let age = |last: Option<Stamp>| now.saturating_sub(last.unwrap_or(start));
+        let encoders_stale = age(self.estimator.last_encoders()) > self.config.encoder_stale_after_us;
+        let frozen =
+            self.frozen.check(&self.config.health, now, self.estimator.last_moved(), self.last_wheel_command_mps);
+        let invalid = !self.estimator.pose().is_finite();
+        let uses_gyro = self.config.estimator.mode.uses_gyro();
+        let gyro_stale = uses_gyro && age(self.estimator.last_gyro()) > self.config.gyro_stale_after_us;
+        let gyro_implausible = uses_gyro && self.estimator.gyro_implausible();
+        let hall_silent = self.estimator.hall_silent();
+        for (fault, holds) in [
+            (Fault::EncodersStale, encoders_stale),
+            (Fault::EncodersFrozen, frozen),
+            (Fault::EstimateInvalid, invalid),
+            (Fault::GyroStale, gyro_stale),
+            (Fault::GyroImplausible, gyro_implausible),
+            (Fault::HallBarSilent, hall_silent),
+        ] {
+            if let Some(event) = self.faults.set(fault, holds) {
+                events.emit(now, event);
+            }
+        }
         let sup = &mut self.supervisor;
         let stale = StopReason::EncodersStale;
-        let encoders_fresh = age(self.estimator.last_encoders()) <= self.config.encoder_stale_after_us;
-        sup.apply(now, if encoders_fresh { Cause::FaultCleared(stale) } else { Cause::Fault(stale) }, events);
+        let stop = encoders_stale || frozen;
+        sup.apply(now, if stop { Cause::Fault(stale) } else { Cause::FaultCleared(stale) }, events);
         if self.estop_engaged {
             sup.apply(now, Cause::Fault(StopReason::EmergencyStop), events);
         }
-        if !self.estimator.pose().is_finite() {
+        if invalid {
             sup.apply(now, Cause::Fault(StopReason::EstimateInvalid), events);
         }
-        if self.config.estimator.mode.uses_gyro() {
-            let gyro_fresh = age(self.estimator.last_gyro()) <= self.config.gyro_stale_after_us;
-            let reason = SlowReason::GyroStale;
-            sup.apply(now, if gyro_fresh { Cause::SlowCleared(reason) } else { Cause::Slow(reason) }, events);
+        for (reason, holds) in [
+            (SlowReason::GyroStale, gyro_stale),
+            (SlowReason::GyroImplausible, gyro_implausible),
+            (SlowReason::HallBarSilent, hall_silent),
+        ] {
+            sup.apply(now, if holds { Cause::Slow(reason) } else { Cause::SlowCleared(reason) }, events);
         }
-        if let Some(avoider) = self.avoider.as_ref() {
+        if let Some(avoider) = self.avoider.as_mut() {
             let a = &self.config.avoidance;
-            let faulty = avoider.faulty_sensors(a, now, start);
+            let faulty = avoider.faulty_sensors(a, now, start, events);
             let degraded = SlowReason::RangeSensorsDegraded;
             sup.apply(
                 now,
@@ -373,6 +407,13 @@ impl<'a> Navigator<'a> {
             let reason = StopReason::RangeSensorsFaulty;
             let stop = faulty > a.max_faulty_sensors;
             sup.apply(now, if stop { Cause::Fault(reason) } else { Cause::FaultCleared(reason) }, events);
+        }
+        // A sensor the robot cannot do without, lost for the give-up time: the run ends.
+        if let Mode::Stopped(reason) = sup.mode() {
+            let held = now.saturating_sub(sup.entered_us());
+            if supervisor::sensor_fault(reason) && held >= self.config.health.give_up_after_us {
+                sup.apply(now, Cause::GiveUp(reason), events);
+            }
         }
     }
 

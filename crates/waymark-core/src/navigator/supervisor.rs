@@ -20,8 +20,10 @@
 //!   `Avoiding(Steering)`; `Avoiding(Steering)` or `Stopped(Blocked)` → `Avoiding(FollowingPlan)`
 //!   when a local plan is found, which ends in `Avoiding(Steering)` at its end, or in
 //!   `Stopped(Blocked)` when it is lost;
-//! - avoiding or blocked, → `GaveUp(reason)` when the retries are over: the navigator has ended
-//!   the run on its own; only a new route moves it again;
+//! - avoiding or blocked, → `GaveUp(reason)` when the retries are over, and stopped for a sensor
+//!   fault (encoders stale, range sensors faulty, estimate invalid) → `GaveUp(reason)` when it
+//!   has held for the health checks' give-up time: the navigator has ended the run on its own;
+//!   only a new route moves it again;
 //! - a fault stops a robot in any mode but `Arrived`; a more severe fault replaces a less severe
 //!   one (estimate invalid > encoders stale > range sensors faulty > blocked); a fault that
 //!   clears resumes `Tracking`, re-timed, only from its own stop;
@@ -84,6 +86,8 @@ impl Slowdowns {
         match reason {
             SlowReason::GyroStale => 1,
             SlowReason::RangeSensorsDegraded => 2,
+            SlowReason::GyroImplausible => 4,
+            SlowReason::HallBarSilent => 8,
         }
     }
 
@@ -182,6 +186,12 @@ fn severity(reason: StopReason) -> u8 {
     }
 }
 
+/// A stop for a sensor the navigator cannot do without (not the caller's, not an obstacle's):
+/// held for the health checks' give-up time, it ends the run.
+pub fn sensor_fault(reason: StopReason) -> bool {
+    matches!(reason, StopReason::EncodersStale | StopReason::RangeSensorsFaulty | StopReason::EstimateInvalid)
+}
+
 /// The transition function (module docs): the next state and its event.
 pub fn transition(state: State, cause: Cause) -> Transition {
     let same = Transition { next: state, event: None, retime: false };
@@ -224,6 +234,9 @@ pub fn transition(state: State, cause: Cause) -> Transition {
             Cause::PlanFound { length_m },
         ) => to(Mode::Avoiding(Manoeuvre::FollowingPlan), Event::Replanned { length_m }, false),
         (Mode::Avoiding(_) | Mode::Stopped(StopReason::Blocked), Cause::GiveUp(reason)) => {
+            to(Mode::GaveUp(reason), Event::GaveUp { reason }, false)
+        }
+        (Mode::Stopped(current), Cause::GiveUp(reason)) if current == reason && sensor_fault(reason) => {
             to(Mode::GaveUp(reason), Event::GaveUp { reason }, false)
         }
         (Mode::GaveUp(_), Cause::NewRoute) => to(Mode::Tracking, Event::RouteChanged, true),

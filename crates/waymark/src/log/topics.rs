@@ -103,7 +103,9 @@ pub fn level(event: &EventBody) -> u8 {
         EventBody::ReadingDropped { .. }
         | EventBody::MagnetRejected { .. }
         | EventBody::HeadingFixSkipped { .. }
-        | EventBody::Slowed { .. } => level::WARN,
+        | EventBody::Slowed { .. }
+        | EventBody::FaultDetected { .. }
+        | EventBody::GaveUp { .. } => level::WARN,
         _ => level::INFO,
     }
 }

@@ -7,7 +7,7 @@ use waymark_core::angle::deg_to_rad;
 use waymark_core::geometry::{Point, Pose};
 use waymark_core::hall::BarGeometry;
 use waymark_core::kinematics::DiffDrive;
-use waymark_core::navigator::{AvoidanceConfig, RangeSensors, MAX_RANGE_SENSORS};
+use waymark_core::navigator::{AvoidanceConfig, HealthConfig, RangeSensors, StuckRule, MAX_RANGE_SENSORS};
 use waymark_core::navigator::{ControllerConfig, EstimatorConfig, EstimatorMode, NavigatorConfig};
 use waymark_core::profile::{ProfileError, ProfileSpec, SpeedProfile};
 use waymark_core::route::{Route, RouteError, SegmentSpec};
@@ -108,6 +108,8 @@ pub struct Prepared {
     pub hall: HallBarModel,
     pub sonar: SonarModel,
     pub world: World,
+    /// The hardware faults in time (ground truth: only the simulator sees them).
+    pub faults: Vec<waymark_sim::faults::ScheduledFault>,
     pub dt_us: u64,
     /// The scenario's TOML as loaded, `--set` values applied (empty if built from a value).
     pub source: String,
@@ -162,6 +164,21 @@ fn navigator_config(s: &Scenario, mode: EstimatorMode) -> NavigatorConfig {
         degraded_speed_ratio: e.degraded_speed_ratio,
         avoidance: avoidance_config(s),
         start_standstill_us: micros(e.start_standstill_s),
+        health: health_config(&s.health),
+    }
+}
+
+fn health_config(h: &super::HealthSpec) -> HealthConfig {
+    HealthConfig {
+        frozen_speed_mps: h.frozen_speed_mps,
+        frozen_after_us: micros(h.frozen_after_s),
+        gyro_spike_radps: deg_to_rad(h.gyro_spike_dps),
+        gyro_disagreement_radps: deg_to_rad(h.gyro_disagreement_dps),
+        gyro_window_us: micros(h.gyro_window_s),
+        gyro_recover_us: micros(h.gyro_recover_s),
+        hall_margin_m: h.hall_margin_m,
+        hall_missed_before_silent: h.hall_missed_before_silent,
+        give_up_after_us: micros(h.give_up_after_s),
     }
 }
 
@@ -213,6 +230,11 @@ fn avoidance_config(s: &Scenario) -> AvoidanceConfig {
         heading_gain_per_s: a.heading_gain_per_s,
         stale_after_us: micros(a.sonar_stale_after_s),
         max_faulty_sensors: a.max_faulty_sensors as usize,
+        stuck: StuckRule {
+            readings: s.health.range_stuck_readings,
+            axis_m: s.health.range_stuck_axis_m,
+            turn_rad: deg_to_rad(s.health.range_stuck_turn_deg),
+        },
         max_detour_rad: deg_to_rad(a.max_detour_deg),
         progress_behind_m: a.progress_behind_m,
         progress_ahead_m: a.progress_ahead_m,
@@ -304,7 +326,10 @@ impl Prepared {
         };
         let magnets = s.map.magnets.iter().map(|m| Point::new(m.x_m, m.y_m)).collect();
         let dt_us = (s.dt_s * 1e6).round() as u64;
+        let names: Vec<String> = s.map.magnets.iter().map(|m| m.name.clone()).collect();
+        let faults = super::faults::build(&s.faults, &names);
         Ok(Self {
+            faults,
             mode,
             route,
             profile,

@@ -160,3 +160,25 @@ impl Default for AvoidanceSpec {
         }
     }
 }
+
+impl Default for HealthSpec {
+    fn default() -> Self {
+        let c = core();
+        let h = c.health;
+        let stuck = c.avoidance.stuck;
+        Self {
+            frozen_speed_mps: h.frozen_speed_mps,
+            frozen_after_s: seconds(h.frozen_after_us),
+            gyro_spike_dps: degrees(h.gyro_spike_radps),
+            gyro_disagreement_dps: degrees(h.gyro_disagreement_radps),
+            gyro_window_s: seconds(h.gyro_window_us),
+            gyro_recover_s: seconds(h.gyro_recover_us),
+            hall_margin_m: h.hall_margin_m,
+            hall_missed_before_silent: h.hall_missed_before_silent,
+            give_up_after_s: seconds(h.give_up_after_us),
+            range_stuck_readings: stuck.readings,
+            range_stuck_axis_m: stuck.axis_m,
+            range_stuck_turn_deg: degrees(stuck.turn_rad),
+        }
+    }
+}

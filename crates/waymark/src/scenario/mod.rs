@@ -5,6 +5,7 @@
 
 pub mod bounds;
 mod build;
+pub mod faults;
 pub mod keys;
 mod load;
 mod locate;
@@ -36,6 +37,29 @@ pub struct Scenario {
     pub avoidance: AvoidanceSpec,
     #[serde(default)]
     pub obstacles: Vec<ObstacleSpec>,
+    #[serde(default)]
+    pub health: HealthSpec,
+    /// Hardware faults in time: ground truth the navigator never reads.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub faults: Vec<faults::FaultSpec>,
+}
+
+/// `[health]`: the navigator's health checks (`waymark_core::navigator::health`).
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct HealthSpec {
+    pub frozen_speed_mps: f64,
+    pub frozen_after_s: f64,
+    pub gyro_spike_dps: f64,
+    pub gyro_disagreement_dps: f64,
+    pub gyro_window_s: f64,
+    pub gyro_recover_s: f64,
+    pub hall_margin_m: f64,
+    pub hall_missed_before_silent: u32,
+    pub give_up_after_s: f64,
+    pub range_stuck_readings: u32,
+    pub range_stuck_axis_m: f64,
+    pub range_stuck_turn_deg: f64,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]

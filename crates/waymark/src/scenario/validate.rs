@@ -58,6 +58,9 @@ pub fn validate(s: &Scenario) -> Check {
     positive("controller.stop_tolerance_m", c.stop_tolerance_m)?;
     positive("controller.settle_speed_mps", c.settle_speed_mps)?;
     avoidance(s)?;
+    health(s)?;
+    let names: Vec<String> = s.map.magnets.iter().map(|m| m.name.clone()).collect();
+    super::faults::validate(&s.faults, &names, s.sensors.ultrasonic.angles_deg.len() as u32)?;
     obstacles(s)
 }
 
@@ -266,6 +269,31 @@ fn avoidance(s: &Scenario) -> Check {
     positive("avoidance.min_gap_m", a.min_gap_m)?;
     positive("avoidance.squeeze_speed_mps", a.squeeze_speed_mps)?;
     positive("avoidance.blocked_retry_s", a.blocked_retry_s)?;
+    Ok(())
+}
+
+fn health(s: &Scenario) -> Check {
+    let h = &s.health;
+    for (key, v) in [
+        ("frozen_speed_mps", h.frozen_speed_mps),
+        ("frozen_after_s", h.frozen_after_s),
+        ("gyro_spike_dps", h.gyro_spike_dps),
+        ("gyro_disagreement_dps", h.gyro_disagreement_dps),
+        ("gyro_window_s", h.gyro_window_s),
+        ("gyro_recover_s", h.gyro_recover_s),
+        ("hall_margin_m", h.hall_margin_m),
+        ("give_up_after_s", h.give_up_after_s),
+        ("range_stuck_axis_m", h.range_stuck_axis_m),
+        ("range_stuck_turn_deg", h.range_stuck_turn_deg),
+    ] {
+        positive(&format!("health.{key}"), v)?;
+    }
+    if h.hall_missed_before_silent == 0 {
+        return fail("health.hall_missed_before_silent", "a count ≥ 1");
+    }
+    if h.range_stuck_readings < 2 {
+        return fail("health.range_stuck_readings", "a count ≥ 2 (one reading repeats nothing)");
+    }
     Ok(())
 }
 

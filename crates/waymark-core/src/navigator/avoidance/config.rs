@@ -41,6 +41,26 @@ impl Default for RangeSensors {
     }
 }
 
+/// When a range sensor counts as stuck: the same finite reading `readings` times in a row while
+/// the sensor moved `axis_m` along its own axis or turned `turn_rad` since the first of them.
+/// Either motion changes the range to anything the sensor sees (a wall alongside does not move
+/// along the axis, so a side sensor passing it is never called stuck).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StuckRule {
+    /// Equal readings in a row.
+    pub readings: u32,
+    /// Motion along the sensor's axis since the first, m.
+    pub axis_m: f64,
+    /// Or turn since the first, rad.
+    pub turn_rad: f64,
+}
+
+impl Default for StuckRule {
+    fn default() -> Self {
+        Self { readings: 5, axis_m: 0.2, turn_rad: 20f64.to_radians() }
+    }
+}
+
 /// Avoidance parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AvoidanceConfig {
@@ -66,6 +86,8 @@ pub struct AvoidanceConfig {
     pub stale_after_us: u64,
     /// More faulty sensors than this stop the robot.
     pub max_faulty_sensors: usize,
+    /// When a sensor counts as stuck (its readings are then dropped, and it goes stale).
+    pub stuck: StuckRule,
     /// No free direction within this of the target's is no way through (a dead end), rad.
     pub max_detour_rad: f64,
     /// The progress search looks this far behind the last progress, m.
@@ -105,6 +127,7 @@ impl Default for AvoidanceConfig {
             heading_gain_per_s: 2.0,
             stale_after_us: 500_000,
             max_faulty_sensors: 4,
+            stuck: StuckRule::default(),
             max_detour_rad: 110f64.to_radians(),
             progress_behind_m: 0.5,
             progress_ahead_m: 1.0,

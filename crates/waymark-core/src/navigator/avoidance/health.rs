@@ -8,6 +8,8 @@
 //! - Dropped, counted and reported: NaN (`non_finite`), a sensor index beyond the configured
 //!   count (`unknown_sensor`), a reading older than that sensor's last good one (`out_of_order`).
 //! - A sensor with no good reading for `stale_after_us` (silent, or NaN all that time) is faulty.
+//! - A sensor reading one finite value while it moves ([`StuckRule`]) is stuck: its readings
+//!   are dropped (`stuck`) until the value changes, so it goes stale and counts as faulty.
 //! - The latest echo: a finite range's point on the acoustic axis; −Inf's point at `min_range_m`
 //!   on the axis, marked too close (the obstacle is nearer still); +Inf clears it.
 //! - Recent near echoes: the last `RECENT_ECHOES` finite echoes within `NEAR_ECHO_M` of their
@@ -15,7 +17,7 @@
 //!   passes closely was last seen as such an echo; the protective stop remembers it. A sensor's
 //!   echo within `SAME_ECHO_M` of its last remembered one renews that one.
 
-use super::config::{RangeSensors, MAX_RANGE_SENSORS};
+use super::config::{RangeSensors, StuckRule, MAX_RANGE_SENSORS};
 use crate::events::DropReason;
 use crate::geometry::{Point, Pose};
 use crate::vfh::grid::Range;
@@ -56,6 +58,35 @@ pub const NEAR_ECHO_M: f64 = 0.8;
 /// A sensor's echo this near its last remembered one renews it instead of taking a place, m.
 pub const SAME_ECHO_M: f64 = 0.05;
 
+/// One sensor's run of equal readings.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct StuckWatch {
+    value: f64,
+    repeats: u32,
+    /// The sensor's pose at the first of the equal readings.
+    first: Option<Pose>,
+    stuck: bool,
+}
+
+impl StuckWatch {
+    /// One reading from `pose`: whether the sensor is stuck.
+    fn reading(&mut self, rule: &StuckRule, range_m: f64, pose: Pose) -> bool {
+        let first = match self.first {
+            Some(first) if range_m.is_finite() && range_m == self.value => first,
+            _ => {
+                *self = Self { value: range_m, repeats: 1, first: Some(pose), stuck: false };
+                return false;
+            }
+        };
+        self.repeats = self.repeats.saturating_add(1);
+        let (along, _) = first.to_body(pose.position());
+        let turned = libm::fabs(crate::angle::angle_diff(pose.heading_rad, first.heading_rad));
+        let moved = libm::fabs(along) >= rule.axis_m || turned >= rule.turn_rad;
+        self.stuck |= self.repeats >= rule.readings && moved;
+        self.stuck
+    }
+}
+
 /// The range sensors' last good readings and echoes.
 #[derive(Clone, Debug)]
 pub struct RangeHealth {
@@ -65,6 +96,7 @@ pub struct RangeHealth {
     next_recent: usize,
     /// Where each sensor's last remembered echo is in `recent`.
     last_recent: [Option<usize>; MAX_RANGE_SENSORS],
+    stuck: [StuckWatch; MAX_RANGE_SENSORS],
     /// Readings dropped so far.
     pub dropped: u32,
 }
@@ -77,6 +109,7 @@ impl Default for RangeHealth {
             recent: [None; RECENT_ECHOES],
             next_recent: 0,
             last_recent: [None; MAX_RANGE_SENSORS],
+            stuck: [StuckWatch::default(); MAX_RANGE_SENSORS],
             dropped: 0,
         }
     }
@@ -87,6 +120,7 @@ impl RangeHealth {
     pub fn accept(
         &mut self,
         sensors: &RangeSensors,
+        rule: &StuckRule,
         sensor_pose: Pose,
         stamp: Stamp,
         sensor: u8,
@@ -104,6 +138,10 @@ impl RangeHealth {
         if self.last_good[i].is_some_and(|last| stamp < last) {
             self.dropped += 1;
             return Err(DropReason::OutOfOrder);
+        }
+        if self.stuck[i].reading(rule, range_m, sensor_pose) {
+            self.dropped += 1;
+            return Err(DropReason::Stuck);
         }
         self.last_good[i] = Some(stamp);
         self.echoes[i] = match range {
@@ -131,10 +169,22 @@ impl RangeHealth {
 
     /// Sensors with no good reading for `stale_after_us` at `now` (`start`: since the run began).
     pub fn faulty(&self, sensors: &RangeSensors, stale_after_us: u64, now: Stamp, start: Stamp) -> usize {
+        self.stale_mask(sensors, stale_after_us, now, start).count_ones() as usize
+    }
+
+    /// [`Self::faulty`] as a set: bit i for sensor i.
+    pub fn stale_mask(&self, sensors: &RangeSensors, stale_after_us: u64, now: Stamp, start: Stamp) -> u32 {
+        let stale = |last: &Option<Stamp>| now.saturating_sub(last.unwrap_or(start)) > stale_after_us;
         self.last_good[..sensors.count.min(MAX_RANGE_SENSORS)]
             .iter()
-            .filter(|last| now.saturating_sub(last.unwrap_or(start)) > stale_after_us)
-            .count()
+            .enumerate()
+            .filter(|(_, last)| stale(last))
+            .fold(0, |mask, (i, _)| mask | 1 << i)
+    }
+
+    /// Sensor `i` is stuck (its last reading repeated while it moved).
+    pub fn is_stuck(&self, i: usize) -> bool {
+        self.stuck.get(i).is_some_and(|w| w.stuck)
     }
 
     /// The latest echoes no older than `max_age_us` at `now`.
@@ -196,11 +246,11 @@ mod tests {
     fn bad_readings_are_dropped_with_their_reason_and_good_ones_kept_as_echoes() {
         let mut h = RangeHealth::default();
         let pose = Pose::new(1.0, 0.0, 0.0);
-        assert_eq!(h.accept(&sensors(), pose, 10, 12, 1.0), Err(DropReason::UnknownSensor));
-        assert_eq!(h.accept(&sensors(), pose, 10, 200, 1.0), Err(DropReason::UnknownSensor));
-        assert_eq!(h.accept(&sensors(), pose, 10, 3, f64::NAN), Err(DropReason::NonFinite));
-        assert_eq!(h.accept(&sensors(), pose, 20, 3, 1.5), Ok(Range::Echo(1.5)));
-        assert_eq!(h.accept(&sensors(), pose, 15, 3, 1.5), Err(DropReason::OutOfOrder));
+        assert_eq!(h.accept(&sensors(), &StuckRule::default(), pose, 10, 12, 1.0), Err(DropReason::UnknownSensor));
+        assert_eq!(h.accept(&sensors(), &StuckRule::default(), pose, 10, 200, 1.0), Err(DropReason::UnknownSensor));
+        assert_eq!(h.accept(&sensors(), &StuckRule::default(), pose, 10, 3, f64::NAN), Err(DropReason::NonFinite));
+        assert_eq!(h.accept(&sensors(), &StuckRule::default(), pose, 20, 3, 1.5), Ok(Range::Echo(1.5)));
+        assert_eq!(h.accept(&sensors(), &StuckRule::default(), pose, 15, 3, 1.5), Err(DropReason::OutOfOrder));
         assert_eq!(h.dropped, 4);
         let echoes: Vec<Echo> = h.fresh_echoes(20, 0).collect();
         assert_eq!(echoes.len(), 1);
@@ -210,13 +260,13 @@ mod tests {
         assert!(echoes[0].arc[2].distance_to(edge) < 1e-12 && echoes[0].arc[1] == echoes[0].at);
         // Within 0.8 m it is remembered too; 1.5 m is not near.
         assert_eq!(h.recent_echoes(20, 0).count(), 0);
-        h.accept(&sensors(), pose, 21, 4, 0.5).unwrap();
+        h.accept(&sensors(), &StuckRule::default(), pose, 21, 4, 0.5).unwrap();
         assert_eq!(h.recent_echoes(21, 0).count(), 1);
         // −Inf: the point at the minimum range, too close; +Inf clears the echo.
-        assert_eq!(h.accept(&sensors(), pose, 30, 3, f64::NEG_INFINITY), Ok(Range::TooClose));
+        assert_eq!(h.accept(&sensors(), &StuckRule::default(), pose, 30, 3, f64::NEG_INFINITY), Ok(Range::TooClose));
         let e = h.fresh_echoes(30, 0).next().unwrap();
         assert!(e.too_close && (e.at.x_m - 1.3).abs() < 1e-12);
-        assert_eq!(h.accept(&sensors(), pose, 40, 3, f64::INFINITY), Ok(Range::NoEcho));
+        assert_eq!(h.accept(&sensors(), &StuckRule::default(), pose, 40, 3, f64::INFINITY), Ok(Range::NoEcho));
         assert_eq!(h.fresh_echoes(40, 1_000_000).filter(|e| e.stamp != 21).count(), 0);
     }
 
@@ -247,13 +297,13 @@ mod tests {
         let mut h = RangeHealth::default();
         let pose = Pose::new(0.0, 0.0, 0.0);
         for i in 0..12 {
-            h.accept(&sensors(), pose, 100_000, i, 2.0).unwrap();
+            h.accept(&sensors(), &StuckRule::default(), pose, 100_000, i, 2.0).unwrap();
         }
         // Sensor 5 only NaN from then on.
         for t in [200_000, 400_000, 600_000] {
             for i in 0..12 {
                 let r = if i == 5 { f64::NAN } else { 2.0 };
-                let _ = h.accept(&sensors(), pose, t, i, r);
+                let _ = h.accept(&sensors(), &StuckRule::default(), pose, t, i, r);
             }
         }
         assert_eq!(h.faulty(&sensors(), 500_000, 600_000, 0), 0, "0.5 s exactly is not past");

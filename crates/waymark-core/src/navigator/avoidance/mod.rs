@@ -43,7 +43,7 @@ pub mod planner;
 pub mod protective;
 pub mod recovery;
 
-pub use config::{AvoidanceConfig, RangeSensors, MAX_RANGE_SENSORS};
+pub use config::{AvoidanceConfig, RangeSensors, StuckRule, MAX_RANGE_SENSORS};
 
 use super::supervisor::{Cause, Manoeuvre, Mode, Supervisor};
 use crate::angle::wrap_angle;
@@ -140,6 +140,8 @@ pub(super) struct Avoider {
     recovery: Recovery,
     /// Since when the protective stop has held the robot still against its command.
     held_since: Option<Stamp>,
+    /// The sensors last reported stale (bit i for sensor i).
+    reported_stale: u32,
 }
 
 impl Avoider {
@@ -157,6 +159,7 @@ impl Avoider {
             target_s_m: 0.0,
             recovery: Recovery::default(),
             held_since: None,
+            reported_stale: 0,
         }
     }
 
@@ -202,7 +205,15 @@ impl Avoider {
         events: &mut impl EventSink,
     ) {
         let pose = Self::sensor_pose(config, robot, sensor as usize);
-        match self.health.accept(&config.sensors, pose, stamp, sensor, range_m) {
+        let was_stuck = self.health.is_stuck(sensor as usize);
+        let accepted = self.health.accept(&config.sensors, &config.stuck, pose, stamp, sensor, range_m);
+        let fault = crate::navigator::health::Fault::RangeSensorStuck;
+        match (was_stuck, self.health.is_stuck(sensor as usize)) {
+            (false, true) => events.emit(stamp, Event::FaultDetected { fault, sensor: Some(sensor) }),
+            (true, false) => events.emit(stamp, Event::FaultCleared { fault, sensor: Some(sensor) }),
+            _ => {}
+        }
+        match accepted {
             Ok(range) => {
                 let s = &config.sensors;
                 let half_beam = 0.5 * s.beam_width_rad;
@@ -212,9 +223,29 @@ impl Avoider {
         }
     }
 
-    /// Sensors with no good reading for `stale_after_us` at `now` (`start`: since the run began).
-    pub(super) fn faulty_sensors(&self, config: &AvoidanceConfig, now: Stamp, start: Stamp) -> usize {
-        self.health.faulty(&config.sensors, config.stale_after_us, now, start)
+    /// Sensors with no good reading for `stale_after_us` at `now` (`start`: since the run
+    /// began); each that goes stale or recovers is reported once.
+    pub(super) fn faulty_sensors(
+        &mut self,
+        config: &AvoidanceConfig,
+        now: Stamp,
+        start: Stamp,
+        events: &mut impl EventSink,
+    ) -> usize {
+        let mask = self.health.stale_mask(&config.sensors, config.stale_after_us, now, start);
+        let fault = crate::navigator::health::Fault::RangeSensorStale;
+        let changed = mask ^ self.reported_stale;
+        for i in (0..MAX_RANGE_SENSORS as u8).filter(|i| changed & 1 << i != 0) {
+            let sensor = Some(i);
+            let event = if mask & 1 << i != 0 {
+                Event::FaultDetected { fault, sensor }
+            } else {
+                Event::FaultCleared { fault, sensor }
+            };
+            events.emit(now, event);
+        }
+        self.reported_stale = mask;
+        mask.count_ones() as usize
     }
 
     fn certain(&self, config: &AvoidanceConfig) -> CertainCells<'_> {

@@ -26,7 +26,7 @@ fn modes() -> [Mode; 12] {
     ]
 }
 
-fn causes() -> [Cause; 15] {
+fn causes() -> [Cause; 16] {
     [
         Cause::CalibrationDone,
         Cause::ReferenceFinished,
@@ -43,6 +43,7 @@ fn causes() -> [Cause; 15] {
         Cause::Fault(StopReason::RangeSensorsFaulty),
         Cause::PlanFound { length_m: 2.5 },
         Cause::GiveUp(StopReason::Blocked),
+        Cause::GiveUp(StopReason::EncodersStale),
     ]
 }
 
@@ -58,6 +59,10 @@ fn expected(mode: Mode, cause: Cause) -> Option<(Mode, Event, bool)> {
         (GAVE_UP, _) => None,
         (M::Avoiding(_) | M::Stopped(StopReason::Blocked), C::GiveUp(reason)) => {
             Some((M::GaveUp(reason), Event::GaveUp { reason }, false))
+        }
+        // A sensor fault held to the give-up time ends the run from its own stop only.
+        (M::Stopped(StopReason::EncodersStale), C::GiveUp(StopReason::EncodersStale)) => {
+            Some((M::GaveUp(stale), Event::GaveUp { reason: stale }, false))
         }
         (STEER | M::Stopped(StopReason::Blocked), C::PlanFound { length_m }) => {
             Some((PLAN, Event::Replanned { length_m }, false))
@@ -127,8 +132,9 @@ fn every_mode_and_cause_gives_the_tabled_mode_and_event() {
     // Counted by hand from the table above: 1 + 1 + 1 + 2 + 4 + 3 + 1 + 1 + 1 + 2 + 8 + 1 + 7
     // for the first ten modes and thirteen causes; following a plan adds 5 (path clear, no way
     // through, manoeuvre done, two faults); a plan found 2 (steering, blocked); giving up 5
-    // (four manoeuvres, blocked); given up none.
-    assert_eq!(changes, 45);
+    // (four manoeuvres, blocked) for each of its two reasons, and one more for encoders stale
+    // from its own stop; given up none.
+    assert_eq!(changes, 51);
 }
 
 #[test]

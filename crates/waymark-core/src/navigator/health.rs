@@ -1,0 +1,263 @@
+//! Health checks beyond NaN and staleness: readings judged against each other and against what
+//! the robot was told to do. Each check has one documented threshold and latency
+//! (`docs/reliability.md`, "Health checks"); each raises a [`Fault`] that the navigator reports
+//! once when it begins ([`Event::FaultDetected`]) and once when it ends ([`Event::FaultCleared`]).
+//!
+//! - **Encoders frozen** ([`FrozenWatch`]): counts that stand still while the wheels were
+//!   commanded at ≥ `frozen_speed_mps` for `frozen_after_us` (a wheel at 0.05 m/s turns a
+//!   4096-count encoder some 90 counts in 0.2 s). The robot stops as for stale encoders.
+//! - **Gyro implausible** ([`GyroCheck`]): d = (ω_gyro − b̂) − ω_enc per encoder interval, with
+//!   ω_enc = (Δr − Δl)/(L·Δt) from the scale-corrected travels. An interval with
+//!   |d| > `gyro_spike_radps` takes its heading from the encoders (a spike); the mean of d over
+//!   blocks of at least `gyro_window_us` beyond `gyro_disagreement_radps` flags the gyro
+//!   (a bias step, a stuck value while turning): heading from the encoders and the robot slowed
+//!   until `gyro_recover_us` of blocks agree within half the threshold. Wheel slip makes ω_enc
+//!   noisy (σ ≈ √2·σ_slip·v·Δt/(L·Δt): 5 °/s per 10 ms interval at slip 0.03 and 1 m/s, 1 °/s
+//!   over a 0.25 s block); the thresholds sit at six and five of those σ.
+//! - **Hall bar silent** ([`HallWatch`]): a mapped magnet the estimated bar swept, well inside
+//!   its span (|lateral| ≤ half-span − 3σ_lat − `hall_margin_m`), with no crossing detected
+//!   within 3σ_along + `hall_margin_m` of travel after it, is missed
+//!   ([`Fault::MagnetMissed`]); `hall_missed_before_silent` misses in a row with no detection
+//!   between mean the bar is silent: the robot goes on by odometry, slowed, until the bar
+//!   detects a crossing again.
+//!
+//! References: the gyro/odometry cross-check is gyrodometry's (Borenstein & Feng, ICRA 1996);
+//! a safety function's latency and threshold as IEC 61508 asks them to be stated.
+
+use crate::Stamp;
+
+/// What a health check found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize), serde(rename_all = "snake_case"))]
+pub enum Fault {
+    /// No encoder reading for `encoder_stale_after_us`.
+    EncodersStale,
+    /// Counts standing still while the wheels were commanded to turn.
+    EncodersFrozen,
+    /// No gyro reading for `gyro_stale_after_us`.
+    GyroStale,
+    /// The gyro disagrees with the encoders.
+    GyroImplausible,
+    /// The Hall bar has missed magnets in a row.
+    HallBarSilent,
+    /// One mapped magnet was passed with no crossing detected.
+    MagnetMissed,
+    /// A range sensor with no good reading for its stale time (silent or NaN).
+    RangeSensorStale,
+    /// A range sensor reading one value while the robot moved.
+    RangeSensorStuck,
+    /// The estimate became non-finite.
+    EstimateInvalid,
+}
+
+/// Thresholds of the checks (module docs), in the one table of defaults.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HealthConfig {
+    /// Commanded wheel speed above which the encoders must count, m/s.
+    pub frozen_speed_mps: f64,
+    /// How long they may stand still meanwhile, µs.
+    pub frozen_after_us: u64,
+    /// One interval's |d| beyond this is a spike: that interval's heading from the encoders, rad/s.
+    pub gyro_spike_radps: f64,
+    /// A block's mean d beyond this flags the gyro, rad/s.
+    pub gyro_disagreement_radps: f64,
+    /// A block spans at least this, µs.
+    pub gyro_window_us: u64,
+    /// Agreement for this long clears the flag, µs.
+    pub gyro_recover_us: u64,
+    /// Margin inside the bar's span, and beyond the crossing, for a magnet to be expected, m.
+    pub hall_margin_m: f64,
+    /// Misses in a row that make the bar silent.
+    pub hall_missed_before_silent: u32,
+    /// A sensor fault that stops the robot and holds this long ends the run (`gave_up`), µs.
+    pub give_up_after_us: u64,
+}
+
+impl Default for HealthConfig {
+    fn default() -> Self {
+        Self {
+            frozen_speed_mps: 0.05,
+            frozen_after_us: 200_000,
+            gyro_spike_radps: 30f64.to_radians(),
+            gyro_disagreement_radps: 5f64.to_radians(),
+            gyro_window_us: 250_000,
+            gyro_recover_us: 5_000_000,
+            hall_margin_m: 0.01,
+            hall_missed_before_silent: 2,
+            give_up_after_us: 10_000_000,
+        }
+    }
+}
+
+/// Encoder counts against the wheel commands.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrozenWatch {
+    /// Since when the wheels have been commanded above the threshold with no count moving.
+    commanded_since: Option<Stamp>,
+    /// When the encoders were found frozen (until a count moves after it).
+    frozen_at: Option<Stamp>,
+}
+
+impl FrozenWatch {
+    /// One control step: `moved_at` is the last reading whose counts changed, `commanded_mps`
+    /// the larger wheel command of the previous step. Returns whether the encoders are frozen.
+    pub fn check(&mut self, c: &HealthConfig, now: Stamp, moved_at: Option<Stamp>, commanded_mps: f64) -> bool {
+        let moved_since = |t: Stamp| moved_at.is_some_and(|m| m >= t);
+        self.commanded_since = match self.commanded_since {
+            _ if commanded_mps < c.frozen_speed_mps => None,
+            Some(since) if !moved_since(since) => Some(since),
+            _ => Some(now),
+        };
+        if self.frozen_at.is_some_and(|at| moved_since(at)) {
+            self.frozen_at = None;
+        }
+        if self.commanded_since.is_some_and(|s| now.saturating_sub(s) >= c.frozen_after_us) {
+            self.frozen_at = self.frozen_at.or(Some(now));
+        }
+        self.frozen_at.is_some()
+    }
+}
+
+/// The gyro against the encoders (module docs).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GyroCheck {
+    block_sum_rad: f64,
+    block_us: u64,
+    agreeing_us: u64,
+    implausible: bool,
+}
+
+/// What one interval's gyro rate is good for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GyroVerdict {
+    /// Use it.
+    Use,
+    /// A spike: take this interval's heading from the encoders.
+    Spike,
+    /// The gyro is flagged: heading from the encoders.
+    Flagged,
+}
+
+impl GyroCheck {
+    /// One encoder interval of `dt_us` with the gyro's bias-corrected mean rate and the
+    /// encoders' turn rate, rad/s.
+    pub fn interval(&mut self, c: &HealthConfig, gyro_radps: f64, encoders_radps: f64, dt_us: u64) -> GyroVerdict {
+        let d = gyro_radps - encoders_radps;
+        self.block_sum_rad += d * crate::seconds_between(0, dt_us);
+        self.block_us = self.block_us.saturating_add(dt_us);
+        if self.block_us >= c.gyro_window_us {
+            let mean = libm::fabs(self.block_sum_rad / crate::seconds_between(0, self.block_us));
+            if mean > c.gyro_disagreement_radps {
+                self.implausible = true;
+                self.agreeing_us = 0;
+            } else if mean <= 0.5 * c.gyro_disagreement_radps {
+                self.agreeing_us = self.agreeing_us.saturating_add(self.block_us);
+                if self.agreeing_us >= c.gyro_recover_us {
+                    self.implausible = false;
+                }
+            } else {
+                self.agreeing_us = 0;
+            }
+            (self.block_sum_rad, self.block_us) = (0.0, 0);
+        }
+        if self.implausible {
+            GyroVerdict::Flagged
+        } else if libm::fabs(d) > c.gyro_spike_radps {
+            GyroVerdict::Spike
+        } else {
+            GyroVerdict::Use
+        }
+    }
+
+    /// Whether the gyro is flagged.
+    pub fn implausible(&self) -> bool {
+        self.implausible
+    }
+}
+
+/// Expected magnets against detected crossings (module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HallWatch {
+    /// Travel left before the expected crossing counts as missed, m.
+    pending_m: Option<f64>,
+    /// Travel since the decoder last saw a magnet, m.
+    since_detected_m: f64,
+    missed_in_a_row: u32,
+}
+
+impl Default for HallWatch {
+    fn default() -> Self {
+        Self { pending_m: None, since_detected_m: f64::INFINITY, missed_in_a_row: 0 }
+    }
+}
+
+impl HallWatch {
+    /// The estimated bar swept a magnet well inside its span; its crossing must be seen within
+    /// `allow_m` of travel either side (a detection that close before counts).
+    pub fn expect(&mut self, allow_m: f64) {
+        if self.pending_m.is_none() && self.since_detected_m > allow_m {
+            self.pending_m = Some(allow_m);
+        }
+    }
+
+    /// The decoder saw a magnet: the bar works.
+    pub fn detected(&mut self) {
+        self.pending_m = None;
+        self.since_detected_m = 0.0;
+        self.missed_in_a_row = 0;
+    }
+
+    /// `travel_m` driven: returns true once when a pending magnet is missed.
+    pub fn travelled(&mut self, travel_m: f64) -> bool {
+        let travel_m = libm::fabs(travel_m);
+        self.since_detected_m += travel_m;
+        let Some(left) = self.pending_m else { return false };
+        let left = left - travel_m;
+        if left > 0.0 {
+            self.pending_m = Some(left);
+            return false;
+        }
+        self.pending_m = None;
+        self.missed_in_a_row = self.missed_in_a_row.saturating_add(1);
+        true
+    }
+
+    /// Whether the bar is silent.
+    pub fn silent(&self, c: &HealthConfig) -> bool {
+        self.missed_in_a_row >= c.hall_missed_before_silent
+    }
+}
+
+/// The faults in force, as a set, to report each once when it begins and ends.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FaultSet(u16);
+
+impl FaultSet {
+    fn bit(fault: Fault) -> u16 {
+        1 << (fault as u16)
+    }
+
+    /// Whether `fault` is in force.
+    pub fn contains(self, fault: Fault) -> bool {
+        self.0 & Self::bit(fault) != 0
+    }
+
+    /// Sets whether `fault` holds; returns the event of the change, if any.
+    pub fn set(&mut self, fault: Fault, holds: bool) -> Option<crate::events::Event> {
+        use crate::events::Event;
+        match (self.contains(fault), holds) {
+            (false, true) => {
+                self.0 |= Self::bit(fault);
+                Some(Event::FaultDetected { fault, sensor: None })
+            }
+            (true, false) => {
+                self.0 &= !Self::bit(fault);
+                Some(Event::FaultCleared { fault, sensor: None })
+            }
+            _ => None,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;
