@@ -169,6 +169,16 @@ impl Ekf {
         self.covariance = p;
     }
 
+    /// Turns the heading estimate by `delta_rad` and adds `added_var` to its variance (a
+    /// correction from outside the filter: the heading a faulty gyro put in, taken back).
+    /// Non-finite inputs change nothing.
+    pub fn rotate_heading(&mut self, delta_rad: f64, added_var: f64) {
+        if delta_rad.is_finite() && added_var.is_finite() && added_var >= 0.0 {
+            self.state[2] = crate::angle::wrap_angle(self.state[2] + delta_rad);
+            self.covariance[(2, 2)] += added_var;
+        }
+    }
+
     /// The wheel-scale errors (k_c, k_d).
     pub fn wheel_scale(&self) -> (f64, f64) {
         (self.state[K_COMMON], self.state[K_DIFFERENTIAL])

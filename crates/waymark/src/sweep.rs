@@ -244,6 +244,8 @@ pub fn run_seeds(
 pub struct RunRow {
     pub seed: u64,
     pub outcome: &'static str,
+    /// For `stopped`, the reason; else empty.
+    pub stop_reason: Option<waymark_core::events::StopReason>,
     pub arrived: bool,
     pub reached_goal: bool,
     pub collided: bool,
@@ -265,6 +267,24 @@ pub struct RunRow {
     pub nees_position_mean: Option<f64>,
     pub nees_heading_mean: Option<f64>,
     pub nis_mean: Option<f64>,
+    /// `summary.json`'s `faults_detected` in one cell: `kind@t_s`, or `kind[sensor]@t_s` for a
+    /// range sensor, separated by spaces, in order.
+    pub faults_detected: String,
+}
+
+/// `faults_detected` as one `runs.csv` cell (see [`RunRow::faults_detected`]).
+fn faults_cell(faults: &[crate::metrics::FaultDetected]) -> String {
+    let name = |f: &crate::metrics::FaultDetected| {
+        serde_json::to_value(f.kind).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default()
+    };
+    faults
+        .iter()
+        .map(|f| match f.sensor {
+            Some(i) => format!("{}[{i}]@{}", name(f), f.t_s),
+            None => format!("{}@{}", name(f), f.t_s),
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 impl From<&Summary> for RunRow {
@@ -272,6 +292,7 @@ impl From<&Summary> for RunRow {
         Self {
             seed: s.seed,
             outcome: s.outcome.name(),
+            stop_reason: s.stop_reason,
             arrived: s.arrived,
             reached_goal: s.reached_goal,
             collided: s.collided,
@@ -293,6 +314,7 @@ impl From<&Summary> for RunRow {
             nees_position_mean: s.consistency.nees_position_mean,
             nees_heading_mean: s.consistency.nees_heading_mean,
             nis_mean: s.consistency.nis_mean,
+            faults_detected: faults_cell(&s.faults_detected),
         }
     }
 }

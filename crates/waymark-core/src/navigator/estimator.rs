@@ -8,7 +8,8 @@
 //! - Gyro readings are checked (finite, in order) and accumulate the interval's mean rate.
 //! - An encoder reading closes the interval since the previous one: wheel travels from the
 //!   count differences times πD/N, heading change from the gyro's mean rate minus the bias (or
-//!   from the encoders in `encoder` mode, when no gyro sample came, or while standing), and one
+//!   from the encoders in `encoder` mode, when no gyro sample came within the gyro's stale time,
+//!   or while standing; a gyro sample counts in the interval its stamp falls in), and one
 //!   prediction over the stamps' difference. Each wheel's travel σ is k·|Δ| plus the count
 //!   quantisation πD/(N√12).
 //! - Standing: no count moved for [`STILL_INTERVALS_BEFORE_STANDING`] intervals while commanded
@@ -55,10 +56,45 @@ pub struct Counters {
     pub dropped_range: u32,
 }
 
-#[derive(Clone, Copy, Debug, Default)]
+/// Gyro samples waiting for the encoder interval their stamps fall in.
+pub const GYRO_PENDING: usize = 32;
+
+/// The gyro samples since the last encoder interval, by stamp: a sample belongs to the interval
+/// its stamp falls in, whatever order the two sensors' readings arrive in (encoders read late
+/// leave the later gyro samples to the next interval).
+#[derive(Clone, Debug, Default)]
 struct GyroWindow {
-    rate_sum_radps: f64,
-    samples: u32,
+    /// Samples beyond the buffer's room, oldest first, folded together.
+    early_sum_radps: f64,
+    early_samples: u32,
+    pending: heapless::Deque<(Stamp, f64), GYRO_PENDING>,
+    /// The last sample taken into an interval.
+    last_taken: Option<(Stamp, f64)>,
+}
+
+impl GyroWindow {
+    fn push(&mut self, stamp: Stamp, rate: f64) {
+        if let Err(sample) = self.pending.push_back((stamp, rate)) {
+            if let Some((_, oldest)) = self.pending.pop_front() {
+                self.early_sum_radps += oldest;
+                self.early_samples += 1;
+            }
+            let _ = self.pending.push_back(sample);
+        }
+    }
+
+    /// The mean rate and count of the samples stamped at or before `until`, taken out.
+    fn take_until(&mut self, until: Stamp) -> (f64, u32) {
+        let (mut sum, mut n) = (self.early_sum_radps, self.early_samples);
+        (self.early_sum_radps, self.early_samples) = (0.0, 0);
+        while let Some(&(stamp, rate)) = self.pending.front().filter(|(stamp, _)| *stamp <= until) {
+            sum += rate;
+            n += 1;
+            self.last_taken = Some((stamp, rate));
+            self.pending.pop_front();
+        }
+        (if n > 0 { sum / n as f64 } else { 0.0 }, n)
+    }
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -93,7 +129,10 @@ pub struct Estimator<'a> {
     /// The last encoder reading whose counts changed.
     moved_at: Option<Stamp>,
     health: HealthConfig,
+    gyro_stale_after_us: u64,
     gyro_check: GyroCheck,
+    /// The last interval's gyro rate was a spike.
+    gyro_spiking: bool,
     hall_watch: HallWatch,
 }
 
@@ -137,7 +176,9 @@ impl<'a> Estimator<'a> {
             turn_rate_radps: 0.0,
             moved_at: None,
             health: config.health,
+            gyro_stale_after_us: config.gyro_stale_after_us,
             gyro_check: GyroCheck::default(),
+            gyro_spiking: false,
             hall_watch: HallWatch::default(),
         }
     }
@@ -182,6 +223,11 @@ impl<'a> Estimator<'a> {
         self.gyro_check.implausible()
     }
 
+    /// Whether the last interval's gyro rate was a spike (`health`).
+    pub fn gyro_spiking(&self) -> bool {
+        self.gyro_spiking
+    }
+
     /// Whether the Hall bar has missed magnets in a row (`health`).
     pub fn hall_silent(&self) -> bool {
         self.config.mode.uses_hall() && self.hall_watch.silent(&self.health)
@@ -221,8 +267,7 @@ impl<'a> Estimator<'a> {
         } else if self.last_gyro.is_some_and(|last| stamp < last) {
             DropReason::OutOfOrder
         } else {
-            self.gyro.rate_sum_radps += rate;
-            self.gyro.samples += 1;
+            self.gyro.push(stamp, rate);
             self.last_gyro = Some(stamp);
             return;
         };
@@ -235,7 +280,7 @@ impl<'a> Estimator<'a> {
         let sample = EncoderSample { stamp, left_ticks: left, right_ticks: right };
         let Some(last) = self.last_encoders else {
             self.last_encoders = Some(sample);
-            self.gyro = GyroWindow::default();
+            self.gyro.take_until(stamp);
             return;
         };
         if stamp <= last.stamp {
@@ -260,7 +305,7 @@ impl<'a> Estimator<'a> {
         self.last_encoders = Some(sample);
         self.speed_mps = 0.5 * (left_m + right_m) / dt_s;
         self.turn_rate_radps = (right_m - left_m) / (self.wheel_base_m * dt_s);
-        let window = core::mem::take(&mut self.gyro);
+        let (mean_rate, samples) = self.gyro.take_until(stamp);
         let moved = left != last.left_ticks || right != last.right_ticks;
         let still = !moved && self.commanded_still;
         self.still_intervals = if still { self.still_intervals.saturating_add(1) } else { 0 };
@@ -268,7 +313,12 @@ impl<'a> Estimator<'a> {
         if moved {
             self.moved_at = Some(stamp);
         }
-        let gyro_rate = (window.samples > 0).then(|| window.rate_sum_radps / window.samples as f64);
+        // No sample in the interval (a slower or late gyro): the last one holds while fresh.
+        let held = self.gyro.last_taken.filter(|(at, _)| stamp.saturating_sub(*at) <= self.gyro_stale_after_us);
+        let gyro_rate = match samples {
+            0 => held.map(|(_, rate)| rate),
+            _ => Some(mean_rate),
+        };
         let verdict = match gyro_rate {
             Some(rate) if !standing => {
                 let encoders_radps = self.scaled_turn_rate(left_m, right_m, dt_s);
@@ -277,6 +327,12 @@ impl<'a> Estimator<'a> {
             }
             _ => GyroVerdict::Use,
         };
+        self.gyro_spiking = verdict == GyroVerdict::Spike;
+        if let GyroVerdict::FlaggedNow { heading_correction_rad } = verdict {
+            // What the faulty gyro put in over the window is taken back, with its uncertainty.
+            let var = heading_correction_rad * heading_correction_rad;
+            self.ekf.rotate_heading(heading_correction_rad, var);
+        }
         let heading = match gyro_rate {
             Some(mean_rate_radps) if !standing && verdict == GyroVerdict::Use => {
                 HeadingSource::Gyro { mean_rate_radps }
@@ -290,8 +346,8 @@ impl<'a> Estimator<'a> {
             self.watch_magnets(stamp, before, events);
         }
         match gyro_rate {
-            Some(rate) if self.config.zero_velocity_bias && standing && !self.gyro_check.implausible() => {
-                self.calibrate_bias(stamp, rate, window.samples, events)
+            Some(rate) if self.config.zero_velocity_bias && standing && samples > 0 && !self.gyro_check.implausible() => {
+                self.calibrate_bias(stamp, rate, samples, events)
             }
             _ => self.still_samples = 0,
         }

@@ -8,12 +8,17 @@
 //!   4096-count encoder some 90 counts in 0.2 s). The robot stops as for stale encoders.
 //! - **Gyro implausible** ([`GyroCheck`]): d = (ω_gyro − b̂) − ω_enc per encoder interval, with
 //!   ω_enc = (Δr − Δl)/(L·Δt) from the scale-corrected travels. An interval with
-//!   |d| > `gyro_spike_radps` takes its heading from the encoders (a spike); the mean of d over
-//!   blocks of at least `gyro_window_us` beyond `gyro_disagreement_radps` flags the gyro
-//!   (a bias step, a stuck value while turning): heading from the encoders and the robot slowed
-//!   until `gyro_recover_us` of blocks agree within half the threshold. Wheel slip makes ω_enc
-//!   noisy (σ ≈ √2·σ_slip·v·Δt/(L·Δt): 5 °/s per 10 ms interval at slip 0.03 and 1 m/s, 1 °/s
-//!   over a 0.25 s block); the thresholds sit at six and five of those σ.
+//!   |d| > `gyro_spike_radps` takes its heading from the encoders (a spike). The heading the
+//!   gyro and the encoders disagree on over the last `gyro_window_us`, |∫d dt|, beyond
+//!   `gyro_heading_budget_rad` flags the gyro (a bias step, a value stuck while turning): that
+//!   disagreement is taken back from the estimated heading, the heading comes from the encoders
+//!   and the robot is slowed, until the gyro has agreed within half the budget over windows in
+//!   which the robot turned at ≥ `gyro_recover_turn_radps` for `gyro_recover_us` (a stuck gyro
+//!   agrees on every straight; only a turn shows it works again). Wheel slip makes ω_enc noisy:
+//!   one interval's Δθ has σ ≈ √2·σ_slip·v·Δt/L, so over 1 s of 100 Hz intervals the window's
+//!   σ is 0.5° at slip 0.03 and 1 m/s (the worst of the suites) and 0.04° at slip 0.005 and
+//!   0.5 m/s; the 2° budget is four of the worst σ. A bias step of b is flagged after
+//!   2°/b (0.4 s at 5 °/s); a step under 2 °/s is not, and is left to the filter's bias state.
 //! - **Hall bar silent** ([`HallWatch`]): a mapped magnet the estimated bar swept, well inside
 //!   its span (|lateral| ≤ half-span − 3σ_lat − `hall_margin_m`), with no crossing detected
 //!   within 3σ_along + `hall_margin_m` of travel after it, is missed
@@ -38,6 +43,8 @@ pub enum Fault {
     GyroStale,
     /// The gyro disagrees with the encoders.
     GyroImplausible,
+    /// A gyro interval far from the encoders' turn (taken from the encoders instead).
+    GyroSpike,
     /// The Hall bar has missed magnets in a row.
     HallBarSilent,
     /// One mapped magnet was passed with no crossing detected.
@@ -59,12 +66,15 @@ pub struct HealthConfig {
     pub frozen_after_us: u64,
     /// One interval's |d| beyond this is a spike: that interval's heading from the encoders, rad/s.
     pub gyro_spike_radps: f64,
-    /// A block's mean d beyond this flags the gyro, rad/s.
-    pub gyro_disagreement_radps: f64,
-    /// A block spans at least this, µs.
+    /// A disagreement on the heading beyond this over the window flags the gyro, rad.
+    pub gyro_heading_budget_rad: f64,
+    /// The window, µs (kept in [`GYRO_SUB_BLOCKS`] sub-blocks: the test spans the one under way
+    /// and the nine before it, so 0.9 to 1 of this).
     pub gyro_window_us: u64,
-    /// Agreement for this long clears the flag, µs.
+    /// Agreement for this long clears the flag, µs…
     pub gyro_recover_us: u64,
+    /// …counted over blocks turning at least this fast, rad/s.
+    pub gyro_recover_turn_radps: f64,
     /// Margin inside the bar's span, and beyond the crossing, for a magnet to be expected, m.
     pub hall_margin_m: f64,
     /// Misses in a row that make the bar silent.
@@ -79,9 +89,10 @@ impl Default for HealthConfig {
             frozen_speed_mps: 0.05,
             frozen_after_us: 200_000,
             gyro_spike_radps: 30f64.to_radians(),
-            gyro_disagreement_radps: 5f64.to_radians(),
-            gyro_window_us: 250_000,
-            gyro_recover_us: 5_000_000,
+            gyro_heading_budget_rad: 2f64.to_radians(),
+            gyro_window_us: 1_000_000,
+            gyro_recover_us: 2_000_000,
+            gyro_recover_turn_radps: 10f64.to_radians(),
             hall_margin_m: 0.01,
             hall_missed_before_silent: 2,
             give_up_after_us: 10_000_000,
@@ -118,17 +129,26 @@ impl FrozenWatch {
     }
 }
 
+/// Sub-blocks the gyro check's window is kept in.
+pub const GYRO_SUB_BLOCKS: usize = 10;
+
 /// The gyro against the encoders (module docs).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct GyroCheck {
-    block_sum_rad: f64,
-    block_us: u64,
+    /// ∫d dt and the encoders' turn over each finished sub-block, rad.
+    sub_discrepancy_rad: [f64; GYRO_SUB_BLOCKS],
+    sub_turn_rad: [f64; GYRO_SUB_BLOCKS],
+    next: usize,
+    /// The sub-block under way.
+    open_discrepancy_rad: f64,
+    open_turn_rad: f64,
+    open_us: u64,
     agreeing_us: u64,
     implausible: bool,
 }
 
 /// What one interval's gyro rate is good for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum GyroVerdict {
     /// Use it.
     Use,
@@ -136,6 +156,12 @@ pub enum GyroVerdict {
     Spike,
     /// The gyro is flagged: heading from the encoders.
     Flagged,
+    /// The gyro was flagged just now: heading from the encoders, and the heading the gyro put
+    /// in over the window taken back by this much, rad.
+    FlaggedNow {
+        /// The correction to the estimated heading, rad.
+        heading_correction_rad: f64,
+    },
 }
 
 impl GyroCheck {
@@ -143,30 +169,64 @@ impl GyroCheck {
     /// encoders' turn rate, rad/s.
     pub fn interval(&mut self, c: &HealthConfig, gyro_radps: f64, encoders_radps: f64, dt_us: u64) -> GyroVerdict {
         let d = gyro_radps - encoders_radps;
-        self.block_sum_rad += d * crate::seconds_between(0, dt_us);
-        self.block_us = self.block_us.saturating_add(dt_us);
-        if self.block_us >= c.gyro_window_us {
-            let mean = libm::fabs(self.block_sum_rad / crate::seconds_between(0, self.block_us));
-            if mean > c.gyro_disagreement_radps {
-                self.implausible = true;
-                self.agreeing_us = 0;
-            } else if mean <= 0.5 * c.gyro_disagreement_radps {
-                self.agreeing_us = self.agreeing_us.saturating_add(self.block_us);
-                if self.agreeing_us >= c.gyro_recover_us {
-                    self.implausible = false;
-                }
-            } else {
-                self.agreeing_us = 0;
+        let dt_s = crate::seconds_between(0, dt_us);
+        let spike = libm::fabs(d) > c.gyro_spike_radps;
+        if !spike || self.implausible {
+            self.open_discrepancy_rad += d * dt_s;
+        }
+        self.open_turn_rad += encoders_radps * dt_s;
+        self.open_us = self.open_us.saturating_add(dt_us);
+        let sub_us = c.gyro_window_us / GYRO_SUB_BLOCKS as u64;
+        // The window: the sub-block under way and the nine before it (0.9 to 1 window long).
+        let oldest = self.sub_discrepancy_rad[self.next];
+        let window = self.sub_discrepancy_rad.iter().sum::<f64>() - oldest + self.open_discrepancy_rad;
+        if !self.implausible && libm::fabs(window) > c.gyro_heading_budget_rad {
+            self.implausible = true;
+            self.agreeing_us = 0;
+            self.clear_window();
+            return GyroVerdict::FlaggedNow { heading_correction_rad: -window };
+        }
+        if self.open_us >= sub_us {
+            self.close_sub_block(c);
+        }
+        match (self.implausible, spike) {
+            (true, _) => GyroVerdict::Flagged,
+            (false, true) => GyroVerdict::Spike,
+            (false, false) => GyroVerdict::Use,
+        }
+    }
+
+    /// Ends the sub-block under way; a flagged gyro that has agreed while turning for
+    /// `gyro_recover_us` is trusted again.
+    fn close_sub_block(&mut self, c: &HealthConfig) {
+        let k = self.next;
+        self.sub_discrepancy_rad[k] = self.open_discrepancy_rad;
+        self.sub_turn_rad[k] = self.open_turn_rad;
+        self.next = (k + 1) % GYRO_SUB_BLOCKS;
+        let sub_us = self.open_us;
+        (self.open_discrepancy_rad, self.open_turn_rad, self.open_us) = (0.0, 0.0, 0);
+        if !self.implausible {
+            return;
+        }
+        let window_s = crate::seconds_between(0, c.gyro_window_us.max(1));
+        let turn = libm::fabs(self.sub_turn_rad.iter().sum::<f64>());
+        let discrepancy = libm::fabs(self.sub_discrepancy_rad.iter().sum::<f64>());
+        if discrepancy > 0.5 * c.gyro_heading_budget_rad {
+            self.agreeing_us = 0;
+        } else if turn >= c.gyro_recover_turn_radps * window_s {
+            // A straight says nothing of a flagged gyro (a stuck one agrees there): only turns count.
+            self.agreeing_us = self.agreeing_us.saturating_add(sub_us);
+            if self.agreeing_us >= c.gyro_recover_us {
+                self.implausible = false;
+                self.clear_window();
             }
-            (self.block_sum_rad, self.block_us) = (0.0, 0);
         }
-        if self.implausible {
-            GyroVerdict::Flagged
-        } else if libm::fabs(d) > c.gyro_spike_radps {
-            GyroVerdict::Spike
-        } else {
-            GyroVerdict::Use
-        }
+    }
+
+    fn clear_window(&mut self) {
+        self.sub_discrepancy_rad = [0.0; GYRO_SUB_BLOCKS];
+        self.sub_turn_rad = [0.0; GYRO_SUB_BLOCKS];
+        (self.open_discrepancy_rad, self.open_turn_rad, self.open_us) = (0.0, 0.0, 0);
     }
 
     /// Whether the gyro is flagged.

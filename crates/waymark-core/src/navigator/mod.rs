@@ -372,6 +372,7 @@ impl<'a> Navigator<'a> {
             (Fault::EstimateInvalid, invalid),
             (Fault::GyroStale, gyro_stale),
             (Fault::GyroImplausible, gyro_implausible),
+            (Fault::GyroSpike, uses_gyro && self.estimator.gyro_spiking()),
             (Fault::HallBarSilent, hall_silent),
         ] {
             if let Some(event) = self.faults.set(fault, holds) {

@@ -200,11 +200,12 @@ fn silent_range_sensors_stop_the_robot_and_the_step_reports_that_mode() {
     let mut nav = Navigator::new(config, &route, profile, &[]);
     let mut log = Log::default();
     let mut last = None;
-    // Encoders fresh every 10 ms, no range reading ever: after stale_after (0.5 s) all 12 are
-    // faulty, more than max_faulty_sensors (4).
+    // Encoders fresh every 10 ms and counting (the wheels turn as commanded), no range reading
+    // ever: after stale_after (0.5 s) all 12 are faulty, more than max_faulty_sensors (4).
     for k in 0..80u64 {
         let stamp = k * 10_000;
-        nav.handle(Reading::Encoders { stamp, left_ticks: 0, right_ticks: 0 }, &mut log);
+        let ticks = k as i64;
+        nav.handle(Reading::Encoders { stamp, left_ticks: ticks, right_ticks: ticks }, &mut log);
         last = Some(nav.control(stamp, &mut log));
         if k == 40 {
             assert_eq!(nav.mode(), Mode::Tracking, "fresh for 0.4 s");

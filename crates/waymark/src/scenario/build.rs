@@ -158,8 +158,8 @@ fn navigator_config(s: &Scenario, mode: EstimatorMode) -> NavigatorConfig {
             stop_tolerance_m: c.stop_tolerance_m,
             settle_speed_mps: c.settle_speed_mps,
         },
-        // Never below the encoders' own period: a reading cannot be fresher than that.
-        encoder_stale_after_us: micros(e.encoder_stale_after_s.max(1.0 / s.sensors.encoders.rate_hz)),
+        // Never below the encoders' own period (`safety.rs` refuses that).
+        encoder_stale_after_us: micros(e.encoder_stale_after_s),
         gyro_stale_after_us: micros(e.gyro_stale_after_s),
         degraded_speed_ratio: e.degraded_speed_ratio,
         avoidance: avoidance_config(s),
@@ -173,9 +173,10 @@ fn health_config(h: &super::HealthSpec) -> HealthConfig {
         frozen_speed_mps: h.frozen_speed_mps,
         frozen_after_us: micros(h.frozen_after_s),
         gyro_spike_radps: deg_to_rad(h.gyro_spike_dps),
-        gyro_disagreement_radps: deg_to_rad(h.gyro_disagreement_dps),
+        gyro_heading_budget_rad: deg_to_rad(h.gyro_heading_budget_deg),
         gyro_window_us: micros(h.gyro_window_s),
         gyro_recover_us: micros(h.gyro_recover_s),
+        gyro_recover_turn_radps: deg_to_rad(h.gyro_recover_turn_dps),
         hall_margin_m: h.hall_margin_m,
         hall_missed_before_silent: h.hall_missed_before_silent,
         give_up_after_us: micros(h.give_up_after_s),

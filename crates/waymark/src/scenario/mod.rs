@@ -6,6 +6,7 @@
 pub mod bounds;
 mod build;
 pub mod faults;
+pub mod safety;
 pub mod keys;
 mod load;
 mod locate;
@@ -51,9 +52,10 @@ pub struct HealthSpec {
     pub frozen_speed_mps: f64,
     pub frozen_after_s: f64,
     pub gyro_spike_dps: f64,
-    pub gyro_disagreement_dps: f64,
+    pub gyro_heading_budget_deg: f64,
     pub gyro_window_s: f64,
     pub gyro_recover_s: f64,
+    pub gyro_recover_turn_dps: f64,
     pub hall_margin_m: f64,
     pub hall_missed_before_silent: u32,
     pub give_up_after_s: f64,

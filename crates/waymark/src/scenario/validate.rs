@@ -59,6 +59,7 @@ pub fn validate(s: &Scenario) -> Check {
     positive("controller.settle_speed_mps", c.settle_speed_mps)?;
     avoidance(s)?;
     health(s)?;
+    super::safety::check(s)?;
     let names: Vec<String> = s.map.magnets.iter().map(|m| m.name.clone()).collect();
     super::faults::validate(&s.faults, &names, s.sensors.ultrasonic.angles_deg.len() as u32)?;
     obstacles(s)
@@ -278,9 +279,10 @@ fn health(s: &Scenario) -> Check {
         ("frozen_speed_mps", h.frozen_speed_mps),
         ("frozen_after_s", h.frozen_after_s),
         ("gyro_spike_dps", h.gyro_spike_dps),
-        ("gyro_disagreement_dps", h.gyro_disagreement_dps),
+        ("gyro_heading_budget_deg", h.gyro_heading_budget_deg),
         ("gyro_window_s", h.gyro_window_s),
         ("gyro_recover_s", h.gyro_recover_s),
+        ("gyro_recover_turn_dps", h.gyro_recover_turn_dps),
         ("hall_margin_m", h.hall_margin_m),
         ("give_up_after_s", h.give_up_after_s),
         ("range_stuck_axis_m", h.range_stuck_axis_m),
