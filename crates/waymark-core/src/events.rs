@@ -37,6 +37,9 @@ pub enum DropReason {
     /// A range sensor found stuck (one value while the robot moved): its readings are not used
     /// until the value changes.
     Stuck,
+    /// A range sensor found erratic (most of its recent readings jumped): its readings are not
+    /// used until it calms.
+    Erratic,
 }
 
 /// Why a magnet crossing was not used.

@@ -4,7 +4,7 @@
 //! the name. The default robot is the paper's (wheel base 0.47 m, wheels 0.15 m, 4096 counts a
 //! turn, 1 m/s, 120 °/s, a 16-sensor bar at 10 mm).
 
-pub use super::avoidance::{AvoidanceConfig, RangeSensors, StuckRule, MAX_RANGE_SENSORS};
+pub use super::avoidance::{AvoidanceConfig, ErraticRule, RangeSensors, StuckRule, MAX_RANGE_SENSORS};
 pub use super::controller::ControllerConfig;
 pub use super::health::HealthConfig;
 use crate::hall::BarGeometry;

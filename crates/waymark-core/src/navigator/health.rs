@@ -53,6 +53,8 @@ pub enum Fault {
     RangeSensorStale,
     /// A range sensor reading one value while the robot moved.
     RangeSensorStuck,
+    /// A range sensor whose readings keep jumping.
+    RangeSensorErratic,
     /// The estimate became non-finite.
     EstimateInvalid,
 }

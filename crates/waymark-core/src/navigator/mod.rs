@@ -103,7 +103,7 @@ pub mod supervisor;
 
 pub use config::{
     AvoidanceConfig, ControllerConfig, EstimatorConfig, EstimatorMode, HealthConfig, NavigatorConfig,
-    RangeSensors, StuckRule, MAX_RANGE_SENSORS,
+    ErraticRule, RangeSensors, StuckRule, MAX_RANGE_SENSORS,
 };
 pub use estimator::Counters;
 pub use supervisor::{Manoeuvre, Mode, Slowdowns};

@@ -7,7 +7,7 @@ use waymark_core::angle::deg_to_rad;
 use waymark_core::geometry::{Point, Pose};
 use waymark_core::hall::BarGeometry;
 use waymark_core::kinematics::DiffDrive;
-use waymark_core::navigator::{AvoidanceConfig, HealthConfig, RangeSensors, StuckRule, MAX_RANGE_SENSORS};
+use waymark_core::navigator::{AvoidanceConfig, ErraticRule, HealthConfig, RangeSensors, StuckRule, MAX_RANGE_SENSORS};
 use waymark_core::navigator::{ControllerConfig, EstimatorConfig, EstimatorMode, NavigatorConfig};
 use waymark_core::profile::{ProfileError, ProfileSpec, SpeedProfile};
 use waymark_core::route::{Route, RouteError, SegmentSpec};
@@ -236,6 +236,7 @@ fn avoidance_config(s: &Scenario) -> AvoidanceConfig {
             axis_m: s.health.range_stuck_axis_m,
             turn_rad: deg_to_rad(s.health.range_stuck_turn_deg),
         },
+        erratic: ErraticRule { jump_m: s.health.range_jump_m, of_32: s.health.range_erratic_of_32 },
         max_detour_rad: deg_to_rad(a.max_detour_deg),
         progress_behind_m: a.progress_behind_m,
         progress_ahead_m: a.progress_ahead_m,

@@ -180,6 +180,8 @@ impl Default for HealthSpec {
             range_stuck_readings: stuck.readings,
             range_stuck_axis_m: stuck.axis_m,
             range_stuck_turn_deg: degrees(stuck.turn_rad),
+            range_jump_m: c.avoidance.erratic.jump_m,
+            range_erratic_of_32: c.avoidance.erratic.of_32,
         }
     }
 }

@@ -62,6 +62,8 @@ pub struct HealthSpec {
     pub range_stuck_readings: u32,
     pub range_stuck_axis_m: f64,
     pub range_stuck_turn_deg: f64,
+    pub range_jump_m: f64,
+    pub range_erratic_of_32: u32,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]

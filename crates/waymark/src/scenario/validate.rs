@@ -287,11 +287,15 @@ fn health(s: &Scenario) -> Check {
         ("give_up_after_s", h.give_up_after_s),
         ("range_stuck_axis_m", h.range_stuck_axis_m),
         ("range_stuck_turn_deg", h.range_stuck_turn_deg),
+        ("range_jump_m", h.range_jump_m),
     ] {
         positive(&format!("health.{key}"), v)?;
     }
     if h.hall_missed_before_silent == 0 {
         return fail("health.hall_missed_before_silent", "a count ≥ 1");
+    }
+    if !(2..=32).contains(&h.range_erratic_of_32) {
+        return fail("health.range_erratic_of_32", "a count of jumps in 2..=32 (of the last 32 readings)");
     }
     if h.range_stuck_readings < 2 {
         return fail("health.range_stuck_readings", "a count ≥ 2 (one reading repeats nothing)");

@@ -61,6 +61,26 @@ impl Default for StuckRule {
     }
 }
 
+/// When a range sensor counts as erratic: of its last 32 readings, at least `of_32` jumped from
+/// the one before by more than `jump_m` plus what the sensor itself moved (±Inf read as the
+/// range's ends). An obstacle's edge entering or leaving a cone makes a jump now and then;
+/// phantom echoes make most readings jump (uniform over 0.3-4 m, two readings differ by more
+/// than 0.3 m 84 % of the time).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ErraticRule {
+    /// A jump between consecutive readings beyond the sensor's own motion, m.
+    pub jump_m: f64,
+    /// Jumps among the last 32 readings that make the sensor erratic (it is trusted again
+    /// below half of these).
+    pub of_32: u32,
+}
+
+impl Default for ErraticRule {
+    fn default() -> Self {
+        Self { jump_m: 0.3, of_32: 25 }
+    }
+}
+
 /// Avoidance parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AvoidanceConfig {
@@ -88,6 +108,8 @@ pub struct AvoidanceConfig {
     pub max_faulty_sensors: usize,
     /// When a sensor counts as stuck (its readings are then dropped, and it goes stale).
     pub stuck: StuckRule,
+    /// When a sensor counts as erratic (the same).
+    pub erratic: ErraticRule,
     /// No free direction within this of the target's is no way through (a dead end), rad.
     pub max_detour_rad: f64,
     /// The progress search looks this far behind the last progress, m.
@@ -128,6 +150,7 @@ impl Default for AvoidanceConfig {
             stale_after_us: 500_000,
             max_faulty_sensors: 4,
             stuck: StuckRule::default(),
+            erratic: ErraticRule::default(),
             max_detour_rad: 110f64.to_radians(),
             progress_behind_m: 0.5,
             progress_ahead_m: 1.0,

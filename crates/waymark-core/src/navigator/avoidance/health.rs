@@ -10,6 +10,11 @@
 //! - A sensor with no good reading for `stale_after_us` (silent, or NaN all that time) is faulty.
 //! - A sensor reading one finite value while it moves ([`StuckRule`]) is stuck: its readings
 //!   are dropped (`stuck`) until the value changes, so it goes stale and counts as faulty.
+//! - A sensor whose readings keep jumping ([`ErraticRule`]: phantom echoes, a loose transducer)
+//!   is erratic: its readings are dropped (`erratic`) until it calms, so it goes stale too.
+//!   Phantoms then cannot hide an obstacle: a sensor that mostly reads phantoms is not trusted,
+//!   and a few phantoms among true echoes leave the near echoes remembered for the protective
+//!   stop in place.
 //! - The latest echo: a finite range's point on the acoustic axis; −Inf's point at `min_range_m`
 //!   on the axis, marked too close (the obstacle is nearer still); +Inf clears it.
 //! - Recent near echoes: the last `RECENT_ECHOES` finite echoes within `NEAR_ECHO_M` of their
@@ -17,7 +22,7 @@
 //!   passes closely was last seen as such an echo; the protective stop remembers it. A sensor's
 //!   echo within `SAME_ECHO_M` of its last remembered one renews that one.
 
-use super::config::{RangeSensors, StuckRule, MAX_RANGE_SENSORS};
+use super::config::{ErraticRule, RangeSensors, StuckRule, MAX_RANGE_SENSORS};
 use crate::events::DropReason;
 use crate::geometry::{Point, Pose};
 use crate::vfh::grid::Range;
@@ -87,6 +92,34 @@ impl StuckWatch {
     }
 }
 
+/// One sensor's last 32 readings: which jumped.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct ErraticWatch {
+    last: Option<(f64, Pose)>,
+    jumps: u32,
+    erratic: bool,
+}
+
+impl ErraticWatch {
+    /// One reading (NaN excluded) from `pose`: whether the sensor is erratic.
+    fn reading(&mut self, rule: &ErraticRule, sensors: &RangeSensors, range_m: f64, pose: Pose) -> bool {
+        let range = range_m.clamp(sensors.min_range_m, sensors.max_range_m);
+        let jumped = self.last.is_some_and(|(last, at)| {
+            let moved = at.position().distance_to(pose.position());
+            libm::fabs(range - last) > rule.jump_m + moved
+        });
+        self.jumps = (self.jumps << 1) | u32::from(jumped);
+        self.last = Some((range, pose));
+        let count = self.jumps.count_ones();
+        if count >= rule.of_32 {
+            self.erratic = true;
+        } else if 2 * count < rule.of_32 {
+            self.erratic = false;
+        }
+        self.erratic
+    }
+}
+
 /// The range sensors' last good readings and echoes.
 #[derive(Clone, Debug)]
 pub struct RangeHealth {
@@ -97,6 +130,7 @@ pub struct RangeHealth {
     /// Where each sensor's last remembered echo is in `recent`.
     last_recent: [Option<usize>; MAX_RANGE_SENSORS],
     stuck: [StuckWatch; MAX_RANGE_SENSORS],
+    erratic: [ErraticWatch; MAX_RANGE_SENSORS],
     /// Readings dropped so far.
     pub dropped: u32,
 }
@@ -110,6 +144,7 @@ impl Default for RangeHealth {
             next_recent: 0,
             last_recent: [None; MAX_RANGE_SENSORS],
             stuck: [StuckWatch::default(); MAX_RANGE_SENSORS],
+            erratic: [ErraticWatch::default(); MAX_RANGE_SENSORS],
             dropped: 0,
         }
     }
@@ -120,7 +155,7 @@ impl RangeHealth {
     pub fn accept(
         &mut self,
         sensors: &RangeSensors,
-        rule: &StuckRule,
+        (stuck, erratic): (&StuckRule, &ErraticRule),
         sensor_pose: Pose,
         stamp: Stamp,
         sensor: u8,
@@ -139,9 +174,11 @@ impl RangeHealth {
             self.dropped += 1;
             return Err(DropReason::OutOfOrder);
         }
-        if self.stuck[i].reading(rule, range_m, sensor_pose) {
+        let is_stuck = self.stuck[i].reading(stuck, range_m, sensor_pose);
+        let is_erratic = self.erratic[i].reading(erratic, sensors, range_m, sensor_pose);
+        if is_stuck || is_erratic {
             self.dropped += 1;
-            return Err(DropReason::Stuck);
+            return Err(if is_stuck { DropReason::Stuck } else { DropReason::Erratic });
         }
         self.last_good[i] = Some(stamp);
         self.echoes[i] = match range {
@@ -185,6 +222,11 @@ impl RangeHealth {
     /// Sensor `i` is stuck (its last reading repeated while it moved).
     pub fn is_stuck(&self, i: usize) -> bool {
         self.stuck.get(i).is_some_and(|w| w.stuck)
+    }
+
+    /// Sensor `i` is erratic (its readings keep jumping).
+    pub fn is_erratic(&self, i: usize) -> bool {
+        self.erratic.get(i).is_some_and(|w| w.erratic)
     }
 
     /// The latest echoes no older than `max_age_us` at `now`.
@@ -246,11 +288,11 @@ mod tests {
     fn bad_readings_are_dropped_with_their_reason_and_good_ones_kept_as_echoes() {
         let mut h = RangeHealth::default();
         let pose = Pose::new(1.0, 0.0, 0.0);
-        assert_eq!(h.accept(&sensors(), &StuckRule::default(), pose, 10, 12, 1.0), Err(DropReason::UnknownSensor));
-        assert_eq!(h.accept(&sensors(), &StuckRule::default(), pose, 10, 200, 1.0), Err(DropReason::UnknownSensor));
-        assert_eq!(h.accept(&sensors(), &StuckRule::default(), pose, 10, 3, f64::NAN), Err(DropReason::NonFinite));
-        assert_eq!(h.accept(&sensors(), &StuckRule::default(), pose, 20, 3, 1.5), Ok(Range::Echo(1.5)));
-        assert_eq!(h.accept(&sensors(), &StuckRule::default(), pose, 15, 3, 1.5), Err(DropReason::OutOfOrder));
+        assert_eq!(h.accept(&sensors(), (&StuckRule::default(), &ErraticRule::default()), pose, 10, 12, 1.0), Err(DropReason::UnknownSensor));
+        assert_eq!(h.accept(&sensors(), (&StuckRule::default(), &ErraticRule::default()), pose, 10, 200, 1.0), Err(DropReason::UnknownSensor));
+        assert_eq!(h.accept(&sensors(), (&StuckRule::default(), &ErraticRule::default()), pose, 10, 3, f64::NAN), Err(DropReason::NonFinite));
+        assert_eq!(h.accept(&sensors(), (&StuckRule::default(), &ErraticRule::default()), pose, 20, 3, 1.5), Ok(Range::Echo(1.5)));
+        assert_eq!(h.accept(&sensors(), (&StuckRule::default(), &ErraticRule::default()), pose, 15, 3, 1.5), Err(DropReason::OutOfOrder));
         assert_eq!(h.dropped, 4);
         let echoes: Vec<Echo> = h.fresh_echoes(20, 0).collect();
         assert_eq!(echoes.len(), 1);
@@ -260,13 +302,13 @@ mod tests {
         assert!(echoes[0].arc[2].distance_to(edge) < 1e-12 && echoes[0].arc[1] == echoes[0].at);
         // Within 0.8 m it is remembered too; 1.5 m is not near.
         assert_eq!(h.recent_echoes(20, 0).count(), 0);
-        h.accept(&sensors(), &StuckRule::default(), pose, 21, 4, 0.5).unwrap();
+        h.accept(&sensors(), (&StuckRule::default(), &ErraticRule::default()), pose, 21, 4, 0.5).unwrap();
         assert_eq!(h.recent_echoes(21, 0).count(), 1);
         // −Inf: the point at the minimum range, too close; +Inf clears the echo.
-        assert_eq!(h.accept(&sensors(), &StuckRule::default(), pose, 30, 3, f64::NEG_INFINITY), Ok(Range::TooClose));
+        assert_eq!(h.accept(&sensors(), (&StuckRule::default(), &ErraticRule::default()), pose, 30, 3, f64::NEG_INFINITY), Ok(Range::TooClose));
         let e = h.fresh_echoes(30, 0).next().unwrap();
         assert!(e.too_close && (e.at.x_m - 1.3).abs() < 1e-12);
-        assert_eq!(h.accept(&sensors(), &StuckRule::default(), pose, 40, 3, f64::INFINITY), Ok(Range::NoEcho));
+        assert_eq!(h.accept(&sensors(), (&StuckRule::default(), &ErraticRule::default()), pose, 40, 3, f64::INFINITY), Ok(Range::NoEcho));
         assert_eq!(h.fresh_echoes(40, 1_000_000).filter(|e| e.stamp != 21).count(), 0);
     }
 
@@ -297,13 +339,13 @@ mod tests {
         let mut h = RangeHealth::default();
         let pose = Pose::new(0.0, 0.0, 0.0);
         for i in 0..12 {
-            h.accept(&sensors(), &StuckRule::default(), pose, 100_000, i, 2.0).unwrap();
+            h.accept(&sensors(), (&StuckRule::default(), &ErraticRule::default()), pose, 100_000, i, 2.0).unwrap();
         }
         // Sensor 5 only NaN from then on.
         for t in [200_000, 400_000, 600_000] {
             for i in 0..12 {
                 let r = if i == 5 { f64::NAN } else { 2.0 };
-                let _ = h.accept(&sensors(), &StuckRule::default(), pose, t, i, r);
+                let _ = h.accept(&sensors(), (&StuckRule::default(), &ErraticRule::default()), pose, t, i, r);
             }
         }
         assert_eq!(h.faulty(&sensors(), 500_000, 600_000, 0), 0, "0.5 s exactly is not past");

@@ -43,7 +43,7 @@ pub mod planner;
 pub mod protective;
 pub mod recovery;
 
-pub use config::{AvoidanceConfig, RangeSensors, StuckRule, MAX_RANGE_SENSORS};
+pub use config::{AvoidanceConfig, ErraticRule, RangeSensors, StuckRule, MAX_RANGE_SENSORS};
 
 use super::supervisor::{Cause, Manoeuvre, Mode, Supervisor};
 use crate::angle::wrap_angle;
@@ -205,13 +205,19 @@ impl Avoider {
         events: &mut impl EventSink,
     ) {
         let pose = Self::sensor_pose(config, robot, sensor as usize);
-        let was_stuck = self.health.is_stuck(sensor as usize);
-        let accepted = self.health.accept(&config.sensors, &config.stuck, pose, stamp, sensor, range_m);
-        let fault = crate::navigator::health::Fault::RangeSensorStuck;
-        match (was_stuck, self.health.is_stuck(sensor as usize)) {
-            (false, true) => events.emit(stamp, Event::FaultDetected { fault, sensor: Some(sensor) }),
-            (true, false) => events.emit(stamp, Event::FaultCleared { fault, sensor: Some(sensor) }),
-            _ => {}
+        let i = sensor as usize;
+        let was = (self.health.is_stuck(i), self.health.is_erratic(i));
+        let rules = (&config.stuck, &config.erratic);
+        let accepted = self.health.accept(&config.sensors, rules, pose, stamp, sensor, range_m);
+        let now = (self.health.is_stuck(i), self.health.is_erratic(i));
+        use crate::navigator::health::Fault;
+        for (fault, was, now) in [(Fault::RangeSensorStuck, was.0, now.0), (Fault::RangeSensorErratic, was.1, now.1)] {
+            let sensor = Some(sensor);
+            match (was, now) {
+                (false, true) => events.emit(stamp, Event::FaultDetected { fault, sensor }),
+                (true, false) => events.emit(stamp, Event::FaultCleared { fault, sensor }),
+                _ => {}
+            }
         }
         match accepted {
             Ok(range) => {
