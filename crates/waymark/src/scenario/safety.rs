@@ -26,6 +26,14 @@ pub const MAX_MISSED_BEFORE_SILENT: u32 = 10;
 pub const MAX_STUCK_READINGS: u32 = 50;
 /// Longest a lasting sensor fault holds the robot before the run ends, s.
 pub const MAX_GIVE_UP_S: f64 = 3600.0;
+/// Highest wheel command under which frozen encoders may go unnoticed, m/s.
+pub const MAX_FROZEN_SPEED_MPS: f64 = 0.2;
+/// Longest window of the gyro check, s.
+pub const MAX_GYRO_WINDOW_S: f64 = 10.0;
+/// Largest jump and axis motion of the range sensors' checks, m, and turn, degrees.
+pub const MAX_RANGE_CHECK_M: f64 = 1.0;
+/// See [`MAX_RANGE_CHECK_M`].
+pub const MAX_RANGE_CHECK_TURN_DEG: f64 = 90.0;
 
 fn refuse(key: &str, expected: String) -> Check {
     Err((key.into(), expected))
@@ -93,11 +101,24 @@ pub fn check(s: &Scenario) -> Check {
         ("health.give_up_after_s", h.give_up_after_s, MAX_GIVE_UP_S, "a run must end"),
         ("health.hall_missed_before_silent", f64::from(h.hall_missed_before_silent), f64::from(MAX_MISSED_BEFORE_SILENT), "a dead bar must be noticed"),
         ("health.range_stuck_readings", f64::from(h.range_stuck_readings), f64::from(MAX_STUCK_READINGS), "a stuck sensor must be noticed"),
+        ("health.frozen_speed_mps", h.frozen_speed_mps, MAX_FROZEN_SPEED_MPS, "frozen encoders must be noticed at a crawl"),
+        ("health.gyro_window_s", h.gyro_window_s, MAX_GYRO_WINDOW_S, "a disagreement must be found in time"),
+        ("health.range_jump_m", h.range_jump_m, MAX_RANGE_CHECK_M, "an erratic sensor must be noticed"),
+        ("health.range_stuck_axis_m", h.range_stuck_axis_m, MAX_RANGE_CHECK_M, "a stuck sensor must be noticed"),
+        ("health.range_stuck_turn_deg", h.range_stuck_turn_deg, MAX_RANGE_CHECK_TURN_DEG, "a stuck sensor must be noticed"),
     ];
     for (key, v, max, why) in limits {
         if v > max {
             return refuse(key, format!("at most {max} ({why}), found {v}"));
         }
+    }
+    let bar = &s.sensors.hall_bar;
+    let half_span = 0.5 * (f64::from(bar.count) - 1.0) * bar.pitch_m;
+    if h.hall_margin_m >= half_span {
+        return refuse(
+            "health.hall_margin_m",
+            format!("less than half the bar's span, {half_span} m (no magnet would be expected), found {}", h.hall_margin_m),
+        );
     }
     Ok(())
 }
