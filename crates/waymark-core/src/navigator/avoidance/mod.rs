@@ -124,6 +124,9 @@ pub(super) struct Situation {
     pub speed_ratio: f64,
 }
 
+/// The least speed ratio the retry time is stretched for (a ratio is in (0, 1]).
+const MIN_SPEED_RATIO: f64 = 0.05;
+
 pub(super) struct Avoider {
     pub vfh: Vfh,
     health: RangeHealth,
@@ -406,7 +409,9 @@ impl Avoider {
             self.last_plan = None;
             supervisor.apply(now, Cause::PathBlocked, events);
         }
-        if self.recovery.exhausted(now, projection.s_m, config.blocked_retry_us) {
+        // The retry time is counted at full speed: slowed to a ratio r, the robot has 1/r of it.
+        let retry_us = (config.blocked_retry_us as f64 / at.speed_ratio.max(MIN_SPEED_RATIO)) as u64;
+        if self.recovery.exhausted(now, projection.s_m, retry_us) {
             supervisor.apply(now, Cause::GiveUp(StopReason::Blocked), events);
             return Decision::Stop;
         }
