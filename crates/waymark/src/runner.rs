@@ -225,18 +225,20 @@ pub fn run_into(
             deliveries.offer(now, channel, reading, how);
         };
         if let Some(g) = gyro.sample(now, robot.twist().1) {
-            let yaw_rate_radps = faults.gyro(now, g.yaw_rate_radps);
+            let yaw_rate_radps = if faults.is_empty() { g.yaw_rate_radps } else { faults.gyro(now, g.yaw_rate_radps) };
             last_yaw_rate = yaw_rate_radps;
             offer(Channel::Gyro, Reading::Gyro { stamp: g.stamp_us, yaw_rate_radps }, &mut faults);
         }
         if let Some(e) = encoders.sample(now, robot.wheel_angles_rad()) {
-            if let Some((left_ticks, right_ticks)) = faults.encoders(now, (e.left_ticks, e.right_ticks)) {
+            let counts = (e.left_ticks, e.right_ticks);
+            let counts = if faults.is_empty() { Some(counts) } else { faults.encoders(now, counts) };
+            if let Some((left_ticks, right_ticks)) = counts {
                 let reading = Reading::Encoders { stamp: e.stamp_us, left_ticks, right_ticks };
                 offer(Channel::Encoders, reading, &mut faults);
             }
         }
         if let Some(h) = hall.sample(now, truth) {
-            let pattern = faults.hall(now, h.pattern);
+            let pattern = if faults.is_empty() { h.pattern } else { faults.hall(now, h.pattern) };
             offer(Channel::HallBar, Reading::HallBar { stamp: h.stamp_us, pattern }, &mut faults);
         }
         if use_sonars {

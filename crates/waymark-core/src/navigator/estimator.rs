@@ -56,6 +56,54 @@ pub struct Counters {
     pub dropped_range: u32,
 }
 
+/// A pose's heading as sine and cosine, to put points in its bar's frame.
+#[derive(Clone, Copy, Debug)]
+struct BarFrame {
+    at: Pose,
+    sin: f64,
+    cos: f64,
+}
+
+impl BarFrame {
+    fn of(at: Pose) -> Self {
+        let (sin, cos) = libm::sincos(at.heading_rad);
+        Self { at, sin, cos }
+    }
+
+    /// `p` in the frame of the bar `forward_m` ahead of the axle: (along, lateral), m.
+    fn to_bar(self, p: Point, forward_m: f64) -> (f64, f64) {
+        let (dx, dy) = (p.x_m - self.at.x_m, p.y_m - self.at.y_m);
+        (self.cos * dx + self.sin * dy - forward_m, -self.sin * dx + self.cos * dy)
+    }
+}
+
+/// What the Hall bar watch needs of one encoder interval, computed once it has a magnet near.
+#[derive(Clone, Copy, Debug)]
+struct WatchFrames {
+    before: BarFrame,
+    after: BarFrame,
+    /// A magnet this near the bar's centre line is expected to be seen, m.
+    reach_m: f64,
+    /// The travel within which it must be seen, m.
+    allow_m: f64,
+}
+
+impl WatchFrames {
+    fn of(ekf: &Ekf, before: Pose, after: Pose, half_span_m: f64, margin_m: f64) -> Self {
+        let after_frame = BarFrame::of(after);
+        let (sin, cos) = (after_frame.sin, after_frame.cos);
+        let p = ekf.covariance();
+        let along_var = cos * cos * p[(0, 0)] + 2.0 * sin * cos * p[(0, 1)] + sin * sin * p[(1, 1)];
+        let lateral_var = sin * sin * p[(0, 0)] - 2.0 * sin * cos * p[(0, 1)] + cos * cos * p[(1, 1)];
+        Self {
+            before: BarFrame::of(before),
+            after: after_frame,
+            reach_m: half_span_m - 3.0 * libm::sqrt(lateral_var.max(0.0)) - margin_m,
+            allow_m: 3.0 * libm::sqrt(along_var.max(0.0)) + margin_m,
+        }
+    }
+}
+
 /// Gyro samples waiting for the encoder interval their stamps fall in.
 pub const GYRO_PENDING: usize = 32;
 
@@ -369,28 +417,23 @@ impl<'a> Estimator<'a> {
             let fault = Fault::MagnetMissed;
             events.emit(stamp, Event::FaultDetected { fault, sensor: None });
         }
-        let p = self.ekf.covariance();
-        let (sin, cos) = libm::sincos(after.heading_rad);
-        let along_var = cos * cos * p[(0, 0)] + 2.0 * sin * cos * p[(0, 1)] + sin * sin * p[(1, 1)];
-        let lateral_var = sin * sin * p[(0, 0)] - 2.0 * sin * cos * p[(0, 1)] + cos * cos * p[(1, 1)];
-        let margin = self.health.hall_margin_m;
-        let half_span = 0.5 * (f64::from(self.bar.count) - 1.0) * self.bar.pitch_m;
-        let reach = half_span - 3.0 * libm::sqrt(lateral_var.max(0.0)) - margin;
-        if reach <= 0.0 {
+        if travel == 0.0 {
             return;
         }
         let forward = self.bar.mount_forward_m;
-        let (b0, b1) = (before.transform_point(forward, 0.0), after.transform_point(forward, 0.0));
-        let near = travel + reach + 0.1;
+        let half_span = 0.5 * (f64::from(self.bar.count) - 1.0) * self.bar.pitch_m;
+        let near = travel + half_span + libm::fabs(forward) + 0.1;
+        let mut frames: Option<WatchFrames> = None;
         for &magnet in self.magnets.iter().take(super::magnets::MAX_MAGNETS) {
-            if b1.distance_to(magnet) > near {
+            let (dx, dy) = (magnet.x_m - after.x_m, magnet.y_m - after.y_m);
+            if dx * dx + dy * dy > near * near {
                 continue;
             }
-            let (a0, _) = before.to_body(magnet);
-            let (a1, lateral) = after.to_body(magnet);
-            let (a0, a1) = (a0 - forward, a1 - forward);
-            if (a0 > 0.0) != (a1 > 0.0) && libm::fabs(lateral) <= reach && b0 != b1 {
-                self.hall_watch.expect(3.0 * libm::sqrt(along_var.max(0.0)) + margin);
+            let f = *frames.get_or_insert_with(|| WatchFrames::of(&self.ekf, before, after, half_span, self.health.hall_margin_m));
+            let (a0, _) = f.before.to_bar(magnet, forward);
+            let (a1, lateral) = f.after.to_bar(magnet, forward);
+            if (a0 > 0.0) != (a1 > 0.0) && libm::fabs(lateral) <= f.reach_m {
+                self.hall_watch.expect(f.allow_m);
             }
         }
     }

@@ -140,6 +140,9 @@ pub struct GyroCheck {
     /// ∫d dt and the encoders' turn over each finished sub-block, rad.
     sub_discrepancy_rad: [f64; GYRO_SUB_BLOCKS],
     sub_turn_rad: [f64; GYRO_SUB_BLOCKS],
+    /// Their sums, kept as sub-blocks are replaced.
+    sum_discrepancy_rad: f64,
+    sum_turn_rad: f64,
     next: usize,
     /// The sub-block under way.
     open_discrepancy_rad: f64,
@@ -181,7 +184,7 @@ impl GyroCheck {
         let sub_us = c.gyro_window_us / GYRO_SUB_BLOCKS as u64;
         // The window: the sub-block under way and the nine before it (0.9 to 1 window long).
         let oldest = self.sub_discrepancy_rad[self.next];
-        let window = self.sub_discrepancy_rad.iter().sum::<f64>() - oldest + self.open_discrepancy_rad;
+        let window = self.sum_discrepancy_rad - oldest + self.open_discrepancy_rad;
         if !self.implausible && libm::fabs(window) > c.gyro_heading_budget_rad {
             self.implausible = true;
             self.agreeing_us = 0;
@@ -202,6 +205,8 @@ impl GyroCheck {
     /// `gyro_recover_us` is trusted again.
     fn close_sub_block(&mut self, c: &HealthConfig) {
         let k = self.next;
+        self.sum_discrepancy_rad += self.open_discrepancy_rad - self.sub_discrepancy_rad[k];
+        self.sum_turn_rad += self.open_turn_rad - self.sub_turn_rad[k];
         self.sub_discrepancy_rad[k] = self.open_discrepancy_rad;
         self.sub_turn_rad[k] = self.open_turn_rad;
         self.next = (k + 1) % GYRO_SUB_BLOCKS;
@@ -211,8 +216,8 @@ impl GyroCheck {
             return;
         }
         let window_s = crate::seconds_between(0, c.gyro_window_us.max(1));
-        let turn = libm::fabs(self.sub_turn_rad.iter().sum::<f64>());
-        let discrepancy = libm::fabs(self.sub_discrepancy_rad.iter().sum::<f64>());
+        let turn = libm::fabs(self.sum_turn_rad);
+        let discrepancy = libm::fabs(self.sum_discrepancy_rad);
         if discrepancy > 0.5 * c.gyro_heading_budget_rad {
             self.agreeing_us = 0;
         } else if turn >= c.gyro_recover_turn_radps * window_s {
@@ -228,6 +233,7 @@ impl GyroCheck {
     fn clear_window(&mut self) {
         self.sub_discrepancy_rad = [0.0; GYRO_SUB_BLOCKS];
         self.sub_turn_rad = [0.0; GYRO_SUB_BLOCKS];
+        (self.sum_discrepancy_rad, self.sum_turn_rad) = (0.0, 0.0);
         (self.open_discrepancy_rad, self.open_turn_rad, self.open_us) = (0.0, 0.0, 0);
     }
 

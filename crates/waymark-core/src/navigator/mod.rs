@@ -394,7 +394,10 @@ impl<'a> Navigator<'a> {
             (SlowReason::GyroImplausible, gyro_implausible),
             (SlowReason::HallBarSilent, hall_silent),
         ] {
-            sup.apply(now, if holds { Cause::Slow(reason) } else { Cause::SlowCleared(reason) }, events);
+            // Only a change is a transition: the set already says which hold.
+            if holds != sup.slowed().contains(reason) {
+                sup.apply(now, if holds { Cause::Slow(reason) } else { Cause::SlowCleared(reason) }, events);
+            }
         }
         if let Some(avoider) = self.avoider.as_mut() {
             let a = &self.config.avoidance;
