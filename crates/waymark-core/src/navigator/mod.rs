@@ -37,7 +37,7 @@
 //!   sensor i, bit 0 the rightmost; a range reading's `sensor` is its index in
 //!   [`RangeSensors::angles_rad`]. Magnets in events (`u16`) are indices into the slice of
 //!   magnets given to [`Navigator::new`]; only its first 65,536 are used.
-//! - **Memory**: a `Navigator` is a plain value of about 197 kB (`docs/design.md`; the VFH+
+//! - **Memory**: a `Navigator` is a plain value of about 201 kB (`docs/design.md`; the VFH+
 //!   grid, the local planner's working memory, the route's segments and the profile's pieces
 //!   inline) and allocates nothing. Put it
 //!   where the caller wants: [`Navigator::new_in`] builds it in storage the caller owns (a
