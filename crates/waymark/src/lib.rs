@@ -9,6 +9,7 @@
 pub mod consistency;
 pub mod delivery;
 pub mod event_line;
+pub mod excess;
 pub mod fuzz;
 pub mod log;
 pub mod metrics;

@@ -112,7 +112,7 @@ pub struct AvoidanceStats {
     pub episodes: u32,
     /// Time spent avoiding or blocked, s.
     pub time_s: f64,
-    /// The excess detour (the route-aware detour issue); null until measured.
+    /// The excess detour (`crate::excess`): null without obstacles.
     pub max_excess_deviation_m: Option<f64>,
     /// Local plans made when no direction was admissible (`replanned`).
     pub replans: u32,
@@ -131,6 +131,9 @@ pub struct Metrics {
     last_cross_track_m: f64,
     last_estimation_m: f64,
     route: waymark_core::route::Route,
+    /// The excess detour's bounds (`crate::excess`), with obstacles.
+    excess: Option<crate::excess::ExcessDetour>,
+    max_excess_m: Option<f64>,
 }
 
 impl Metrics {
@@ -146,6 +149,12 @@ impl Metrics {
             last_cross_track_m: 0.0,
             last_estimation_m: 0.0,
             route: prepared.route.clone(),
+            excess: crate::excess::ExcessDetour::new(
+                &prepared.route,
+                &prepared.world,
+                prepared.scenario.robot.radius_m + prepared.scenario.avoidance.safety_distance_m,
+            ),
+            max_excess_m: None,
         }
     }
 
@@ -170,6 +179,9 @@ impl Metrics {
         self.route_s_m = projection.s_m;
         let cross = projection.distance_m;
         self.last_cross_track_m = cross.copysign(projection.lateral_m);
+        if let Some(excess) = self.excess.as_ref().and_then(|e| e.excess(self.route_s_m, self.last_cross_track_m)) {
+            self.max_excess_m = Some(self.max_excess_m.map_or(excess, |m| m.max(excess)));
+        }
         let est = p.distance_to(estimate.position());
         self.last_estimation_m = est;
         let heading = angle_diff(estimate.heading_rad, truth.heading_rad);
@@ -179,6 +191,12 @@ impl Metrics {
         self.est_sq += est * est;
         self.est_max = self.est_max.max(est);
         self.heading_sq += heading * heading;
+    }
+
+    /// The largest excess detour so far (`crate::excess`), m; `None` without obstacles or a
+    /// tick with a finite bound.
+    pub fn max_excess_m(&self) -> Option<f64> {
+        self.max_excess_m.map(round)
     }
 
     /// Cross-track error over the ticks observed.

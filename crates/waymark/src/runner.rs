@@ -324,6 +324,7 @@ pub fn run_into(
     summary.faults_detected = tick_events.faults;
     summary.avoidance = crate::metrics::AvoidanceStats {
         time_s: crate::metrics::round(avoiding_ticks as f64 * dt_s),
+        max_excess_deviation_m: metrics.max_excess_m(),
         ..tick_events.avoidance
     };
     if let Some(reason) = gave_up {

@@ -56,6 +56,7 @@ pub struct SweepSummary {
     pub nees_position_mean: Option<ErrorStats>,
     pub nees_heading_mean: Option<ErrorStats>,
     pub nis_mean: Option<ErrorStats>,
+    pub max_excess_deviation_m: Option<ErrorStats>,
     pub min_clearance_m: Option<ClearanceStats>,
     /// The five runs with the largest final error (collisions first), to rerun with
     /// `waymark run SCENARIO --seed N`.
@@ -100,8 +101,8 @@ fn clearance_stats(values: impl Iterator<Item = f64>) -> Option<ClearanceStats> 
     })
 }
 
-/// The few numbers each run contributes to a sweep's statistics (32 bytes a run, so that a
-/// sweep of 10⁶ runs keeps 32 MB, not its summaries), the counts, and the five worst runs.
+/// The few numbers each run contributes to a sweep's statistics (about 64 bytes a run, so
+/// that a sweep of 10⁶ runs keeps 64 MB, not its summaries), the counts, and the five worst runs.
 #[derive(Clone, Debug, Default)]
 pub struct Accumulator {
     runs: usize,
@@ -115,6 +116,8 @@ pub struct Accumulator {
     /// Each run's mean position NEES, heading NEES and NIS (NaN where null).
     consistency: Vec<[f64; 3]>,
     clearance: Vec<f64>,
+    /// Each run's excess detour, where it has one.
+    excess: Vec<f64>,
     worst: Vec<WorstRun>,
     /// Worst runs kept beyond the five `sweep.json` lists (for `--log-worst`).
     keep_worst: usize,
@@ -147,6 +150,9 @@ impl Accumulator {
         self.consistency.push([c.nees_position_mean, c.nees_heading_mean, c.nis_mean].map(or_nan));
         if let Some(c) = s.min_clearance_m {
             self.clearance.push(c);
+        }
+        if let Some(e) = s.avoidance.max_excess_deviation_m {
+            self.excess.push(e);
         }
         self.worst.push(WorstRun {
             seed: s.seed,
@@ -195,6 +201,7 @@ impl Accumulator {
             nees_position_mean: error_stats(self.consistency_of(0)),
             nees_heading_mean: error_stats(self.consistency_of(1)),
             nis_mean: error_stats(self.consistency_of(2)),
+            max_excess_deviation_m: error_stats(self.excess.iter().copied()),
             min_clearance_m: clearance_stats(self.clearance.iter().copied()),
             worst: self.worst.iter().take(WORST_LISTED).cloned().collect(),
         }
@@ -267,6 +274,7 @@ pub struct RunRow {
     pub nees_position_mean: Option<f64>,
     pub nees_heading_mean: Option<f64>,
     pub nis_mean: Option<f64>,
+    pub max_excess_deviation_m: Option<f64>,
     /// `summary.json`'s `faults_detected` in one cell: `kind@t_s`, or `kind[sensor]@t_s` for a
     /// range sensor, separated by spaces, in order.
     pub faults_detected: String,
@@ -314,6 +322,7 @@ impl From<&Summary> for RunRow {
             nees_position_mean: s.consistency.nees_position_mean,
             nees_heading_mean: s.consistency.nees_heading_mean,
             nis_mean: s.consistency.nis_mean,
+            max_excess_deviation_m: s.avoidance.max_excess_deviation_m,
             faults_detected: faults_cell(&s.faults_detected),
         }
     }

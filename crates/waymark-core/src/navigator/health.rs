@@ -1,7 +1,7 @@
 //! Health checks beyond NaN and staleness: readings judged against each other and against what
 //! the robot was told to do. Each check has one documented threshold and latency
 //! (`docs/reliability.md`, "Health checks"); each raises a [`Fault`] that the navigator reports
-//! once when it begins ([`Event::FaultDetected`]) and once when it ends ([`Event::FaultCleared`]).
+//! once when it begins ([`crate::events::Event::FaultDetected`]) and once when it ends ([`crate::events::Event::FaultCleared`]).
 //!
 //! - **Encoders frozen** ([`FrozenWatch`]): counts that stand still while the wheels were
 //!   commanded at ≥ `frozen_speed_mps` for `frozen_after_us` (a wheel at 0.05 m/s turns a

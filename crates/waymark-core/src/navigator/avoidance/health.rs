@@ -278,7 +278,7 @@ pub fn cone_samples(sensors: &RangeSensors, sensor: Pose, nearest_m: f64) -> imp
 mod tests {
     extern crate std;
     use super::*;
-    use std::{vec, vec::Vec};
+    use std::vec::Vec;
 
     fn sensors() -> RangeSensors {
         RangeSensors::default()
