@@ -167,9 +167,13 @@ impl FaultPlan {
         self.active(now_us).any(|k| k == FaultKind::MagnetMissed { magnet: index })
     }
 
-    /// Whether any magnet fault is scheduled (the bar checks per magnet only then).
-    pub fn has_magnet_faults(&self) -> bool {
-        self.faults.iter().any(|f| matches!(f.kind, FaultKind::MagnetMissed { .. }))
+    /// Each magnet fault: its magnet and whether that fault holds at `now_us` (a magnet with
+    /// several faults is listed once for each; it is missing if any holds).
+    pub fn magnet_faults(&self, now_us: u64) -> impl Iterator<Item = (usize, bool)> + '_ {
+        self.faults.iter().filter_map(move |f| match f.kind {
+            FaultKind::MagnetMissed { magnet } => Some((magnet, f.holds(now_us))),
+            _ => None,
+        })
     }
 
     /// The sonar readings of one tick as delivered: some lost, some changed.

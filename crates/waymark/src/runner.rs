@@ -214,10 +214,12 @@ pub fn run_into(
         deliveries.start_tick(now);
         if !faults.is_empty() {
             robot.set_slip_override(faults.slip_std(now));
-            if faults.has_magnet_faults() {
-                for i in 0..prepared.magnets.len() {
-                    hall.set_hidden(i, faults.magnet_missing(now, i));
-                }
+            // Shown first, then hidden where any of its faults holds.
+            for (magnet, _) in faults.magnet_faults(now) {
+                hall.set_hidden(magnet, false);
+            }
+            for (magnet, _) in faults.magnet_faults(now).filter(|(_, holds)| *holds) {
+                hall.set_hidden(magnet, true);
             }
         }
         let mut offer = |channel: Channel, reading: Reading, faults: &mut FaultPlan| {

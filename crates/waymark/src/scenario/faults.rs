@@ -150,9 +150,18 @@ type Check = Result<(), (String, String)>;
 
 /// Longest delay a fault may add, s: longer is a sensor lost, which the stale faults model.
 pub const MAX_FAULT_DELAY_S: f64 = 10.0;
+/// Latest a fault may start or end, s (about four months: beyond any run's `max_time_s` at
+/// the bounds' 10⁹ ticks of 10 ms).
+pub const MAX_FAULT_TIME_S: f64 = 1e7;
+
+/// Most `[[faults]]` entries: each is looked at once a tick.
+pub const MAX_FAULTS: usize = 1000;
 
 /// Checks every `[[faults]]` entry: its window, the keys its kind takes, their ranges.
 pub fn validate(faults: &[FaultSpec], magnets: &[String], sonars: u32) -> Check {
+    if faults.len() > MAX_FAULTS {
+        return Err(("faults".into(), format!("at most {MAX_FAULTS} faults, found {}", faults.len())));
+    }
     for (i, f) in faults.iter().enumerate() {
         let key = |k: &str| format!("faults[{i}].{k}");
         let kind = f.kind;
@@ -168,11 +177,11 @@ pub fn validate(faults: &[FaultSpec], magnets: &[String], sonars: u32) -> Check 
                 return Err((key("kind"), format!("the key `{name}` with kind \"{}\"", kind.name())));
             }
         }
-        if !(f.start_s >= 0.0 && f.start_s <= super::bounds::MAX_COORDINATE_M * 1e3) {
-            return Err((key("start_s"), format!("a time ≥ 0 s, found {}", f.start_s)));
+        if !(0.0..=MAX_FAULT_TIME_S).contains(&f.start_s) {
+            return Err((key("start_s"), format!("a time from 0 to {MAX_FAULT_TIME_S:e} s, found {}", f.start_s)));
         }
-        if let Some(end) = f.end_s.filter(|end| !(*end > f.start_s)) {
-            return Err((key("end_s"), format!("a time > start_s = {}, found {end}", f.start_s)));
+        if let Some(end) = f.end_s.filter(|end| !(*end > f.start_s && *end <= MAX_FAULT_TIME_S)) {
+            return Err((key("end_s"), format!("a time > start_s = {} and at most {MAX_FAULT_TIME_S:e} s, found {end}", f.start_s)));
         }
         for (name, v) in [("sensor", f.sensor), ("from_sensor", f.from_sensor)] {
             if let Some(s) = v.filter(|s| *s >= sonars) {

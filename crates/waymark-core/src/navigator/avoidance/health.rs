@@ -23,7 +23,8 @@
 //!   echo within `SAME_ECHO_M` of its last remembered one renews that one.
 
 use super::config::{ErraticRule, RangeSensors, StuckRule, MAX_RANGE_SENSORS};
-use crate::events::DropReason;
+use crate::events::{DropReason, Event, EventSink};
+use crate::navigator::health::Fault;
 use crate::geometry::{Point, Pose};
 use crate::vfh::grid::Range;
 use crate::Stamp;
@@ -131,6 +132,8 @@ pub struct RangeHealth {
     last_recent: [Option<usize>; MAX_RANGE_SENSORS],
     stuck: [StuckWatch; MAX_RANGE_SENSORS],
     erratic: [ErraticWatch; MAX_RANGE_SENSORS],
+    /// The sensors last reported stale (bit i for sensor i).
+    reported_stale: u32,
     /// Readings dropped so far.
     pub dropped: u32,
 }
@@ -145,6 +148,7 @@ impl Default for RangeHealth {
             last_recent: [None; MAX_RANGE_SENSORS],
             stuck: [StuckWatch::default(); MAX_RANGE_SENSORS],
             erratic: [ErraticWatch::default(); MAX_RANGE_SENSORS],
+            reported_stale: 0,
             dropped: 0,
         }
     }
@@ -202,6 +206,58 @@ impl RangeHealth {
             }
         }
         Ok(range)
+    }
+
+    /// [`Self::accept`], reporting each sensor that becomes stuck or erratic, or recovers, once.
+    #[allow(clippy::too_many_arguments)]
+    pub fn accept_reporting(
+        &mut self,
+        sensors: &RangeSensors,
+        rules: (&StuckRule, &ErraticRule),
+        sensor_pose: Pose,
+        stamp: Stamp,
+        sensor: u8,
+        range_m: f64,
+        events: &mut impl EventSink,
+    ) -> Result<Range, DropReason> {
+        let i = sensor as usize;
+        let was = (self.is_stuck(i), self.is_erratic(i));
+        let accepted = self.accept(sensors, rules, sensor_pose, stamp, sensor, range_m);
+        let now = (self.is_stuck(i), self.is_erratic(i));
+        for (fault, was, now) in [(Fault::RangeSensorStuck, was.0, now.0), (Fault::RangeSensorErratic, was.1, now.1)] {
+            let sensor = Some(sensor);
+            match (was, now) {
+                (false, true) => events.emit(stamp, Event::FaultDetected { fault, sensor }),
+                (true, false) => events.emit(stamp, Event::FaultCleared { fault, sensor }),
+                _ => {}
+            }
+        }
+        accepted
+    }
+
+    /// [`Self::faulty`], reporting each sensor that goes stale or recovers, once.
+    pub fn report_stale(
+        &mut self,
+        sensors: &RangeSensors,
+        stale_after_us: u64,
+        now: Stamp,
+        start: Stamp,
+        events: &mut impl EventSink,
+    ) -> usize {
+        let mask = self.stale_mask(sensors, stale_after_us, now, start);
+        let changed = mask ^ self.reported_stale;
+        let fault = Fault::RangeSensorStale;
+        for i in (0..MAX_RANGE_SENSORS as u8).filter(|i| changed & 1 << i != 0) {
+            let sensor = Some(i);
+            let event = if mask & 1 << i != 0 {
+                Event::FaultDetected { fault, sensor }
+            } else {
+                Event::FaultCleared { fault, sensor }
+            };
+            events.emit(now, event);
+        }
+        self.reported_stale = mask;
+        mask.count_ones() as usize
     }
 
     /// Sensors with no good reading for `stale_after_us` at `now` (`start`: since the run began).

@@ -143,8 +143,6 @@ pub(super) struct Avoider {
     recovery: Recovery,
     /// Since when the protective stop has held the robot still against its command.
     held_since: Option<Stamp>,
-    /// The sensors last reported stale (bit i for sensor i).
-    reported_stale: u32,
 }
 
 impl Avoider {
@@ -162,7 +160,6 @@ impl Avoider {
             target_s_m: 0.0,
             recovery: Recovery::default(),
             held_since: None,
-            reported_stale: 0,
         }
     }
 
@@ -208,20 +205,8 @@ impl Avoider {
         events: &mut impl EventSink,
     ) {
         let pose = Self::sensor_pose(config, robot, sensor as usize);
-        let i = sensor as usize;
-        let was = (self.health.is_stuck(i), self.health.is_erratic(i));
         let rules = (&config.stuck, &config.erratic);
-        let accepted = self.health.accept(&config.sensors, rules, pose, stamp, sensor, range_m);
-        let now = (self.health.is_stuck(i), self.health.is_erratic(i));
-        use crate::navigator::health::Fault;
-        for (fault, was, now) in [(Fault::RangeSensorStuck, was.0, now.0), (Fault::RangeSensorErratic, was.1, now.1)] {
-            let sensor = Some(sensor);
-            match (was, now) {
-                (false, true) => events.emit(stamp, Event::FaultDetected { fault, sensor }),
-                (true, false) => events.emit(stamp, Event::FaultCleared { fault, sensor }),
-                _ => {}
-            }
-        }
+        let accepted = self.health.accept_reporting(&config.sensors, rules, pose, stamp, sensor, range_m, events);
         match accepted {
             Ok(range) => {
                 let s = &config.sensors;
@@ -241,20 +226,7 @@ impl Avoider {
         start: Stamp,
         events: &mut impl EventSink,
     ) -> usize {
-        let mask = self.health.stale_mask(&config.sensors, config.stale_after_us, now, start);
-        let fault = crate::navigator::health::Fault::RangeSensorStale;
-        let changed = mask ^ self.reported_stale;
-        for i in (0..MAX_RANGE_SENSORS as u8).filter(|i| changed & 1 << i != 0) {
-            let sensor = Some(i);
-            let event = if mask & 1 << i != 0 {
-                Event::FaultDetected { fault, sensor }
-            } else {
-                Event::FaultCleared { fault, sensor }
-            };
-            events.emit(now, event);
-        }
-        self.reported_stale = mask;
-        mask.count_ones() as usize
+        self.health.report_stale(&config.sensors, config.stale_after_us, now, start, events)
     }
 
     fn certain(&self, config: &AvoidanceConfig) -> CertainCells<'_> {
