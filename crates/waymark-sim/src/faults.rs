@@ -232,7 +232,9 @@ impl FaultPlan {
         let kinds: Vec<FaultKind> = self.active(now_us).collect();
         for kind in kinds {
             match kind {
-                FaultKind::LateReadings { channel: c, delay_us } if c == channel => out = Delivery::Late(delay_us),
+                FaultKind::LateReadings { channel: c, delay_us } if c == channel => {
+                    out = Delivery::Late(delay_us)
+                }
                 FaultKind::OutOfOrder { channel: c } if c == channel => {
                     let toggle = &mut self.out_of_order_toggle[channel as usize];
                     *toggle = !*toggle;

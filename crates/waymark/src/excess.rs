@@ -80,8 +80,9 @@ impl ExcessDetour {
         }
         let n = (route.length_m() / S_STEP_M).floor() as usize + 1;
         let side = |sigma: f64| -> Vec<f64> {
-            let d: Vec<f64> =
-                (0..n).map(|i| least_clear_offset(route, world, i as f64 * S_STEP_M, sigma, radius_m)).collect();
+            let d: Vec<f64> = (0..n)
+                .map(|i| least_clear_offset(route, world, i as f64 * S_STEP_M, sigma, radius_m))
+                .collect();
             spread(&d, S_STEP_M)
         };
         Some(Self { left: side(1.0), right: side(-1.0) })
@@ -112,7 +113,8 @@ mod tests {
     fn a_box_straddling_a_straight_sets_the_offset_by_its_far_edge() {
         // A 10 m straight along x; a box 0.4 m long (x 4.8-5.2), from y = −0.1 to 0.3; disc 0.4.
         let route = Route::new(Pose::new(0.0, 0.0, 0.0), &[SegmentSpec::Line { length_m: 10.0 }]).unwrap();
-        let world = World::new(vec![Obstacle::Box { pose: Pose::new(5.0, 0.1, 0.0), width_m: 0.4, depth_m: 0.4 }]);
+        let world =
+            World::new(vec![Obstacle::Box { pose: Pose::new(5.0, 0.1, 0.0), width_m: 0.4, depth_m: 0.4 }]);
         let r = 0.4;
         // Beside the box (s = 5): left needs 0.3 + 0.4 = 0.7 m, right 0.1 + 0.4 = 0.5 m.
         assert!((least_clear_offset(&route, &world, 5.0, 1.0, r) - 0.7).abs() < 1.5e-3);
@@ -143,7 +145,8 @@ mod tests {
         )
         .unwrap();
         let a = core::f64::consts::FRAC_PI_4;
-        let world = World::new(vec![Obstacle::Circle { centre: Point::new(a.sin(), 1.0 - a.cos()), radius_m: 0.1 }]);
+        let world =
+            World::new(vec![Obstacle::Circle { centre: Point::new(a.sin(), 1.0 - a.cos()), radius_m: 0.1 }]);
         let s = a; // arc length at 45° on r = 1
         let r = 0.3;
         // Outside (right): the disc's centre moves away from the arc's centre; it clears once its

@@ -179,7 +179,9 @@ impl Metrics {
         self.route_s_m = projection.s_m;
         let cross = projection.distance_m;
         self.last_cross_track_m = cross.copysign(projection.lateral_m);
-        if let Some(excess) = self.excess.as_ref().and_then(|e| e.excess(self.route_s_m, self.last_cross_track_m)) {
+        if let Some(excess) =
+            self.excess.as_ref().and_then(|e| e.excess(self.route_s_m, self.last_cross_track_m))
+        {
             self.max_excess_m = Some(self.max_excess_m.map_or(excess, |m| m.max(excess)));
         }
         let est = p.distance_to(estimate.position());

@@ -7,6 +7,7 @@
 //! the arrival rule is checked; the true robot moves for one period under the commands.
 
 use crate::consistency::Consistency;
+use crate::delivery::{Commands, Deliveries};
 use crate::event_line::{EventBody, EventLine};
 use crate::log::LogTick;
 use crate::metrics::{Metrics, Summary};
@@ -17,7 +18,6 @@ use waymark_core::events::{Event, EventSink};
 use waymark_core::navigator::{Mode, Navigator, Reading};
 use waymark_core::vfh::Steering;
 use waymark_core::Stamp;
-use crate::delivery::{Commands, Deliveries};
 use waymark_sim::encoders::Encoders;
 use waymark_sim::faults::{Channel, Delivery, FaultPlan};
 use waymark_sim::hall_bar::HallBar;
@@ -227,7 +227,8 @@ pub fn run_into(
             deliveries.offer(now, channel, reading, how);
         };
         if let Some(g) = gyro.sample(now, robot.twist().1) {
-            let yaw_rate_radps = if faults.is_empty() { g.yaw_rate_radps } else { faults.gyro(now, g.yaw_rate_radps) };
+            let yaw_rate_radps =
+                if faults.is_empty() { g.yaw_rate_radps } else { faults.gyro(now, g.yaw_rate_radps) };
             last_yaw_rate = yaw_rate_radps;
             offer(Channel::Gyro, Reading::Gyro { stamp: g.stamp_us, yaw_rate_radps }, &mut faults);
         }

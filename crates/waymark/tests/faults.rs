@@ -35,7 +35,8 @@ fn stale_encoders_stop_the_robot_at_once_and_the_run_ends_stopped_after_the_give
     // The last reading is at 9.99 s; stale past 0.05 s, i.e. at the first tick after 10.04 s.
     let t = detected(&out, Fault::EncodersStale).expect("detected");
     assert!((t - 10.05).abs() < 1e-9, "detected at {t}");
-    let stopped = first_event(&out, |e| matches!(e, EventBody::Stopped { reason: StopReason::EncodersStale }));
+    let stopped =
+        first_event(&out, |e| matches!(e, EventBody::Stopped { reason: StopReason::EncodersStale }));
     assert_eq!(stopped, Some(t), "the stop comes with the detection, within 0.5 s");
     // At rest within the drive's braking: 0.2 m/s at 1 m/s² takes 0.2 s plus the motors' lag.
     let at_rest = out.trajectory.iter().find(|r| r.t_s > t + 0.4).expect("rows");
@@ -72,13 +73,8 @@ fn a_gyro_bias_step_is_flagged_when_its_heading_reaches_the_budget() {
 #[test]
 fn a_dead_hall_bar_is_noticed_at_its_second_missed_magnet_and_the_robot_goes_on_slowed() {
     let out = run_with(PAPER_LAB_TOML, "[[faults]]\nkind = \"hall_bar_dead\"\nstart_s = 5.0", &[]);
-    let missed: Vec<f64> = out
-        .summary
-        .faults_detected
-        .iter()
-        .filter(|f| f.kind == Fault::MagnetMissed)
-        .map(|f| f.t_s)
-        .collect();
+    let missed: Vec<f64> =
+        out.summary.faults_detected.iter().filter(|f| f.kind == Fault::MagnetMissed).map(|f| f.t_s).collect();
     let silent = detected(&out, Fault::HallBarSilent).expect("silent");
     assert!(missed.len() >= 2);
     assert_eq!(silent, missed[1], "the second miss in a row makes the bar silent");
@@ -130,10 +126,25 @@ fn settings_that_switch_a_safety_function_off_are_refused_with_the_reason() {
     refused(obstacles, &[("avoidance.max_faulty_sensors", "12")], "avoidance.max_faulty_sensors", "half");
     refused(obstacles, &[("avoidance.max_faulty_sensors", "6")], "avoidance.max_faulty_sensors", "at most 5");
     refused(obstacles, &[("avoidance.sonar_stale_after_s", "1e6")], "avoidance.sonar_stale_after_s", "blind");
-    refused(obstacles, &[("avoidance.sonar_stale_after_s", "0.05")], "avoidance.sonar_stale_after_s", "period");
+    refused(
+        obstacles,
+        &[("avoidance.sonar_stale_after_s", "0.05")],
+        "avoidance.sonar_stale_after_s",
+        "period",
+    );
     refused(PAPER_LAB_TOML, &[("sensors.encoders.rate_hz", "0.1")], "sensors.encoders.rate_hz", "20 Hz");
-    refused(PAPER_LAB_TOML, &[("estimator.encoder_stale_after_s", "1.0")], "estimator.encoder_stale_after_s", "0.25");
-    refused(PAPER_LAB_TOML, &[("estimator.encoder_stale_after_s", "0.005")], "estimator.encoder_stale_after_s", "period");
+    refused(
+        PAPER_LAB_TOML,
+        &[("estimator.encoder_stale_after_s", "1.0")],
+        "estimator.encoder_stale_after_s",
+        "0.25",
+    );
+    refused(
+        PAPER_LAB_TOML,
+        &[("estimator.encoder_stale_after_s", "0.005")],
+        "estimator.encoder_stale_after_s",
+        "period",
+    );
     refused(PAPER_LAB_TOML, &[("health.frozen_after_s", "2")], "health.frozen_after_s", "0.5");
     refused(PAPER_LAB_TOML, &[("health.give_up_after_s", "1e9")], "health.give_up_after_s", "must end");
     // The encoder-only robot needs no gyro rate.
@@ -153,7 +164,12 @@ fn a_fault_takes_its_kind_s_keys_and_no_others() {
     refused(&with("kind = \"encoders_stale\"\nbias_dps = 1.0"), &[], "faults[0].bias_dps", "no `bias_dps`");
     refused(&with("kind = \"magnet_missed\"\nmagnet = \"Z\""), &[], "faults[0].magnet", "[map]");
     refused(&with("kind = \"sonar_nan\"\nsensor = 12"), &[], "faults[0].sensor", "below the 12");
-    refused(&with("kind = \"encoders_stale\"\nstart_s = 5.0\nend_s = 4.0"), &[], "faults[0].end_s", "> start_s");
+    refused(
+        &with("kind = \"encoders_stale\"\nstart_s = 5.0\nend_s = 4.0"),
+        &[],
+        "faults[0].end_s",
+        "> start_s",
+    );
     refused(&with("kind = \"sonar_phantom\"\nprobability = 1.5"), &[], "faults[0].probability", "[0, 1]");
     refused(&with("kind = \"command_delay\"\ndelay_s = 60.0"), &[], "faults[0].delay_s", "(0, 10]");
 }

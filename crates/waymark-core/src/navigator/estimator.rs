@@ -19,7 +19,7 @@
 //! - Hall patterns feed the crossing detector and the magnet fixes (the `magnets` module).
 
 use super::config::{EstimatorConfig, NavigatorConfig};
-use super::health::{Fault, GyroCheck, GyroVerdict, HealthConfig, HallWatch};
+use super::health::{Fault, GyroCheck, GyroVerdict, HallWatch, HealthConfig};
 use crate::ekf::{Ekf, HeadingSource, ProcessNoise};
 use crate::events::{DropReason, Event, EventSink, Sensor};
 use crate::geometry::{Point, Pose};
@@ -362,7 +362,8 @@ impl<'a> Estimator<'a> {
             self.moved_at = Some(stamp);
         }
         // No sample in the interval (a slower or late gyro): the last one holds while fresh.
-        let held = self.gyro.last_taken.filter(|(at, _)| stamp.saturating_sub(*at) <= self.gyro_stale_after_us);
+        let held =
+            self.gyro.last_taken.filter(|(at, _)| stamp.saturating_sub(*at) <= self.gyro_stale_after_us);
         let gyro_rate = match samples {
             0 => held.map(|(_, rate)| rate),
             _ => Some(mean_rate),
@@ -394,7 +395,12 @@ impl<'a> Estimator<'a> {
             self.watch_magnets(stamp, before, events);
         }
         match gyro_rate {
-            Some(rate) if self.config.zero_velocity_bias && standing && samples > 0 && !self.gyro_check.implausible() => {
+            Some(rate)
+                if self.config.zero_velocity_bias
+                    && standing
+                    && samples > 0
+                    && !self.gyro_check.implausible() =>
+            {
                 self.calibrate_bias(stamp, rate, samples, events)
             }
             _ => self.still_samples = 0,
@@ -429,7 +435,9 @@ impl<'a> Estimator<'a> {
             if dx * dx + dy * dy > near * near {
                 continue;
             }
-            let f = *frames.get_or_insert_with(|| WatchFrames::of(&self.ekf, before, after, half_span, self.health.hall_margin_m));
+            let f = *frames.get_or_insert_with(|| {
+                WatchFrames::of(&self.ekf, before, after, half_span, self.health.hall_margin_m)
+            });
             let (a0, _) = f.before.to_bar(magnet, forward);
             let (a1, lateral) = f.after.to_bar(magnet, forward);
             if (a0 > 0.0) != (a1 > 0.0) && libm::fabs(lateral) <= f.reach_m {

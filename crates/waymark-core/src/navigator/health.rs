@@ -114,7 +114,13 @@ pub struct FrozenWatch {
 impl FrozenWatch {
     /// One control step: `moved_at` is the last reading whose counts changed, `commanded_mps`
     /// the larger wheel command of the previous step. Returns whether the encoders are frozen.
-    pub fn check(&mut self, c: &HealthConfig, now: Stamp, moved_at: Option<Stamp>, commanded_mps: f64) -> bool {
+    pub fn check(
+        &mut self,
+        c: &HealthConfig,
+        now: Stamp,
+        moved_at: Option<Stamp>,
+        commanded_mps: f64,
+    ) -> bool {
         let moved_since = |t: Stamp| moved_at.is_some_and(|m| m >= t);
         self.commanded_since = match self.commanded_since {
             _ if commanded_mps < c.frozen_speed_mps => None,
@@ -172,7 +178,13 @@ pub enum GyroVerdict {
 impl GyroCheck {
     /// One encoder interval of `dt_us` with the gyro's bias-corrected mean rate and the
     /// encoders' turn rate, rad/s.
-    pub fn interval(&mut self, c: &HealthConfig, gyro_radps: f64, encoders_radps: f64, dt_us: u64) -> GyroVerdict {
+    pub fn interval(
+        &mut self,
+        c: &HealthConfig,
+        gyro_radps: f64,
+        encoders_radps: f64,
+        dt_us: u64,
+    ) -> GyroVerdict {
         let d = gyro_radps - encoders_radps;
         let dt_s = crate::seconds_between(0, dt_us);
         let spike = libm::fabs(d) > c.gyro_spike_radps;

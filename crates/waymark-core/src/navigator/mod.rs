@@ -102,14 +102,13 @@ mod magnets;
 pub mod supervisor;
 
 pub use config::{
-    AvoidanceConfig, ControllerConfig, EstimatorConfig, EstimatorMode, HealthConfig, NavigatorConfig,
-    ErraticRule, RangeSensors, StuckRule, MAX_RANGE_SENSORS,
+    AvoidanceConfig, ControllerConfig, ErraticRule, EstimatorConfig, EstimatorMode, HealthConfig,
+    NavigatorConfig, RangeSensors, StuckRule, MAX_RANGE_SENSORS,
 };
 pub use estimator::Counters;
 pub use supervisor::{Manoeuvre, Mode, Slowdowns};
 
 use crate::events::{EventSink, SlowReason, StopReason};
-use health::Fault;
 use crate::geometry::Point;
 use crate::kinematics::{Twist, WheelSpeeds};
 use crate::profile::SpeedProfile;
@@ -121,6 +120,7 @@ use avoidance::{Avoider, Decision, Situation};
 use clock::ReferenceClock;
 use controller::Settle;
 use estimator::Estimator;
+use health::Fault;
 use supervisor::{Cause, Supervisor};
 
 /// One stamped sensor reading.
@@ -333,13 +333,7 @@ impl<'a> Navigator<'a> {
         self.estimator.set_commanded_still(twist == Twist::default());
         let wheels = self.config.drive.wheels_from_twist(twist);
         self.last_wheel_command_mps = libm::fmax(libm::fabs(wheels.left_mps), libm::fabs(wheels.right_mps));
-        ControlStep {
-            wheels,
-            twist,
-            reference,
-            error,
-            mode: self.supervisor.mode(),
-        }
+        ControlStep { wheels, twist, reference, error, mode: self.supervisor.mode() }
     }
 
     /// Settling on the goal: the controller's twist, or the stop rule raised with the supervisor.
@@ -359,8 +353,12 @@ impl<'a> Navigator<'a> {
     fn check_health(&mut self, now: Stamp, start: Stamp, events: &mut impl EventSink) {
         let age = |last: Option<Stamp>| now.saturating_sub(last.unwrap_or(start));
         let encoders_stale = age(self.estimator.last_encoders()) > self.config.encoder_stale_after_us;
-        let frozen =
-            self.frozen.check(&self.config.health, now, self.estimator.last_moved(), self.last_wheel_command_mps);
+        let frozen = self.frozen.check(
+            &self.config.health,
+            now,
+            self.estimator.last_moved(),
+            self.last_wheel_command_mps,
+        );
         let invalid = !self.estimator.pose().is_finite();
         let uses_gyro = self.config.estimator.mode.uses_gyro();
         let gyro_stale = uses_gyro && age(self.estimator.last_gyro()) > self.config.gyro_stale_after_us;

@@ -7,7 +7,9 @@ use waymark_core::angle::deg_to_rad;
 use waymark_core::geometry::{Point, Pose};
 use waymark_core::hall::BarGeometry;
 use waymark_core::kinematics::DiffDrive;
-use waymark_core::navigator::{AvoidanceConfig, ErraticRule, HealthConfig, RangeSensors, StuckRule, MAX_RANGE_SENSORS};
+use waymark_core::navigator::{
+    AvoidanceConfig, ErraticRule, HealthConfig, RangeSensors, StuckRule, MAX_RANGE_SENSORS,
+};
 use waymark_core::navigator::{ControllerConfig, EstimatorConfig, EstimatorMode, NavigatorConfig};
 use waymark_core::profile::{ProfileError, ProfileSpec, SpeedProfile};
 use waymark_core::route::{Route, RouteError, SegmentSpec};

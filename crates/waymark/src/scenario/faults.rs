@@ -170,7 +170,8 @@ pub fn validate(faults: &[FaultSpec], magnets: &[String], sonars: u32) -> Check 
             let optional = wanted.contains(&format!("{name}?").as_str());
             let required = wanted.contains(&name);
             if given && !(required || optional) {
-                let expected = format!("no `{name}` for kind \"{}\" (it takes {})", kind.name(), listed(wanted));
+                let expected =
+                    format!("no `{name}` for kind \"{}\" (it takes {})", kind.name(), listed(wanted));
                 return Err((key(name), expected));
             }
             if !given && required {
@@ -178,14 +179,23 @@ pub fn validate(faults: &[FaultSpec], magnets: &[String], sonars: u32) -> Check 
             }
         }
         if !(0.0..=MAX_FAULT_TIME_S).contains(&f.start_s) {
-            return Err((key("start_s"), format!("a time from 0 to {MAX_FAULT_TIME_S:e} s, found {}", f.start_s)));
+            return Err((
+                key("start_s"),
+                format!("a time from 0 to {MAX_FAULT_TIME_S:e} s, found {}", f.start_s),
+            ));
         }
         if let Some(end) = f.end_s.filter(|end| !(*end > f.start_s && *end <= MAX_FAULT_TIME_S)) {
-            return Err((key("end_s"), format!("a time > start_s = {} and at most {MAX_FAULT_TIME_S:e} s, found {end}", f.start_s)));
+            return Err((
+                key("end_s"),
+                format!("a time > start_s = {} and at most {MAX_FAULT_TIME_S:e} s, found {end}", f.start_s),
+            ));
         }
         for (name, v) in [("sensor", f.sensor), ("from_sensor", f.from_sensor)] {
             if let Some(s) = v.filter(|s| *s >= sonars) {
-                return Err((key(name), format!("a sensor index below the {sonars} of [sensors.ultrasonic], found {s}")));
+                return Err((
+                    key(name),
+                    format!("a sensor index below the {sonars} of [sensors.ultrasonic], found {s}"),
+                ));
             }
         }
         if let Some(name) = f.magnet.as_ref().filter(|m| !magnets.contains(m)) {
@@ -233,7 +243,9 @@ pub fn build(faults: &[FaultSpec], magnets: &[String]) -> Vec<ScheduledFault> {
                 FaultName::GyroBiasStep => {
                     FaultKind::GyroBiasStep { bias_radps: f.bias_dps.unwrap_or(0.0).to_radians() }
                 }
-                FaultName::GyroSpike => FaultKind::GyroSpike { rate_radps: f.rate_dps.unwrap_or(0.0).to_radians() },
+                FaultName::GyroSpike => {
+                    FaultKind::GyroSpike { rate_radps: f.rate_dps.unwrap_or(0.0).to_radians() }
+                }
                 FaultName::GyroStuck => FaultKind::GyroStuck,
                 FaultName::HallBarDead => FaultKind::HallBarDead,
                 FaultName::MagnetMissed => FaultKind::MagnetMissed {

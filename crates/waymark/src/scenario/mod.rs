@@ -6,10 +6,10 @@
 pub mod bounds;
 mod build;
 pub mod faults;
-pub mod safety;
 pub mod keys;
 mod load;
 mod locate;
+pub mod safety;
 mod validate;
 
 pub use build::Prepared;

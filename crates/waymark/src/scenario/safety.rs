@@ -51,7 +51,10 @@ pub fn check(s: &Scenario) -> Check {
     if s.estimator.mode.uses_gyro() && s.sensors.imu.rate_hz < MIN_GYRO_RATE_HZ {
         return refuse(
             "sensors.imu.rate_hz",
-            format!("at least {MIN_GYRO_RATE_HZ} Hz in a mode that fuses the gyro, found {}", s.sensors.imu.rate_hz),
+            format!(
+                "at least {MIN_GYRO_RATE_HZ} Hz in a mode that fuses the gyro, found {}",
+                s.sensors.imu.rate_hz
+            ),
         );
     }
     let e = &s.estimator;
@@ -60,10 +63,16 @@ pub fn check(s: &Scenario) -> Check {
         ("estimator.gyro_stale_after_s", e.gyro_stale_after_s, 1.0 / s.sensors.imu.rate_hz),
     ] {
         if v > MAX_STOP_LATENCY_S {
-            return refuse(key, format!("at most {MAX_STOP_LATENCY_S} s (a longer limit hides a lost sensor), found {v}"));
+            return refuse(
+                key,
+                format!("at most {MAX_STOP_LATENCY_S} s (a longer limit hides a lost sensor), found {v}"),
+            );
         }
         if v < period * (1.0 - 1e-9) {
-            return refuse(key, format!("at least the sensor's period {period} s (every reading would be stale), found {v}"));
+            return refuse(
+                key,
+                format!("at least the sensor's period {period} s (every reading would be stale), found {v}"),
+            );
         }
     }
     let a = &s.avoidance;
@@ -84,28 +93,69 @@ pub fn check(s: &Scenario) -> Check {
         if a.sonar_stale_after_s > MAX_SONAR_STALE_S {
             return refuse(
                 "avoidance.sonar_stale_after_s",
-                format!("at most {MAX_SONAR_STALE_S} s (a sonar silent longer is blind), found {}", a.sonar_stale_after_s),
+                format!(
+                    "at most {MAX_SONAR_STALE_S} s (a sonar silent longer is blind), found {}",
+                    a.sonar_stale_after_s
+                ),
             );
         }
         if a.sonar_stale_after_s < period * (1.0 - 1e-9) {
             return refuse(
                 "avoidance.sonar_stale_after_s",
-                format!("at least the sonars' period {period} s (every sensor would be stale), found {}", a.sonar_stale_after_s),
+                format!(
+                    "at least the sonars' period {period} s (every sensor would be stale), found {}",
+                    a.sonar_stale_after_s
+                ),
             );
         }
     }
     let h = &s.health;
     let limits = [
-        ("health.frozen_after_s", h.frozen_after_s, MAX_FROZEN_AFTER_S, "frozen encoders must stop the robot within 0.5 s"),
-        ("health.gyro_heading_budget_deg", h.gyro_heading_budget_deg, MAX_GYRO_BUDGET_DEG, "a wider budget trusts a gyro that has turned the estimate that far"),
+        (
+            "health.frozen_after_s",
+            h.frozen_after_s,
+            MAX_FROZEN_AFTER_S,
+            "frozen encoders must stop the robot within 0.5 s",
+        ),
+        (
+            "health.gyro_heading_budget_deg",
+            h.gyro_heading_budget_deg,
+            MAX_GYRO_BUDGET_DEG,
+            "a wider budget trusts a gyro that has turned the estimate that far",
+        ),
         ("health.give_up_after_s", h.give_up_after_s, MAX_GIVE_UP_S, "a run must end"),
-        ("health.hall_missed_before_silent", f64::from(h.hall_missed_before_silent), f64::from(MAX_MISSED_BEFORE_SILENT), "a dead bar must be noticed"),
-        ("health.range_stuck_readings", f64::from(h.range_stuck_readings), f64::from(MAX_STUCK_READINGS), "a stuck sensor must be noticed"),
-        ("health.frozen_speed_mps", h.frozen_speed_mps, MAX_FROZEN_SPEED_MPS, "frozen encoders must be noticed at a crawl"),
+        (
+            "health.hall_missed_before_silent",
+            f64::from(h.hall_missed_before_silent),
+            f64::from(MAX_MISSED_BEFORE_SILENT),
+            "a dead bar must be noticed",
+        ),
+        (
+            "health.range_stuck_readings",
+            f64::from(h.range_stuck_readings),
+            f64::from(MAX_STUCK_READINGS),
+            "a stuck sensor must be noticed",
+        ),
+        (
+            "health.frozen_speed_mps",
+            h.frozen_speed_mps,
+            MAX_FROZEN_SPEED_MPS,
+            "frozen encoders must be noticed at a crawl",
+        ),
         ("health.gyro_window_s", h.gyro_window_s, MAX_GYRO_WINDOW_S, "a disagreement must be found in time"),
         ("health.range_jump_m", h.range_jump_m, MAX_RANGE_CHECK_M, "an erratic sensor must be noticed"),
-        ("health.range_stuck_axis_m", h.range_stuck_axis_m, MAX_RANGE_CHECK_M, "a stuck sensor must be noticed"),
-        ("health.range_stuck_turn_deg", h.range_stuck_turn_deg, MAX_RANGE_CHECK_TURN_DEG, "a stuck sensor must be noticed"),
+        (
+            "health.range_stuck_axis_m",
+            h.range_stuck_axis_m,
+            MAX_RANGE_CHECK_M,
+            "a stuck sensor must be noticed",
+        ),
+        (
+            "health.range_stuck_turn_deg",
+            h.range_stuck_turn_deg,
+            MAX_RANGE_CHECK_TURN_DEG,
+            "a stuck sensor must be noticed",
+        ),
     ];
     for (key, v, max, why) in limits {
         if v > max {
@@ -117,7 +167,10 @@ pub fn check(s: &Scenario) -> Check {
     if h.hall_margin_m >= half_span {
         return refuse(
             "health.hall_margin_m",
-            format!("less than half the bar's span, {half_span} m (no magnet would be expected), found {}", h.hall_margin_m),
+            format!(
+                "less than half the bar's span, {half_span} m (no magnet would be expected), found {}",
+                h.hall_margin_m
+            ),
         );
     }
     Ok(())

@@ -24,8 +24,8 @@
 
 use super::config::{ErraticRule, RangeSensors, StuckRule, MAX_RANGE_SENSORS};
 use crate::events::{DropReason, Event, EventSink};
-use crate::navigator::health::Fault;
 use crate::geometry::{Point, Pose};
+use crate::navigator::health::Fault;
 use crate::vfh::grid::Range;
 use crate::Stamp;
 
@@ -224,7 +224,9 @@ impl RangeHealth {
         let was = (self.is_stuck(i), self.is_erratic(i));
         let accepted = self.accept(sensors, rules, sensor_pose, stamp, sensor, range_m);
         let now = (self.is_stuck(i), self.is_erratic(i));
-        for (fault, was, now) in [(Fault::RangeSensorStuck, was.0, now.0), (Fault::RangeSensorErratic, was.1, now.1)] {
+        for (fault, was, now) in
+            [(Fault::RangeSensorStuck, was.0, now.0), (Fault::RangeSensorErratic, was.1, now.1)]
+        {
             let sensor = Some(sensor);
             match (was, now) {
                 (false, true) => events.emit(stamp, Event::FaultDetected { fault, sensor }),
@@ -344,11 +346,26 @@ mod tests {
     fn bad_readings_are_dropped_with_their_reason_and_good_ones_kept_as_echoes() {
         let mut h = RangeHealth::default();
         let pose = Pose::new(1.0, 0.0, 0.0);
-        assert_eq!(h.accept(&sensors(), (&StuckRule::default(), &ErraticRule::default()), pose, 10, 12, 1.0), Err(DropReason::UnknownSensor));
-        assert_eq!(h.accept(&sensors(), (&StuckRule::default(), &ErraticRule::default()), pose, 10, 200, 1.0), Err(DropReason::UnknownSensor));
-        assert_eq!(h.accept(&sensors(), (&StuckRule::default(), &ErraticRule::default()), pose, 10, 3, f64::NAN), Err(DropReason::NonFinite));
-        assert_eq!(h.accept(&sensors(), (&StuckRule::default(), &ErraticRule::default()), pose, 20, 3, 1.5), Ok(Range::Echo(1.5)));
-        assert_eq!(h.accept(&sensors(), (&StuckRule::default(), &ErraticRule::default()), pose, 15, 3, 1.5), Err(DropReason::OutOfOrder));
+        assert_eq!(
+            h.accept(&sensors(), (&StuckRule::default(), &ErraticRule::default()), pose, 10, 12, 1.0),
+            Err(DropReason::UnknownSensor)
+        );
+        assert_eq!(
+            h.accept(&sensors(), (&StuckRule::default(), &ErraticRule::default()), pose, 10, 200, 1.0),
+            Err(DropReason::UnknownSensor)
+        );
+        assert_eq!(
+            h.accept(&sensors(), (&StuckRule::default(), &ErraticRule::default()), pose, 10, 3, f64::NAN),
+            Err(DropReason::NonFinite)
+        );
+        assert_eq!(
+            h.accept(&sensors(), (&StuckRule::default(), &ErraticRule::default()), pose, 20, 3, 1.5),
+            Ok(Range::Echo(1.5))
+        );
+        assert_eq!(
+            h.accept(&sensors(), (&StuckRule::default(), &ErraticRule::default()), pose, 15, 3, 1.5),
+            Err(DropReason::OutOfOrder)
+        );
         assert_eq!(h.dropped, 4);
         let echoes: Vec<Echo> = h.fresh_echoes(20, 0).collect();
         assert_eq!(echoes.len(), 1);
@@ -361,10 +378,30 @@ mod tests {
         h.accept(&sensors(), (&StuckRule::default(), &ErraticRule::default()), pose, 21, 4, 0.5).unwrap();
         assert_eq!(h.recent_echoes(21, 0).count(), 1);
         // −Inf: the point at the minimum range, too close; +Inf clears the echo.
-        assert_eq!(h.accept(&sensors(), (&StuckRule::default(), &ErraticRule::default()), pose, 30, 3, f64::NEG_INFINITY), Ok(Range::TooClose));
+        assert_eq!(
+            h.accept(
+                &sensors(),
+                (&StuckRule::default(), &ErraticRule::default()),
+                pose,
+                30,
+                3,
+                f64::NEG_INFINITY
+            ),
+            Ok(Range::TooClose)
+        );
         let e = h.fresh_echoes(30, 0).next().unwrap();
         assert!(e.too_close && (e.at.x_m - 1.3).abs() < 1e-12);
-        assert_eq!(h.accept(&sensors(), (&StuckRule::default(), &ErraticRule::default()), pose, 40, 3, f64::INFINITY), Ok(Range::NoEcho));
+        assert_eq!(
+            h.accept(
+                &sensors(),
+                (&StuckRule::default(), &ErraticRule::default()),
+                pose,
+                40,
+                3,
+                f64::INFINITY
+            ),
+            Ok(Range::NoEcho)
+        );
         assert_eq!(h.fresh_echoes(40, 1_000_000).filter(|e| e.stamp != 21).count(), 0);
     }
 
@@ -395,7 +432,8 @@ mod tests {
         let mut h = RangeHealth::default();
         let pose = Pose::new(0.0, 0.0, 0.0);
         for i in 0..12 {
-            h.accept(&sensors(), (&StuckRule::default(), &ErraticRule::default()), pose, 100_000, i, 2.0).unwrap();
+            h.accept(&sensors(), (&StuckRule::default(), &ErraticRule::default()), pose, 100_000, i, 2.0)
+                .unwrap();
         }
         // Sensor 5 only NaN from then on.
         for t in [200_000, 400_000, 600_000] {

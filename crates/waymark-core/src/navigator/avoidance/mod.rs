@@ -206,7 +206,8 @@ impl Avoider {
     ) {
         let pose = Self::sensor_pose(config, robot, sensor as usize);
         let rules = (&config.stuck, &config.erratic);
-        let accepted = self.health.accept_reporting(&config.sensors, rules, pose, stamp, sensor, range_m, events);
+        let accepted =
+            self.health.accept_reporting(&config.sensors, rules, pose, stamp, sensor, range_m, events);
         match accepted {
             Ok(range) => {
                 let s = &config.sensors;

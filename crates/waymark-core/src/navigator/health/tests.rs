@@ -41,7 +41,10 @@ fn a_bias_step_is_flagged_when_its_heading_passes_the_budget_and_taken_back() {
         if let GyroVerdict::FlaggedNow { heading_correction_rad } = g.interval(&c, 0.3 + step, 0.3, 10 * MS) {
             flagged_at = Some(k);
             let expected = -(step * 0.01 * k as f64);
-            assert!((heading_correction_rad - expected).abs() < 1e-12, "{heading_correction_rad} vs {expected}");
+            assert!(
+                (heading_correction_rad - expected).abs() < 1e-12,
+                "{heading_correction_rad} vs {expected}"
+            );
             break;
         }
     }
@@ -65,7 +68,11 @@ fn a_spike_interval_takes_the_encoders_and_leaves_the_window_alone() {
     let c = HealthConfig::default();
     let mut g = GyroCheck::default();
     assert_eq!(g.interval(&c, 500f64.to_radians(), 0.0, 10 * MS), GyroVerdict::Spike);
-    assert_eq!(g.interval(&c, 29f64.to_radians(), 0.0, 10 * MS), GyroVerdict::Use, "29 °/s is under the 30 °/s spike limit");
+    assert_eq!(
+        g.interval(&c, 29f64.to_radians(), 0.0, 10 * MS),
+        GyroVerdict::Use,
+        "29 °/s is under the 30 °/s spike limit"
+    );
     assert!(!g.implausible(), "a spike puts nothing in the heading, so it does not count");
 }
 
