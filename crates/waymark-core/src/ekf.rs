@@ -179,6 +179,13 @@ impl Ekf {
         }
     }
 
+    /// The factors a wheel's counted travel is multiplied by for its true travel, left and
+    /// right: 1 + k_c ∓ k_d/2.
+    pub fn wheel_scale_factors(&self) -> (f64, f64) {
+        let (kc, kd) = self.wheel_scale();
+        (1.0 + kc - 0.5 * kd, 1.0 + kc + 0.5 * kd)
+    }
+
     /// The wheel-scale errors (k_c, k_d).
     pub fn wheel_scale(&self) -> (f64, f64) {
         (self.state[K_COMMON], self.state[K_DIFFERENTIAL])
@@ -228,8 +235,7 @@ impl Ekf {
         if !(left_m.is_finite() && right_m.is_finite() && rate.is_finite() && dt_s >= 0.0) {
             return false;
         }
-        let (kc, kd) = self.wheel_scale();
-        let (scale_l, scale_r) = (1.0 + kc - 0.5 * kd, 1.0 + kc + 0.5 * kd);
+        let (scale_l, scale_r) = self.wheel_scale_factors();
         let (l, r) = (scale_l * left_m, scale_r * right_m);
         let ds = 0.5 * (l + r);
         let dtheta = match heading {

@@ -23,6 +23,11 @@ impl Point {
         libm::hypot(other.x_m - self.x_m, other.y_m - self.y_m)
     }
 
+    /// The direction from this point to `other`, rad (world frame, counter-clockwise from +x).
+    pub fn bearing_to(self, other: Point) -> f64 {
+        libm::atan2(other.y_m - self.y_m, other.x_m - self.x_m)
+    }
+
     /// Whether both coordinates are finite.
     pub fn is_finite(self) -> bool {
         self.x_m.is_finite() && self.y_m.is_finite()

@@ -220,7 +220,7 @@ pub fn heading_from_pair(a: Point, d_a_m: f64, b: Point, d_b_m: f64) -> Option<f
     if length <= 0.0 || !ratio.is_finite() || libm::fabs(ratio) > 1.0 {
         return None;
     }
-    let theta_ab = libm::atan2(b.y_m - a.y_m, b.x_m - a.x_m);
+    let theta_ab = a.bearing_to(b);
     Some(crate::angle::wrap_angle(theta_ab + libm::asin(ratio)))
 }
 

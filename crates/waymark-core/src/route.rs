@@ -89,8 +89,8 @@ impl Segment {
         }
         let radius = 1.0 / libm::fabs(self.curvature_1pm);
         let centre = self.start.transform_point(0.0, 1.0 / self.curvature_1pm);
-        let start_angle = libm::atan2(self.start.y_m - centre.y_m, self.start.x_m - centre.x_m);
-        let point_angle = libm::atan2(p.y_m - centre.y_m, p.x_m - centre.x_m);
+        let start_angle = centre.bearing_to(self.start.position());
+        let point_angle = centre.bearing_to(p);
         let mut swept = if self.curvature_1pm > 0.0 {
             wrap_angle(point_angle - start_angle)
         } else {

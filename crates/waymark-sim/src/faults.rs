@@ -178,27 +178,28 @@ impl FaultPlan {
 
     /// The sonar readings of one tick as delivered: some lost, some changed.
     pub fn sonar(&mut self, now_us: u64, readings: &mut Vec<SonarSample>, min_m: f64, max_m: f64) {
-        let active: Vec<FaultKind> = self.active(now_us).collect();
+        // Disjoint fields: the schedule is read while the stream and the last ranges change.
+        let (faults, phantom, last_range) = (&self.faults, &mut self.phantom, &mut self.last_range);
         let applies = |s: Option<u8>, i: u8| s.is_none_or(|s| s == i);
         readings.retain_mut(|r| {
             let i = r.sensor;
             let mut range = r.range_m;
             let mut keep = true;
-            for kind in &active {
-                match *kind {
+            for kind in faults.iter().filter(|f| f.holds(now_us)).map(|f| f.kind) {
+                match kind {
                     FaultKind::SonarNan { sensor } if applies(sensor, i) => range = f64::NAN,
                     FaultKind::SonarLost { sensor } if applies(sensor, i) => keep = false,
                     FaultKind::SonarPhantom { sensor, probability } if applies(sensor, i) => {
-                        let (u, v) = (self.phantom.uniform(), self.phantom.uniform());
+                        let (u, v) = (phantom.uniform(), phantom.uniform());
                         if u <= probability {
                             range = (min_m + v * (max_m - min_m)) as f32 as f64;
                         }
                     }
                     FaultKind::SonarStuck { sensor } if applies(sensor, i) => {
-                        range = self.last_range.get(i as usize).copied().flatten().unwrap_or(range);
+                        range = last_range.get(i as usize).copied().flatten().unwrap_or(range);
                     }
                     FaultKind::SonarCrosstalk { sensor, from } if sensor == i => {
-                        if let Some(heard) = self.last_range.get(from as usize).copied().flatten() {
+                        if let Some(heard) = last_range.get(from as usize).copied().flatten() {
                             range = if heard.is_finite() && !(range <= heard) { heard } else { range };
                         }
                     }
@@ -207,7 +208,7 @@ impl FaultPlan {
             }
             if keep {
                 r.range_m = range;
-                if let Some(slot) = self.last_range.get_mut(i as usize) {
+                if let Some(slot) = last_range.get_mut(i as usize) {
                     *slot = Some(range);
                 }
             }
@@ -229,14 +230,14 @@ impl FaultPlan {
     /// How one reading of `channel` taken at `now_us` is delivered.
     pub fn delivery(&mut self, now_us: u64, channel: Channel) -> Delivery {
         let mut out = Delivery::Now;
-        let kinds: Vec<FaultKind> = self.active(now_us).collect();
-        for kind in kinds {
+        let (faults, toggles) = (&self.faults, &mut self.out_of_order_toggle);
+        for kind in faults.iter().filter(|f| f.holds(now_us)).map(|f| f.kind) {
             match kind {
                 FaultKind::LateReadings { channel: c, delay_us } if c == channel => {
                     out = Delivery::Late(delay_us)
                 }
                 FaultKind::OutOfOrder { channel: c } if c == channel => {
-                    let toggle = &mut self.out_of_order_toggle[channel as usize];
+                    let toggle = &mut toggles[channel as usize];
                     *toggle = !*toggle;
                     if *toggle {
                         out = Delivery::AfterNext;

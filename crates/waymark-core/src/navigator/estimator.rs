@@ -56,32 +56,11 @@ pub struct Counters {
     pub dropped_range: u32,
 }
 
-/// A pose's heading as sine and cosine, to put points in its bar's frame.
-#[derive(Clone, Copy, Debug)]
-struct BarFrame {
-    at: Pose,
-    sin: f64,
-    cos: f64,
-}
-
-impl BarFrame {
-    fn of(at: Pose) -> Self {
-        let (sin, cos) = libm::sincos(at.heading_rad);
-        Self { at, sin, cos }
-    }
-
-    /// `p` in the frame of the bar `forward_m` ahead of the axle: (along, lateral), m.
-    fn to_bar(self, p: Point, forward_m: f64) -> (f64, f64) {
-        let (dx, dy) = (p.x_m - self.at.x_m, p.y_m - self.at.y_m);
-        (self.cos * dx + self.sin * dy - forward_m, -self.sin * dx + self.cos * dy)
-    }
-}
-
 /// What the Hall bar watch needs of one encoder interval, computed once it has a magnet near.
 #[derive(Clone, Copy, Debug)]
 struct WatchFrames {
-    before: BarFrame,
-    after: BarFrame,
+    before: Pose,
+    after: Pose,
     /// A magnet this near the bar's centre line is expected to be seen, m.
     reach_m: f64,
     /// The travel within which it must be seen, m.
@@ -90,14 +69,13 @@ struct WatchFrames {
 
 impl WatchFrames {
     fn of(ekf: &Ekf, before: Pose, after: Pose, half_span_m: f64, margin_m: f64) -> Self {
-        let after_frame = BarFrame::of(after);
-        let (sin, cos) = (after_frame.sin, after_frame.cos);
+        let (sin, cos) = libm::sincos(after.heading_rad);
         let p = ekf.covariance();
         let along_var = cos * cos * p[(0, 0)] + 2.0 * sin * cos * p[(0, 1)] + sin * sin * p[(1, 1)];
         let lateral_var = sin * sin * p[(0, 0)] - 2.0 * sin * cos * p[(0, 1)] + cos * cos * p[(1, 1)];
         Self {
-            before: BarFrame::of(before),
-            after: after_frame,
+            before,
+            after,
             reach_m: half_span_m - 3.0 * libm::sqrt(lateral_var.max(0.0)) - margin_m,
             allow_m: 3.0 * libm::sqrt(along_var.max(0.0)) + margin_m,
         }
@@ -409,8 +387,8 @@ impl<'a> Estimator<'a> {
 
     /// The encoders' turn rate with the estimated wheel scales, rad/s.
     fn scaled_turn_rate(&self, left_m: f64, right_m: f64, dt_s: f64) -> f64 {
-        let (kc, kd) = self.ekf.wheel_scale();
-        let (l, r) = ((1.0 + kc - 0.5 * kd) * left_m, (1.0 + kc + 0.5 * kd) * right_m);
+        let (scale_l, scale_r) = self.ekf.wheel_scale_factors();
+        let (l, r) = (scale_l * left_m, scale_r * right_m);
         (r - l) / (self.wheel_base_m * dt_s)
     }
 
@@ -438,8 +416,10 @@ impl<'a> Estimator<'a> {
             let f = *frames.get_or_insert_with(|| {
                 WatchFrames::of(&self.ekf, before, after, half_span, self.health.hall_margin_m)
             });
-            let (a0, _) = f.before.to_bar(magnet, forward);
-            let (a1, lateral) = f.after.to_bar(magnet, forward);
+            // Along-track in the bar's frame: the body frame less the bar's mount.
+            let (a0, _) = f.before.to_body(magnet);
+            let (a1, lateral) = f.after.to_body(magnet);
+            let (a0, a1) = (a0 - forward, a1 - forward);
             if (a0 > 0.0) != (a1 > 0.0) && libm::fabs(lateral) <= f.reach_m {
                 self.hall_watch.expect(f.allow_m);
             }

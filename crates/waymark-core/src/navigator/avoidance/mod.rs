@@ -546,7 +546,7 @@ impl Avoider {
             return Decision::Stop;
         }
         let carrot = path.carrot(pose.position(), PLAN_CARROT_M);
-        let heading = libm::atan2(carrot.y_m - pose.y_m, carrot.x_m - pose.x_m);
+        let heading = pose.position().bearing_to(carrot);
         Decision::Steer(self.drive_toward(config, at, heading))
     }
 
@@ -561,7 +561,7 @@ impl Avoider {
         let (now, pose) = (at.now, at.pose);
         let waiting = supervisor.mode() == Mode::Stopped(StopReason::Blocked);
         let target = route.pose_at(self.target_s_m).position();
-        let target_rad = libm::atan2(target.y_m - pose.y_m, target.x_m - pose.x_m);
+        let target_rad = pose.position().bearing_to(target);
         match choice::choose(&mut self.vfh, pose, at.speed_mps, target_rad, config.max_detour_rad) {
             Steering::Direction { sector } => {
                 if waiting {
