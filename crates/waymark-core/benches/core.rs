@@ -8,9 +8,8 @@ use waymark_core::kinematics::Twist;
 use waymark_core::tracker::{track, TrackerGains};
 
 const NOISE: ProcessNoise = ProcessNoise {
-    wheel_travel_std_ratio: 0.02,
-    wheel_travel_std_floor_m: 3.3e-5,
-    gyro_rate_std_radps: 0.0017,
+    wheel_travel_std_per_sqrt_m: 5e-4,
+    gyro_noise_density_radps_per_sqrt_hz: 1.7e-4,
     gyro_bias_walk_radps_per_sqrt_s: 8.7e-5,
     wheel_scale_walk_per_sqrt_m: 1e-4,
 };

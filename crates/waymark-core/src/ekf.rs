@@ -16,10 +16,13 @@
 //! - the pose moves along the exact arc ([`integrate_arc`]); F = ∂f/∂x (for θ: the ERRATA's
 //!   \[\[1,0,−Δs c sin φ\],\[0,1,Δs c cos φ\],\[0,0,1\]\] with φ = θ + Δθ/2 and c = sinc(Δθ/2), the
 //!   factor that makes it exact; for b: −Δt ∂f/∂Δθ; for k_c, k_d: ∂f/∂Δs·∂Δs/∂k +
-//!   ∂f/∂Δθ·∂Δθ/∂k), G = ∂f/∂u, and P ← F P Fᵀ + G M Gᵀ + Q, with M the input noise: each
-//!   wheel σ = k·|Δ| + σ_q (k the travel noise ratio, σ_q the count quantisation), the gyro
-//!   (σ_ω Δt)², and Q: σ_bw² Δt on b and σ_kw²·|Δs| on k_c and k_d (random walks, the scales'
-//!   per metre driven). Prediction always starts from the posterior.
+//!   ∂f/∂Δθ·∂Δθ/∂k), G = ∂f/∂u, and P ← F P Fᵀ + G M Gᵀ + Q, with M the input noise, every
+//!   term per metre driven or per second so that P does not depend on the sampling rates:
+//!   each wheel σ_w²·|Δ| (a random walk in distance), the gyro's integrated heading N²·Δt (N
+//!   its noise density), and Q: σ_bw² Δt on b and σ_kw²·|Δs| on k_c and k_d (random walks, the
+//!   scales' per metre driven). The count quantisation is not added: counts are cumulative, so
+//!   its error is bounded (one count) and does not accumulate. Prediction always starts from
+//!   the posterior.
 //!
 //! Update (Eq. 10 made robust): innovation ν = z − h(x), S = H P Hᵀ + R, Mahalanobis gate
 //! ν ᵀ S⁻¹ ν ≤ χ², K = P Hᵀ S⁻¹, x ← x + K ν, and the Joseph form
@@ -74,15 +77,16 @@ pub enum HeadingSource {
     },
 }
 
-/// The filter's own noise model (never the simulator's truth).
+/// The filter's own noise model (never the simulator's truth). Every intensity is per metre
+/// driven or per second, so that the same robot gets the same covariance at any sampling rate.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ProcessNoise {
-    /// k: standard deviation of a wheel's travel as a ratio of that travel.
-    pub wheel_travel_std_ratio: f64,
-    /// σ_q: a floor on each wheel's travel std per interval (count quantisation), m.
-    pub wheel_travel_std_floor_m: f64,
-    /// σ_ω: standard deviation of the gyro's mean rate over one interval, rad/s.
-    pub gyro_rate_std_radps: f64,
+    /// σ_w: each wheel's travel error grows as a random walk in distance, σ_w·√|Δ| over a
+    /// travel Δ, m per √m.
+    pub wheel_travel_std_per_sqrt_m: f64,
+    /// N: the gyro's rate noise density (angle random walk): the heading it integrates over Δt
+    /// has σ = N·√Δt, rad/s per √Hz.
+    pub gyro_noise_density_radps_per_sqrt_hz: f64,
     /// σ_bw: random walk of the gyro bias, rad/s per √s.
     pub gyro_bias_walk_radps_per_sqrt_s: f64,
     /// σ_kw: random walk of each wheel-scale error, per √m driven.
@@ -268,13 +272,12 @@ impl Ekf {
                 f[(r, K_COMMON + k)] = d_ds[r] * ds_dk[k] + d_dtheta[r] * dtheta_dk[k];
             }
         }
-        // Inputs: left, right counted travel, and the gyro rate.
+        // Inputs: left, right counted travel, and the gyro's integrated heading.
         let mut g = SMatrix::<f64, N, 3>::zeros();
         let mut input_var = SVector::<f64, 3>::zeros();
-        let wheel_std =
-            |d: f64| noise.wheel_travel_std_ratio * libm::fabs(d) + noise.wheel_travel_std_floor_m;
-        input_var[0] = wheel_std(left_m) * wheel_std(left_m);
-        input_var[1] = wheel_std(right_m) * wheel_std(right_m);
+        let wheel_var = noise.wheel_travel_std_per_sqrt_m * noise.wheel_travel_std_per_sqrt_m;
+        input_var[0] = wheel_var * libm::fabs(left_m);
+        input_var[1] = wheel_var * libm::fabs(right_m);
         let mut bias_var = 0.0;
         match heading {
             HeadingSource::Encoders => {
@@ -287,10 +290,11 @@ impl Ekf {
                 for r in 0..3 {
                     g[(r, 0)] = scale_l * 0.5 * d_ds[r];
                     g[(r, 1)] = scale_r * 0.5 * d_ds[r];
-                    g[(r, 2)] = d_dtheta[r] * dt_s;
+                    g[(r, 2)] = d_dtheta[r];
                     f[(r, 3)] = -d_dtheta[r] * dt_s;
                 }
-                input_var[2] = noise.gyro_rate_std_radps * noise.gyro_rate_std_radps;
+                let density = noise.gyro_noise_density_radps_per_sqrt_hz;
+                input_var[2] = density * density * dt_s;
                 bias_var =
                     noise.gyro_bias_walk_radps_per_sqrt_s * noise.gyro_bias_walk_radps_per_sqrt_s * dt_s;
             }

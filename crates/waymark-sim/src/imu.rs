@@ -1,6 +1,9 @@
 //! The gyro: true yaw rate plus a constant bias, a bias random walk and white noise, sampled at
-//! `rate_hz`. Sample n reads ω_true + b₀ + w_n + ν_n with ν_n ~ N(0, σ), and the walk
-//! w_n = w_(n−1) + σ_w·√T·N(0, 1), T the sample period.
+//! `rate_hz`. Sample n reads ω̄_true + b₀ + w_n + ν_n with ν_n ~ N(0, σ), and the walk
+//! w_n = w_(n−1) + σ_w·√T·N(0, 1), T the sample period. ω̄_true is the mean true rate over the
+//! ticks since the previous sample, as a MEMS gyro's decimation filter averages its rate over
+//! its output period: a gyro slower than the simulation's tick does not alias the rate's
+//! tick-to-tick variation into heading error.
 
 use crate::noise::{Source, Stream};
 use crate::schedule::Schedule;
@@ -24,6 +27,9 @@ pub struct Gyro {
     model: GyroModel,
     schedule: Schedule,
     walk_radps: f64,
+    /// The true rates since the last sample: their sum and count.
+    rate_sum_radps: f64,
+    rates: u32,
     noise: Stream,
     walk: Stream,
 }
@@ -34,6 +40,8 @@ impl Gyro {
             model,
             schedule: Schedule::new(model.rate_hz),
             walk_radps: 0.0,
+            rate_sum_radps: 0.0,
+            rates: 0,
             noise: Stream::new(seed, Source::Gyro),
             walk: Stream::new(seed, Source::GyroBiasWalk),
         }
@@ -44,11 +52,16 @@ impl Gyro {
         self.model.bias_radps + self.walk_radps
     }
 
-    /// A reading if one is due at `now_us`, of the true yaw rate `true_rate_radps`.
-    pub fn sample(&mut self, now_us: u64, true_rate_radps: f64) -> Option<GyroSample> {
+    /// Called every tick with the true yaw rate over that tick: a reading if one is due at
+    /// `now_us`, of the mean true rate since the last one.
+    pub fn sample(&mut self, now_us: u64, tick_rate_radps: f64) -> Option<GyroSample> {
+        self.rate_sum_radps += tick_rate_radps;
+        self.rates += 1;
         if !self.schedule.take_due(now_us) {
             return None;
         }
+        let true_rate_radps = self.rate_sum_radps / f64::from(self.rates);
+        (self.rate_sum_radps, self.rates) = (0.0, 0);
         let m = self.model;
         self.walk_radps +=
             self.walk.gaussian(m.bias_walk_radps_per_sqrt_s * libm::sqrt(self.schedule.period_s()));
@@ -74,5 +87,20 @@ mod tests {
         let sum: f64 = (0..n).filter_map(|k| gyro.sample(k * 10_000, 0.5)).map(|s| s.yaw_rate_radps).sum();
         // Standard error 0.01/√40000 = 5e-5.
         assert!((sum / n as f64 - 0.502).abs() < 2.5e-4);
+    }
+
+    #[test]
+    fn a_slow_gyro_reads_the_mean_rate_of_the_ticks_since_its_last_sample() {
+        let model = GyroModel { rate_hz: 100.0, noise_std_radps: 0.0, bias_radps: 0.0, bias_walk_radps_per_sqrt_s: 0.0 };
+        let mut gyro = Gyro::new(model, 1);
+        // Ticks of 5 ms, the rate alternating 0.1 and 0.3 rad/s: each 10 ms sample reads 0.2.
+        let readings: Vec<f64> = (0..40u64)
+            .filter_map(|k| gyro.sample(k * 5_000, if k % 2 == 0 { 0.1 } else { 0.3 }))
+            .map(|s| s.yaw_rate_radps)
+            .collect();
+        assert!(readings.len() >= 19);
+        for r in &readings[1..] {
+            assert!((r - 0.2).abs() < 1e-12, "{r}");
+        }
     }
 }

@@ -4,12 +4,19 @@
 //! Inputs: wheel ground-speed commands (m/s, on the nominal wheel: a motor controller turns them
 //! into wheel rates ω = v/r_nominal). Each wheel's rate follows its command as
 //! ω' = ω_c + (ω − ω_c)·e^(−Δt/τ), its change limited to a_max·Δt/r_nominal. A wheel turns by
-//! Δφ = (ω + ω')Δt/2 and moves the ground by Δφ·r_true·(1 + ε), ε ~ N(0, slip_std) per tick.
+//! Δφ = (ω + ω')Δt/2 and moves the ground by d = Δφ·r_true plus a slip
+//! slip_std·√(d_ref·|d|)·g, g ~ N(0, 1) each tick: a random walk in distance, whose variance
+//! per metre driven (slip_std²·d_ref) does not depend on the tick. slip_std is the ratio of the
+//! slip over a travel of d_ref = [`SLIP_REFERENCE_TRAVEL_M`] (2 mm, one sample of the paper's
+//! run: 0.2 m/s at 100 Hz, so that its figures keep their meaning).
 //! The pose moves along the exact arc of the two travels ([`integrate_arc`]).
 
 use crate::noise::{Source, Stream};
 use waymark_core::geometry::Pose;
 use waymark_core::kinematics::{body_motion, integrate_arc, WheelSpeeds};
+
+/// The travel over which `slip_std` is the slip's ratio, m (module docs).
+pub const SLIP_REFERENCE_TRAVEL_M: f64 = 0.002;
 
 /// The motors' and wheels' truth.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -100,7 +107,9 @@ impl TrueRobot {
             self.wheel_rate_radps[wheel] = next;
             self.wheel_angle_rad[wheel] += turned;
             let true_radius = nominal_radius * (1.0 + m.diameter_error[wheel]);
-            travel[wheel] = turned * true_radius * (1.0 + self.slip[wheel].gaussian(slip_std));
+            let rolled = turned * true_radius;
+            let slip_m = libm::sqrt(SLIP_REFERENCE_TRAVEL_M * libm::fabs(rolled));
+            travel[wheel] = rolled + slip_m * self.slip[wheel].gaussian(slip_std);
         }
         let (ds, dtheta) = body_motion(m.wheel_base_m, travel[0], travel[1]);
         self.pose = integrate_arc(self.pose, ds, dtheta);
@@ -150,6 +159,38 @@ mod tests {
         let mut robot = TrueRobot::new(model([0.0; 2]), Pose::default(), 1);
         robot.step(WheelSpeeds { left_mps: 1.0, right_mps: 1.0 }, 0.01);
         assert!((robot.wheel_rate_radps[0] * 0.075 - 0.01).abs() < 1e-12);
+    }
+
+    /// The spread of the x each of 500 seeds reaches after the same command over 2 s, with
+    /// slip std s, against one with no slip.
+    fn slip_spread(dt_s: f64, slip_std: f64) -> (f64, f64) {
+        let cmd = WheelSpeeds { left_mps: 0.5, right_mps: 0.5 };
+        let ticks = libm::round(2.0 / dt_s) as usize;
+        let mut exact = TrueRobot::new(model([0.0; 2]), Pose::default(), 1);
+        for _ in 0..ticks {
+            exact.step(cmd, dt_s);
+        }
+        let mut sum_sq = 0.0;
+        for seed in 0..500 {
+            let mut robot = TrueRobot::new(MotorModel { slip_std, ..model([0.0; 2]) }, Pose::default(), seed);
+            for _ in 0..ticks {
+                robot.step(cmd, dt_s);
+            }
+            sum_sq += (robot.pose().x_m - exact.pose().x_m).powi(2);
+        }
+        (libm::sqrt(sum_sq / 500.0), exact.pose().x_m)
+    }
+
+    #[test]
+    fn slip_is_a_random_walk_per_metre_whatever_the_tick() {
+        // Each wheel's slip over a distance d has variance s²·d_ref·d; x is the mean of the two
+        // wheels' travels, so its variance is half that: σ = s·√(d_ref·d/2).
+        for dt_s in [0.01, 0.002] {
+            let (spread, distance) = slip_spread(dt_s, 0.05);
+            let expected = 0.05 * (SLIP_REFERENCE_TRAVEL_M * distance / 2.0).sqrt();
+            // 500 samples: the std's estimate is within ±10 % of the truth with ≥ 99.9 % odds.
+            assert!((spread / expected - 1.0).abs() < 0.1, "dt {dt_s}: {spread} vs {expected}");
+        }
     }
 
     #[test]

@@ -3,9 +3,8 @@ use nalgebra::{Matrix1, Matrix2, Vector1, Vector2};
 use proptest::prelude::*;
 
 const NOISE: ProcessNoise = ProcessNoise {
-    wheel_travel_std_ratio: 0.02,
-    wheel_travel_std_floor_m: 3e-5,
-    gyro_rate_std_radps: 0.002,
+    wheel_travel_std_per_sqrt_m: 1e-3,
+    gyro_noise_density_radps_per_sqrt_hz: 2e-4,
     gyro_bias_walk_radps_per_sqrt_s: 1e-4,
     wheel_scale_walk_per_sqrt_m: 1e-4,
 };
@@ -40,9 +39,8 @@ fn gyro_heading_subtracts_the_bias_state() {
 }
 
 const QUIET: ProcessNoise = ProcessNoise {
-    wheel_travel_std_ratio: 0.0,
-    wheel_travel_std_floor_m: 0.0,
-    gyro_rate_std_radps: 0.0,
+    wheel_travel_std_per_sqrt_m: 0.0,
+    gyro_noise_density_radps_per_sqrt_hz: 0.0,
     gyro_bias_walk_radps_per_sqrt_s: 0.0,
     wheel_scale_walk_per_sqrt_m: 0.0,
 };

@@ -55,11 +55,11 @@ impl EstimatorMode {
 pub struct EstimatorConfig {
     /// Which sensors are fused.
     pub mode: EstimatorMode,
-    /// k: a wheel's travel std as a ratio of that travel (the count quantisation is added from
-    /// the nominal geometry).
-    pub wheel_travel_std_ratio: f64,
-    /// σ_ω: std of one interval's mean gyro rate, rad/s.
-    pub gyro_rate_std_radps: f64,
+    /// σ_w: each wheel's travel error grows as σ_w·√|Δ| over a travel Δ (a random walk in
+    /// distance: slip, floor joints), m per √m.
+    pub wheel_travel_std_per_sqrt_m: f64,
+    /// N: the gyro's rate noise density (angle random walk), rad/s per √Hz.
+    pub gyro_noise_density_radps_per_sqrt_hz: f64,
     /// σ_bw: random walk of the gyro bias, rad/s per √s.
     pub gyro_bias_walk_radps_per_sqrt_s: f64,
     /// P₀ of x and y, m.
@@ -72,10 +72,13 @@ pub struct EstimatorConfig {
     pub initial_wheel_scale_std: f64,
     /// σ_kw: random walk of each wheel-scale error, per √m driven (wear, load).
     pub wheel_scale_walk_per_sqrt_m: f64,
-    /// Std of a crossing's along-track position (sampling and timing), m.
-    pub hall_along_std_m: f64,
-    /// Std of a crossing's decoded lateral offset, m.
-    pub hall_lateral_std_m: f64,
+    /// A floor under a crossing's along-track σ, whose physics part is the bar's sampling,
+    /// v·T/√24 (`magnets`): field asymmetry and stamp jitter, m.
+    pub hall_along_std_floor_m: f64,
+    /// A floor under a crossing's lateral σ, whose physics part is the pitch's quantisation
+    /// averaged over the crossing's patterns, pitch/√(12·n) (`magnets`): mounting and field
+    /// spread, m.
+    pub hall_lateral_std_floor_m: f64,
     /// A floor added to the heading fix's std, rad.
     pub heading_fix_std_floor_rad: f64,
     /// Gate on a magnet fix's Mahalanobis distance² (2 degrees of freedom).
@@ -101,16 +104,16 @@ impl Default for EstimatorConfig {
     fn default() -> Self {
         Self {
             mode: EstimatorMode::EncoderImuHall,
-            wheel_travel_std_ratio: 0.02,
-            gyro_rate_std_radps: 0.1f64.to_radians(),
+            wheel_travel_std_per_sqrt_m: 5e-4,
+            gyro_noise_density_radps_per_sqrt_hz: 0.01f64.to_radians(),
             gyro_bias_walk_radps_per_sqrt_s: 0.01f64.to_radians(),
             initial_position_std_m: 0.005,
             initial_heading_std_rad: 0.5f64.to_radians(),
             initial_gyro_bias_std_radps: 0.05f64.to_radians(),
             initial_wheel_scale_std: 0.01,
             wheel_scale_walk_per_sqrt_m: 1e-4,
-            hall_along_std_m: 0.003,
-            hall_lateral_std_m: 0.003,
+            hall_along_std_floor_m: 0.0005,
+            hall_lateral_std_floor_m: 0.0005,
             heading_fix_std_floor_rad: 0.2f64.to_radians(),
             // χ² 99.9 % quantiles for 2 and 1 degrees of freedom.
             magnet_gate_chi2: 13.8,

@@ -10,12 +10,12 @@
 //!   count differences times πD/N, heading change from the gyro's mean rate minus the bias (or
 //!   from the encoders in `encoder` mode, when no gyro sample came within the gyro's stale time,
 //!   or while standing; a gyro sample counts in the interval its stamp falls in), and one
-//!   prediction over the stamps' difference. Each wheel's travel σ is k·|Δ| plus the count
-//!   quantisation πD/(N√12).
+//!   prediction over the stamps' difference, with noise per metre driven and per second
+//!   ([`crate::ekf`]).
 //! - Standing: no count moved for [`STILL_INTERVALS_BEFORE_STANDING`] intervals while commanded
 //!   still (a robot braking from a slow turn can show no count for a few intervals while it
 //!   still turns). A standing robot holds its heading, and what the gyro reads is its bias: a
-//!   bias-only zero-velocity update (σ² = σ_ω²/n for n samples) calibrates it.
+//!   bias-only zero-velocity update (σ² = N²/Δt, N the gyro's noise density) calibrates it.
 //! - Hall patterns feed the crossing detector and the magnet fixes (the `magnets` module).
 
 use super::config::{EstimatorConfig, NavigatorConfig};
@@ -183,9 +183,8 @@ impl<'a> Estimator<'a> {
             counters: Counters::default(),
             crossing: super::magnets::CrossingTrack::default(),
             process: ProcessNoise {
-                wheel_travel_std_ratio: e.wheel_travel_std_ratio,
-                wheel_travel_std_floor_m: travel_per_count_m / libm::sqrt(12.0),
-                gyro_rate_std_radps: e.gyro_rate_std_radps,
+                wheel_travel_std_per_sqrt_m: e.wheel_travel_std_per_sqrt_m,
+                gyro_noise_density_radps_per_sqrt_hz: e.gyro_noise_density_radps_per_sqrt_hz,
                 gyro_bias_walk_radps_per_sqrt_s: e.gyro_bias_walk_radps_per_sqrt_s,
                 wheel_scale_walk_per_sqrt_m: e.wheel_scale_walk_per_sqrt_m,
             },
@@ -379,7 +378,7 @@ impl<'a> Estimator<'a> {
                     && samples > 0
                     && !self.gyro_check.implausible() =>
             {
-                self.calibrate_bias(stamp, rate, samples, events)
+                self.calibrate_bias(stamp, rate, dt_s, events)
             }
             _ => self.still_samples = 0,
         }
@@ -427,9 +426,10 @@ impl<'a> Estimator<'a> {
     }
 
     /// Zero-velocity update: only the bias is corrected, so a standing robot's pose does not move.
-    fn calibrate_bias(&mut self, stamp: Stamp, mean_rate: f64, samples: u32, events: &mut impl EventSink) {
-        let std = self.config.gyro_rate_std_radps;
-        let r = Matrix1::new(std * std / samples as f64);
+    fn calibrate_bias(&mut self, stamp: Stamp, mean_rate: f64, dt_s: f64, events: &mut impl EventSink) {
+        // The mean of a rate with noise density N over Δt has variance N²/Δt.
+        let density = self.config.gyro_noise_density_radps_per_sqrt_hz;
+        let r = Matrix1::new(density * density / dt_s);
         let h = crate::ekf::component_jacobian(3);
         let innovation = Vector1::new(mean_rate - self.ekf.gyro_bias_radps());
         let gate = self.config.heading_gate_chi2;

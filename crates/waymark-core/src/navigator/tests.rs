@@ -12,7 +12,7 @@ fn config(mode: EstimatorMode) -> NavigatorConfig {
         bar: BarGeometry { count: 16, pitch_m: 0.01, mount_forward_m: 0.0 },
         estimator: EstimatorConfig {
             mode,
-            gyro_rate_std_radps: 0.002,
+            gyro_noise_density_radps_per_sqrt_hz: 2e-4,
             gyro_bias_walk_radps_per_sqrt_s: 1e-4,
             initial_heading_std_rad: 0.01,
             initial_gyro_bias_std_radps: 0.001,

@@ -44,7 +44,7 @@ rate_hz = 100
 /// One documented key.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct KeyDoc {
-    /// The full dotted path (`estimator.hall_along_std_m`; `route.*` for a group).
+    /// The full dotted path (`estimator.hall_along_std_floor_m`; `route.*` for a group).
     pub key: String,
     /// The default as the page states it (a TOML value, `required` or `none`).
     pub default: String,

@@ -166,8 +166,8 @@ fn sensors(s: &Scenario) -> Check {
 fn estimator(s: &Scenario) -> Check {
     let e = &s.estimator;
     for (key, v) in [
-        ("wheel_travel_std_ratio", e.wheel_travel_std_ratio),
-        ("gyro_rate_std_dps", e.gyro_rate_std_dps),
+        ("wheel_travel_std_per_sqrt_m", e.wheel_travel_std_per_sqrt_m),
+        ("gyro_noise_density_dps_per_sqrt_hz", e.gyro_noise_density_dps_per_sqrt_hz),
         ("gyro_bias_walk_dps_per_sqrt_s", e.gyro_bias_walk_dps_per_sqrt_s),
         ("initial_position_std_m", e.initial_position_std_m),
         ("initial_heading_std_deg", e.initial_heading_std_deg),
@@ -180,8 +180,8 @@ fn estimator(s: &Scenario) -> Check {
         non_negative(&format!("estimator.{key}"), v)?;
     }
     for (key, v) in [
-        ("hall_along_std_m", e.hall_along_std_m),
-        ("hall_lateral_std_m", e.hall_lateral_std_m),
+        ("hall_along_std_floor_m", e.hall_along_std_floor_m),
+        ("hall_lateral_std_floor_m", e.hall_lateral_std_floor_m),
         ("magnet_gate_chi2", e.magnet_gate_chi2),
         ("heading_gate_chi2", e.heading_gate_chi2),
         ("heading_fix_max_turn_deg", e.heading_fix_max_turn_deg),
