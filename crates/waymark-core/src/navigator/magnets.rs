@@ -35,6 +35,10 @@ use nalgebra::{Matrix1, Matrix2, Vector1, Vector2};
 /// beyond the first 65,536 of the slice are never associated.
 pub const MAX_MAGNETS: usize = u16::MAX as usize + 1;
 
+/// The most a Hall pattern's pose is moved from the last encoder reading's, s (the encoders'
+/// stale limit is at most 0.25 s).
+pub const MAX_POSE_EXTRAPOLATION_S: f64 = 0.25;
+
 /// A straight's travel between two magnets may exceed their distance by this ratio (the path
 /// between them is not exactly the chord: lateral wander and wheel noise)…
 pub const STRAIGHT_TRAVEL_RATIO: f64 = 1.02;
@@ -45,6 +49,8 @@ pub const STRAIGHT_TRAVEL_SLACK_M: f64 = 0.02;
 struct AcceptedFix {
     magnet: u16,
     offset_m: f64,
+    /// σ² of the offset, m².
+    offset_var_m2: f64,
     /// The estimated heading at the fix, rad.
     heading_rad: f64,
 }
@@ -74,7 +80,7 @@ struct Candidate {
 impl Estimator<'_> {
     /// A Hall pattern: feeds the crossing detector; a finished crossing becomes a fix.
     pub fn on_hall(&mut self, stamp: Stamp, pattern: u32, events: &mut impl EventSink) {
-        let pose = self.ekf.pose();
+        let pose = self.pose_at(stamp);
         match self.crossing.detector.step(&self.bar, stamp, pattern) {
             CrossingStep::Idle => {}
             CrossingStep::Entered => {
@@ -94,9 +100,12 @@ impl Estimator<'_> {
 
     fn fix(&mut self, stamp: Stamp, crossing: Crossing, events: &mut impl EventSink) {
         let offset_m = crossing.offset_m;
+        // The pattern that ended the crossing came one bar period after its last one.
+        let period_s = crate::seconds_between(crossing.last_stamp, stamp);
+        let noise = self.crossing_noise(&crossing, period_s);
         let outcome = match (self.crossing.first_pose.take(), self.crossing.last_pose.take()) {
             _ if !offset_m.is_finite() => Err(MagnetRejection::Garbled),
-            (Some(first), Some(last)) => self.associate(midpoint(first, last), offset_m),
+            (Some(first), Some(last)) => self.associate(midpoint(first, last), offset_m, &noise),
             _ => Err(MagnetRejection::NoPoseAtCrossing),
         };
         match outcome {
@@ -105,7 +114,7 @@ impl Estimator<'_> {
                 self.counters.magnets_accepted += 1;
                 let magnet = candidate.magnet;
                 events.emit(stamp, Event::MagnetAccepted { magnet, offset_m, mahalanobis2 });
-                self.heading_fix(stamp, magnet, offset_m, events);
+                self.heading_fix(stamp, magnet, offset_m, noise[(1, 1)], events);
             }
             Err(reason) => {
                 self.counters.magnets_rejected += 1;
@@ -115,10 +124,34 @@ impl Estimator<'_> {
         }
     }
 
-    /// The mapped magnet the crossing at `pose` with lateral offset `offset_m` was (module docs).
-    fn associate(&self, pose: Pose, offset_m: f64) -> Result<Candidate, MagnetRejection> {
+    /// The estimate moved on (or back) to `stamp` at the last encoder interval's speed and turn
+    /// rate: the bar samples between encoder readings, and a pattern's pose is the one at its
+    /// own stamp (at 0.5 m/s a 10 ms-old estimate is 5 mm behind). At most
+    /// [`MAX_POSE_EXTRAPOLATION_S`] either way.
+    fn pose_at(&self, stamp: Stamp) -> Pose {
+        let pose = self.ekf.pose();
+        let Some(encoders) = self.last_encoders() else { return pose };
+        let dt_s = crate::seconds_between(encoders, stamp)
+            .clamp(-MAX_POSE_EXTRAPOLATION_S, MAX_POSE_EXTRAPOLATION_S);
+        crate::kinematics::integrate_arc(pose, self.speed_mps() * dt_s, self.turn_rate_radps() * dt_s)
+    }
+
+    /// R of a crossing (module docs): along-track (v·T)²/24 + floor², lateral
+    /// pitch²/(12·n) + floor², with v the speed, T the bar's sample period and n the patterns
+    /// that gave an offset.
+    fn crossing_noise(&self, crossing: &Crossing, period_s: f64) -> Matrix2<f64> {
         let e = &self.config;
-        let r = Matrix2::from_diagonal(&Vector2::new(sq(e.hall_along_std_m), sq(e.hall_lateral_std_m)));
+        let step_m = libm::fabs(self.speed_mps()) * period_s;
+        let along = sq(step_m) / 24.0 + sq(e.hall_along_std_floor_m);
+        let patterns = f64::from(crossing.patterns.saturating_sub(crossing.garbled).max(1));
+        let lateral = sq(self.bar.pitch_m) / (12.0 * patterns) + sq(e.hall_lateral_std_floor_m);
+        Matrix2::from_diagonal(&Vector2::new(along, lateral))
+    }
+
+    /// The mapped magnet the crossing at `pose` with lateral offset `offset_m` and noise `r` was
+    /// (module docs).
+    fn associate(&self, pose: Pose, offset_m: f64, r: &Matrix2<f64>) -> Result<Candidate, MagnetRejection> {
+        let e = &self.config;
         let mut best: Option<Candidate> = None;
         let mut second_in_gate: Option<u16> = None;
         for (index, &magnet) in self.magnets.iter().enumerate().take(MAX_MAGNETS) {
@@ -128,7 +161,7 @@ impl Estimator<'_> {
             let ([along, lateral], j) = bar_measurement(pose, self.bar.mount_forward_m, magnet);
             let innovation = Vector2::new(0.0 - along, offset_m - lateral);
             let h = crate::ekf::pose_jacobian(j);
-            let Ok(scored) = self.ekf.score(&innovation, &h, &r) else { continue };
+            let Ok(scored) = self.ekf.score(&innovation, &h, r) else { continue };
             let candidate = Candidate { magnet: index as u16, scored };
             let in_gate = |c: &Candidate| c.scored.mahalanobis2 <= e.magnet_gate_chi2;
             match &best {
@@ -162,10 +195,18 @@ impl Estimator<'_> {
         self.crossing.previous = None;
     }
 
-    fn heading_fix(&mut self, stamp: Stamp, magnet: u16, offset_m: f64, events: &mut impl EventSink) {
+    fn heading_fix(
+        &mut self,
+        stamp: Stamp,
+        magnet: u16,
+        offset_m: f64,
+        offset_var_m2: f64,
+        events: &mut impl EventSink,
+    ) {
         let travel = core::mem::take(&mut self.crossing.travel_since_m);
         let heading_rad = self.ekf.pose().heading_rad;
-        let previous = self.crossing.previous.replace(AcceptedFix { magnet, offset_m, heading_rad });
+        let fix = AcceptedFix { magnet, offset_m, offset_var_m2, heading_rad };
+        let previous = self.crossing.previous.replace(fix);
         let Some(from) = previous.filter(|p| p.magnet != magnet) else {
             return;
         };
@@ -184,7 +225,7 @@ impl Estimator<'_> {
         let Some(heading) = heading_from_pair(a, from.offset_m, b, offset_m) else {
             return events.emit(stamp, skip(HeadingFixSkip::Inconsistent));
         };
-        let var = 2.0 * sq(e.hall_lateral_std_m / length) + sq(e.heading_fix_std_floor_rad);
+        let var = (from.offset_var_m2 + offset_var_m2) / sq(length) + sq(e.heading_fix_std_floor_rad);
         let innovation = Vector1::new(wrap_angle(heading - self.ekf.pose().heading_rad));
         let h = crate::ekf::component_jacobian(2);
         match self.ekf.update(&innovation, &h, &Matrix1::new(var), e.heading_gate_chi2) {
