@@ -173,6 +173,25 @@ impl Ekf {
         self.covariance = p;
     }
 
+    /// Sets the pose with a full position covariance `position` (2×2, m²) and heading variance
+    /// `heading_var` (rad²), uncorrelated with the rest, and adds `added_bias_var` to the gyro
+    /// bias's variance (a recovery's reset: the bias may be what lost the filter). The wheel
+    /// scales keep their estimates and variances. Non-finite inputs change nothing.
+    pub fn reset_pose_with(&mut self, pose: Pose, position: [[f64; 2]; 2], heading_var: f64, added_bias_var: f64) {
+        let inputs = [position[0][0], position[0][1], position[1][1], heading_var, added_bias_var];
+        if !pose.is_finite() || inputs.iter().any(|v| !v.is_finite()) {
+            return;
+        }
+        self.reset_pose(pose, 0.0, 0.0);
+        let p = &mut self.covariance;
+        p[(0, 0)] = position[0][0];
+        p[(0, 1)] = position[0][1];
+        p[(1, 0)] = position[0][1];
+        p[(1, 1)] = position[1][1];
+        p[(2, 2)] = heading_var;
+        p[(3, 3)] += added_bias_var.max(0.0);
+    }
+
     /// Turns the heading estimate by `delta_rad` and adds `added_var` to its variance (a
     /// correction from outside the filter: the heading a faulty gyro put in, taken back).
     /// Non-finite inputs change nothing.
@@ -188,6 +207,16 @@ impl Ekf {
     pub fn wheel_scale_factors(&self) -> (f64, f64) {
         let (kc, kd) = self.wheel_scale();
         (1.0 + kc - 0.5 * kd, 1.0 + kc + 0.5 * kd)
+    }
+
+    /// The same filter with its pose replaced by `pose` (an estimate brought forward in time:
+    /// the covariance is kept).
+    pub fn with_pose(&self, pose: Pose) -> Self {
+        let mut moved = *self;
+        moved.state[0] = pose.x_m;
+        moved.state[1] = pose.y_m;
+        moved.state[2] = pose.heading_rad;
+        moved
     }
 
     /// The wheel-scale errors (k_c, k_d).

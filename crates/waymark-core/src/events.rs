@@ -109,6 +109,8 @@ pub enum SlowReason {
     GyroImplausible,
     /// The Hall bar has missed magnets in a row: on odometry alone meanwhile.
     HallBarSilent,
+    /// The estimator reset its pose on a magnet, not yet confirmed by an accepted fix.
+    LocalisationLost,
 }
 
 /// One event of the navigator.
@@ -220,7 +222,17 @@ pub enum Event {
         /// The range sensor's index, for a range sensor's fault.
         sensor: Option<u8>,
     },
-    /// The caller set the pose (relocalised the robot).
+    /// Crossings kept landing outside the gate: the estimator resets on this one (`recovery`).
+    LocalisationLost {
+        /// The isolated magnet it resets on: its index in the map.
+        magnet: u16,
+        /// That crossing's d² against the filter before the reset.
+        mahalanobis2: f64,
+        /// Isolated crossings outside the gate in a row.
+        rejections: u16,
+    },
+    /// The caller set the pose (relocalised the robot), or the estimator reset it on a magnet
+    /// after `LocalisationLost`.
     Relocalised {
         /// The new estimate's x, m.
         x_m: f64,

@@ -108,6 +108,11 @@ pub enum EventBody {
         #[serde(skip_serializing_if = "Option::is_none")]
         sensor: Option<u8>,
     },
+    LocalisationLost {
+        magnet: Option<String>,
+        mahalanobis2: Option<f64>,
+        rejections: u16,
+    },
     Relocalised {
         x_m: Option<f64>,
         y_m: Option<f64>,
@@ -207,6 +212,11 @@ impl EventNamer<'_> {
             Event::Replanned { length_m } => EventBody::Replanned { length_m: metres(length_m) },
             Event::RecoveryDone => EventBody::RecoveryDone,
             Event::GaveUp { reason } => EventBody::GaveUp { reason },
+            Event::LocalisationLost { magnet, mahalanobis2, rejections } => EventBody::LocalisationLost {
+                magnet: self.magnet(magnet),
+                mahalanobis2: significant(mahalanobis2, 3),
+                rejections,
+            },
             Event::Relocalised { x_m, y_m, heading_rad } => EventBody::Relocalised {
                 x_m: metres(x_m),
                 y_m: metres(y_m),

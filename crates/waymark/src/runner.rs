@@ -267,11 +267,11 @@ pub fn run_into(
         if histograms.is_none() && options.histograms_at_us.is_some_and(|at| now >= at) {
             histograms = snapshot(&navigator, now);
         }
-        let estimate = navigator.estimate();
+        let estimate = navigator.estimate_at(now);
         metrics.observe(truth, estimate.pose());
-        tick_events.consistency.observe(truth, robot.twist(), estimate);
+        tick_events.consistency.observe(truth, robot.twist(), &estimate);
         if options.trajectory {
-            sink.row(&recorder.row(now, truth, robot.twist(), estimate, &step, &metrics));
+            sink.row(&recorder.row(now, truth, robot.twist(), &estimate, &step, &metrics));
         }
         for (stamp, event) in tick_events.events.drain(..) {
             sink.event(recorder.event(stamp, event));
@@ -363,7 +363,7 @@ fn log_tick(
     step: &waymark_core::navigator::ControlStep,
     last_yaw_rate: f64,
 ) -> LogTick {
-    let ekf = navigator.estimate();
+    let ekf = navigator.estimate_at(now);
     let p = ekf.covariance();
     LogTick {
         stamp: now,

@@ -4,9 +4,11 @@
 //! the name. The default robot is the paper's (wheel base 0.47 m, wheels 0.15 m, 4096 counts a
 //! turn, 1 m/s, 120 °/s, a 16-sensor bar at 10 mm).
 
+pub use super::adaptive::AdaptiveNoise;
 pub use super::avoidance::{AvoidanceConfig, ErraticRule, RangeSensors, StuckRule, MAX_RANGE_SENSORS};
 pub use super::controller::ControllerConfig;
 pub use super::health::HealthConfig;
+pub use super::recovery::RecoveryConfig;
 use crate::hall::BarGeometry;
 use crate::kinematics::DiffDrive;
 
@@ -62,6 +64,10 @@ pub struct EstimatorConfig {
     pub gyro_noise_density_radps_per_sqrt_hz: f64,
     /// σ_bw: random walk of the gyro bias, rad/s per √s.
     pub gyro_bias_walk_radps_per_sqrt_s: f64,
+    /// The bias walk raised online from the heading fixes (`adaptive`).
+    pub adaptive: AdaptiveNoise,
+    /// What the estimator does when crossings keep landing outside the gate (`recovery`).
+    pub recovery: RecoveryConfig,
     /// P₀ of x and y, m.
     pub initial_position_std_m: f64,
     /// P₀ of θ, rad.
@@ -106,7 +112,9 @@ impl Default for EstimatorConfig {
             mode: EstimatorMode::EncoderImuHall,
             wheel_travel_std_per_sqrt_m: 5e-4,
             gyro_noise_density_radps_per_sqrt_hz: 0.01f64.to_radians(),
-            gyro_bias_walk_radps_per_sqrt_s: 0.01f64.to_radians(),
+            gyro_bias_walk_radps_per_sqrt_s: 0.003f64.to_radians(),
+            adaptive: AdaptiveNoise::default(),
+            recovery: RecoveryConfig::default(),
             initial_position_std_m: 0.005,
             initial_heading_std_rad: 0.5f64.to_radians(),
             initial_gyro_bias_std_radps: 0.05f64.to_radians(),

@@ -82,6 +82,10 @@ impl WatchFrames {
     }
 }
 
+/// The most an estimate is moved from the last encoder reading's, s (the encoders'
+/// stale limit is at most 0.25 s).
+pub const MAX_POSE_EXTRAPOLATION_S: f64 = 0.25;
+
 /// Gyro samples waiting for the encoder interval their stamps fall in.
 pub const GYRO_PENDING: usize = 32;
 
@@ -160,6 +164,13 @@ pub struct Estimator<'a> {
     /// The last interval's gyro rate was a spike.
     gyro_spiking: bool,
     hall_watch: HallWatch,
+    /// λ on the bias walk (`adaptive`).
+    pub(super) heading_noise: super::adaptive::NoiseScale,
+    /// λ on the wheels' travel noise (`adaptive`).
+    pub(super) travel_noise: super::adaptive::NoiseScale,
+    /// Consecutive unambiguous crossings outside the gate, and whether the estimator is lost
+    /// (`magnets`).
+    pub(super) recovery: super::recovery::Recovery,
 }
 
 impl<'a> Estimator<'a> {
@@ -205,6 +216,9 @@ impl<'a> Estimator<'a> {
             gyro_check: GyroCheck::default(),
             gyro_spiking: false,
             hall_watch: HallWatch::default(),
+            heading_noise: super::adaptive::NoiseScale::default(),
+            travel_noise: super::adaptive::NoiseScale::default(),
+            recovery: super::recovery::Recovery::default(),
         }
     }
 
@@ -216,6 +230,24 @@ impl<'a> Estimator<'a> {
     /// The estimated pose.
     pub fn pose(&self) -> Pose {
         self.ekf.pose()
+    }
+
+    /// The estimate moved on (or back) to `stamp` at the last encoder interval's speed and turn
+    /// rate: the filter moves at each encoder reading, while the bar, the range sensors and the
+    /// control tick come between them, each wanting the pose at its own stamp (at 0.5 m/s a
+    /// 10 ms-old estimate is 5 mm behind). At most
+    /// [`MAX_POSE_EXTRAPOLATION_S`] either way.
+    pub fn pose_at(&self, stamp: Stamp) -> Pose {
+        let pose = self.ekf.pose();
+        let Some(encoders) = self.last_encoders() else { return pose };
+        let dt_s = crate::seconds_between(encoders, stamp)
+            .clamp(-MAX_POSE_EXTRAPOLATION_S, MAX_POSE_EXTRAPOLATION_S);
+        crate::kinematics::integrate_arc(pose, self.speed_mps() * dt_s, self.turn_rate_radps() * dt_s)
+    }
+
+    /// The filter with its pose brought to `stamp` ([`Self::pose_at`]).
+    pub fn ekf_at(&self, stamp: Stamp) -> Ekf {
+        self.ekf.with_pose(self.pose_at(stamp))
     }
 
     /// What the estimator did with its readings.
@@ -241,6 +273,18 @@ impl<'a> Estimator<'a> {
     /// Stamp of the last encoder reading whose counts changed.
     pub fn last_moved(&self) -> Option<Stamp> {
         self.moved_at
+    }
+
+    /// The scales λ the fixes have put on the variances of the gyro-bias walk and of the
+    /// wheels' travel noise (`adaptive`).
+    pub fn noise_scales(&self) -> (f64, f64) {
+        (self.heading_noise.scale(), self.travel_noise.scale())
+    }
+
+    /// Whether the estimator is lost: crossings kept landing outside the gate, and no fix has
+    /// been accepted since it relocalised (`magnets`).
+    pub fn localisation_lost(&self) -> bool {
+        self.recovery.lost
     }
 
     /// Whether the gyro disagrees with the encoders (`health`): heading from the encoders.
@@ -366,7 +410,14 @@ impl<'a> Estimator<'a> {
             _ => HeadingSource::Encoders,
         };
         let before = self.ekf.pose();
-        self.ekf.predict(&self.process, self.wheel_base_m, left_m, right_m, heading, dt_s);
+        let process = ProcessNoise {
+            gyro_bias_walk_radps_per_sqrt_s: self.process.gyro_bias_walk_radps_per_sqrt_s
+                * self.heading_noise.std_factor(),
+            wheel_travel_std_per_sqrt_m: self.process.wheel_travel_std_per_sqrt_m
+                * self.travel_noise.std_factor(),
+            ..self.process
+        };
+        self.ekf.predict(&process, self.wheel_base_m, left_m, right_m, heading, dt_s);
         self.crossing.on_motion(before, self.ekf.pose());
         if self.config.mode.uses_hall() {
             self.watch_magnets(stamp, before, events);

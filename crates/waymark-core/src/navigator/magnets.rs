@@ -23,7 +23,7 @@
 
 use super::estimator::Estimator;
 use crate::angle::{angle_diff, wrap_angle};
-use crate::ekf::Scored;
+use crate::ekf::{Scored, UpdateRejection};
 use crate::events::{Event, EventSink, HeadingFixSkip, MagnetRejection};
 use crate::geometry::Pose;
 
@@ -34,10 +34,6 @@ use nalgebra::{Matrix1, Matrix2, Vector1, Vector2};
 /// Most mapped magnets the estimator uses: events name a magnet by a `u16` index, so those
 /// beyond the first 65,536 of the slice are never associated.
 pub const MAX_MAGNETS: usize = u16::MAX as usize + 1;
-
-/// The most a Hall pattern's pose is moved from the last encoder reading's, s (the encoders'
-/// stale limit is at most 0.25 s).
-pub const MAX_POSE_EXTRAPOLATION_S: f64 = 0.25;
 
 /// A straight's travel between two magnets may exceed their distance by this ratio (the path
 /// between them is not exactly the chord: lateral wander and wheel noise)…
@@ -77,6 +73,15 @@ struct Candidate {
     scored: Scored<2>,
 }
 
+/// A crossing's association: the outcome, and the best candidate when the crossing was outside
+/// the gate but isolated (`recovery`).
+struct Association {
+    outcome: Result<Candidate, MagnetRejection>,
+    isolated: Option<Candidate>,
+    /// The estimated pose at the crossing.
+    at: Option<Pose>,
+}
+
 impl Estimator<'_> {
     /// A Hall pattern: feeds the crossing detector; a finished crossing becomes a fix.
     pub fn on_hall(&mut self, stamp: Stamp, pattern: u32, events: &mut impl EventSink) {
@@ -103,13 +108,18 @@ impl Estimator<'_> {
         // The pattern that ended the crossing came one bar period after its last one.
         let period_s = crate::seconds_between(crossing.last_stamp, stamp);
         let noise = self.crossing_noise(&crossing, period_s);
-        let outcome = match (self.crossing.first_pose.take(), self.crossing.last_pose.take()) {
-            _ if !offset_m.is_finite() => Err(MagnetRejection::Garbled),
+        let rejected = |reason| Association { outcome: Err(reason), isolated: None, at: None };
+        let association = match (self.crossing.first_pose.take(), self.crossing.last_pose.take()) {
+            _ if !offset_m.is_finite() => rejected(MagnetRejection::Garbled),
             (Some(first), Some(last)) => self.associate(midpoint(first, last), offset_m, &noise),
-            _ => Err(MagnetRejection::NoPoseAtCrossing),
+            _ => rejected(MagnetRejection::NoPoseAtCrossing),
         };
-        match outcome {
+        if let Some(scored) = association.outcome.as_ref().ok().or(association.isolated.as_ref()) {
+            self.adapt(&scored.scored);
+        }
+        match association.outcome {
             Ok(candidate) => {
+                self.recovery.accepted();
                 let mahalanobis2 = self.ekf.apply(&candidate.scored, [true; crate::ekf::N]).mahalanobis2;
                 self.counters.magnets_accepted += 1;
                 let magnet = candidate.magnet;
@@ -120,20 +130,48 @@ impl Estimator<'_> {
                 self.counters.magnets_rejected += 1;
                 self.crossing.previous = None;
                 events.emit(stamp, Event::MagnetRejected { offset_m, reason });
+                if let (Some(isolated), Some(at)) = (association.isolated, association.at) {
+                    if self.recovery.rejected(&self.config.recovery) {
+                        self.relocalise_on(stamp, &isolated, at, offset_m, &noise, events);
+                    }
+                }
             }
         }
     }
 
-    /// The estimate moved on (or back) to `stamp` at the last encoder interval's speed and turn
-    /// rate: the bar samples between encoder readings, and a pattern's pose is the one at its
-    /// own stamp (at 0.5 m/s a 10 ms-old estimate is 5 mm behind). At most
-    /// [`MAX_POSE_EXTRAPOLATION_S`] either way.
-    fn pose_at(&self, stamp: Stamp) -> Pose {
-        let pose = self.ekf.pose();
-        let Some(encoders) = self.last_encoders() else { return pose };
-        let dt_s = crate::seconds_between(encoders, stamp)
-            .clamp(-MAX_POSE_EXTRAPOLATION_S, MAX_POSE_EXTRAPOLATION_S);
-        crate::kinematics::integrate_arc(pose, self.speed_mps() * dt_s, self.turn_rate_radps() * dt_s)
+    /// The adaptive noise (`adaptive`): the along-track component of a fix feeds the travel
+    /// scale, the lateral one the heading scale.
+    fn adapt(&mut self, scored: &Scored<2>) {
+        let ratio = |i: usize| sq(scored.innovation[i]) / scored.s[(i, i)];
+        let adaptive = self.config.adaptive;
+        self.travel_noise.observe(&adaptive, ratio(0));
+        self.heading_noise.observe(&adaptive, ratio(1));
+    }
+
+    /// Lost: the reset on an isolated crossing (`recovery`).
+    fn relocalise_on(
+        &mut self,
+        stamp: Stamp,
+        isolated: &Candidate,
+        at: Pose,
+        offset_m: f64,
+        noise: &Matrix2<f64>,
+        events: &mut impl EventSink,
+    ) {
+        let (magnet, mahalanobis2) = (isolated.magnet, isolated.scored.mahalanobis2);
+        let rejections = self.config.recovery.relocalise_after_rejections;
+        events.emit(stamp, Event::LocalisationLost { magnet, mahalanobis2, rejections });
+        let bias_var = sq(self.config.initial_gyro_bias_std_radps);
+        let pose = super::recovery::reset_on_magnet(
+            &mut self.ekf,
+            &self.config.recovery,
+            super::recovery::Crossed { at, magnet: self.magnets[magnet as usize], offset_m },
+            [noise[(0, 0)], noise[(1, 1)]],
+            self.bar.mount_forward_m,
+            bias_var,
+        );
+        let (x_m, y_m, heading_rad) = (pose.x_m, pose.y_m, pose.heading_rad);
+        events.emit(stamp, Event::Relocalised { x_m, y_m, heading_rad });
     }
 
     /// R of a crossing (module docs): along-track (v·T)²/24 + floor², lateral
@@ -150,12 +188,23 @@ impl Estimator<'_> {
 
     /// The mapped magnet the crossing at `pose` with lateral offset `offset_m` and noise `r` was
     /// (module docs).
-    fn associate(&self, pose: Pose, offset_m: f64, r: &Matrix2<f64>) -> Result<Candidate, MagnetRejection> {
+    fn associate(&self, pose: Pose, offset_m: f64, r: &Matrix2<f64>) -> Association {
         let e = &self.config;
         let mut best: Option<Candidate> = None;
         let mut second_in_gate: Option<u16> = None;
+        // The nearest magnet (index, distance) and the next nearest's distance, for isolation.
+        let mut nearest: Option<(u16, f64)> = None;
+        let mut second_m = f64::INFINITY;
         for (index, &magnet) in self.magnets.iter().enumerate().take(MAX_MAGNETS) {
-            if pose.position().distance_to(magnet) > e.magnet_search_radius_m {
+            let distance = pose.position().distance_to(magnet);
+            match nearest {
+                Some((_, d)) if d <= distance => second_m = second_m.min(distance),
+                _ => {
+                    second_m = nearest.map_or(second_m, |(_, d)| d);
+                    nearest = Some((index as u16, distance));
+                }
+            }
+            if distance > e.magnet_search_radius_m {
                 continue;
             }
             let ([along, lateral], j) = bar_measurement(pose, self.bar.mount_forward_m, magnet);
@@ -178,15 +227,25 @@ impl Estimator<'_> {
                 }
             }
         }
+        let at = Some(pose);
+        let outcome = |reason| Association { outcome: Err(reason), isolated: None, at };
         match best {
             Some(b) if b.scored.mahalanobis2 <= e.magnet_gate_chi2 => match second_in_gate {
-                Some(second) => Err(MagnetRejection::Ambiguous { first: b.magnet, second }),
-                None => Ok(b),
+                Some(second) => outcome(MagnetRejection::Ambiguous { first: b.magnet, second }),
+                None => Association { outcome: Ok(b), isolated: None, at },
             },
-            b => Err(MagnetRejection::OutsideGate {
-                nearest: b.as_ref().map(|c| c.magnet),
-                mahalanobis2: b.map_or(f64::INFINITY, |c| c.scored.mahalanobis2),
-            }),
+            b => {
+                let reason = MagnetRejection::OutsideGate {
+                    nearest: b.as_ref().map(|c| c.magnet),
+                    mahalanobis2: b.as_ref().map_or(f64::INFINITY, |c| c.scored.mahalanobis2),
+                };
+                let isolated = b.filter(|c| {
+                    nearest.is_some_and(|(index, d)| {
+                        index == c.magnet && super::recovery::isolated(&e.recovery, d, second_m)
+                    })
+                });
+                Association { outcome: Err(reason), isolated, at }
+            }
         }
     }
 
@@ -228,7 +287,15 @@ impl Estimator<'_> {
         let var = (from.offset_var_m2 + offset_var_m2) / sq(length) + sq(e.heading_fix_std_floor_rad);
         let innovation = Vector1::new(wrap_angle(heading - self.ekf.pose().heading_rad));
         let h = crate::ekf::component_jacobian(2);
-        match self.ekf.update(&innovation, &h, &Matrix1::new(var), e.heading_gate_chi2) {
+        let update = self.ekf.update(&innovation, &h, &Matrix1::new(var), e.heading_gate_chi2);
+        let ratio = match update {
+            Ok(outcome) => outcome.mahalanobis2,
+            Err(UpdateRejection::OutsideGate { mahalanobis2 }) => mahalanobis2,
+            Err(_) => f64::NAN,
+        };
+        let adaptive = e.adaptive;
+        self.heading_noise.observe(&adaptive, ratio);
+        match update {
             Ok(_) => {
                 self.counters.heading_fixes += 1;
                 events

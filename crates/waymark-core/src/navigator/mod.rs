@@ -92,17 +92,20 @@
 //! assert!((pose.x_m - 2.0).abs() < 0.002 && pose.y_m.abs() < 0.002);
 //! ```
 
+pub mod adaptive;
 pub mod avoidance;
 pub mod clock;
 mod config;
 pub mod controller;
 pub mod estimator;
 pub mod health;
+pub mod recovery;
 mod magnets;
 pub mod supervisor;
 
 pub use config::{
-    AvoidanceConfig, ControllerConfig, ErraticRule, EstimatorConfig, EstimatorMode, HealthConfig,
+    AdaptiveNoise, AvoidanceConfig, ControllerConfig, ErraticRule, EstimatorConfig, EstimatorMode, HealthConfig,
+    RecoveryConfig,
     NavigatorConfig, RangeSensors, StuckRule, MAX_RANGE_SENSORS,
 };
 pub use estimator::Counters;
@@ -240,9 +243,15 @@ impl<'a> Navigator<'a> {
         slot.insert(Self::new(config, route, profile, magnets))
     }
 
-    /// The filter, with the estimate.
+    /// The filter, with the estimate as of the last encoder reading.
     pub fn estimate(&self) -> &crate::ekf::Ekf {
         self.estimator.ekf()
+    }
+
+    /// The filter with its pose brought forward to `now` at the last interval's speed and turn
+    /// rate: the estimate the control tick at `now` uses.
+    pub fn estimate_at(&self, now: Stamp) -> crate::ekf::Ekf {
+        self.estimator.ekf_at(now)
     }
 
     /// What was done with the readings.
@@ -270,7 +279,7 @@ impl<'a> Navigator<'a> {
             Reading::Gyro { stamp, yaw_rate_radps } => self.estimator.on_gyro(stamp, yaw_rate_radps, events),
             Reading::HallBar { stamp, pattern } => self.estimator.on_hall(stamp, pattern, events),
             Reading::Range { stamp, sensor, range_m } => {
-                let pose = self.estimator.pose();
+                let pose = self.estimator.pose_at(stamp);
                 if let Some(avoider) = self.avoider.as_mut() {
                     avoider.on_range(&self.config.avoidance, pose, stamp, sensor, range_m, events);
                 }
@@ -286,7 +295,7 @@ impl<'a> Navigator<'a> {
             self.supervisor.apply(now, Cause::CalibrationDone, events);
         }
         let speed_ratio = if self.supervisor.slowed().any() { self.config.degraded_speed_ratio } else { 1.0 };
-        let pose = self.estimator.pose();
+        let pose = self.estimator.pose_at(now);
         if matches!(self.supervisor.mode(), Mode::Avoiding(_)) {
             // Off the route: the magnets before and after a detour are no straight pair.
             self.estimator.detoured();
@@ -339,7 +348,7 @@ impl<'a> Navigator<'a> {
     /// Settling on the goal: the controller's twist, or the stop rule raised with the supervisor.
     fn settle(&mut self, now: Stamp, events: &mut impl EventSink) -> Twist {
         let goal = self.route.end_pose();
-        match controller::settle(&self.config.controller, self.estimator.pose(), goal) {
+        match controller::settle(&self.config.controller, self.estimator.pose_at(now), goal) {
             Settle::Drive(twist) => twist,
             Settle::AtGoal => {
                 self.supervisor.apply(now, Cause::GoalReached, events);
@@ -391,6 +400,7 @@ impl<'a> Navigator<'a> {
             (SlowReason::GyroStale, gyro_stale),
             (SlowReason::GyroImplausible, gyro_implausible),
             (SlowReason::HallBarSilent, hall_silent),
+            (SlowReason::LocalisationLost, self.estimator.localisation_lost()),
         ] {
             // Only a change is a transition: the set already says which hold.
             if holds != sup.slowed().contains(reason) {

@@ -88,6 +88,7 @@ impl Slowdowns {
             SlowReason::RangeSensorsDegraded => 2,
             SlowReason::GyroImplausible => 4,
             SlowReason::HallBarSilent => 8,
+            SlowReason::LocalisationLost => 16,
         }
     }
 

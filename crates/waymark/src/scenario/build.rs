@@ -10,7 +10,7 @@ use waymark_core::kinematics::DiffDrive;
 use waymark_core::navigator::{
     AvoidanceConfig, ErraticRule, HealthConfig, RangeSensors, StuckRule, MAX_RANGE_SENSORS,
 };
-use waymark_core::navigator::{ControllerConfig, EstimatorConfig, EstimatorMode, NavigatorConfig};
+use waymark_core::navigator::{AdaptiveNoise, ControllerConfig, RecoveryConfig, EstimatorConfig, EstimatorMode, NavigatorConfig};
 use waymark_core::profile::{ProfileError, ProfileSpec, SpeedProfile};
 use waymark_core::route::{Route, RouteError, SegmentSpec};
 use waymark_core::tracker::TrackerGains;
@@ -136,6 +136,18 @@ fn navigator_config(s: &Scenario, mode: EstimatorMode) -> NavigatorConfig {
             wheel_travel_std_per_sqrt_m: e.wheel_travel_std_per_sqrt_m,
             gyro_noise_density_radps_per_sqrt_hz: deg_to_rad(e.gyro_noise_density_dps_per_sqrt_hz),
             gyro_bias_walk_radps_per_sqrt_s: deg_to_rad(e.gyro_bias_walk_dps_per_sqrt_s),
+            adaptive: AdaptiveNoise {
+                enabled: e.adaptive_noise,
+                gain: e.adaptive_gain,
+                max_innovation_ratio: e.adaptive_max_innovation_ratio,
+                max_scale: e.adaptive_max_scale,
+            },
+            recovery: RecoveryConfig {
+                relocalise_after_rejections: e.relocalise_after_rejections,
+                relocalise_radius_m: e.relocalise_radius_m,
+                relocalise_position_std_m: e.relocalise_position_std_m,
+                relocalise_heading_std_rad: deg_to_rad(e.relocalise_heading_std_deg),
+            },
             initial_position_std_m: e.initial_position_std_m,
             initial_heading_std_rad: deg_to_rad(e.initial_heading_std_deg),
             initial_gyro_bias_std_radps: deg_to_rad(e.initial_gyro_bias_std_dps),

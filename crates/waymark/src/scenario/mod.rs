@@ -247,6 +247,16 @@ pub struct EstimatorSpec {
     pub wheel_travel_std_per_sqrt_m: f64,
     pub gyro_noise_density_dps_per_sqrt_hz: f64,
     pub gyro_bias_walk_dps_per_sqrt_s: f64,
+    /// Raise the bias walk online from the heading fixes (`core::navigator::adaptive`).
+    pub adaptive_noise: bool,
+    pub adaptive_gain: f64,
+    pub adaptive_max_innovation_ratio: f64,
+    pub adaptive_max_scale: f64,
+    /// The recovery (`core::navigator::recovery`).
+    pub relocalise_after_rejections: u16,
+    pub relocalise_radius_m: f64,
+    pub relocalise_position_std_m: f64,
+    pub relocalise_heading_std_deg: f64,
     pub initial_position_std_m: f64,
     pub initial_heading_std_deg: f64,
     pub initial_gyro_bias_std_dps: f64,

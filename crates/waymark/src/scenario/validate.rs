@@ -175,6 +175,8 @@ fn estimator(s: &Scenario) -> Check {
         ("initial_wheel_scale_std", e.initial_wheel_scale_std),
         ("wheel_scale_walk_per_sqrt_m", e.wheel_scale_walk_per_sqrt_m),
         ("heading_fix_std_floor_deg", e.heading_fix_std_floor_deg),
+        ("relocalise_position_std_m", e.relocalise_position_std_m),
+        ("relocalise_heading_std_deg", e.relocalise_heading_std_deg),
         ("start_standstill_s", e.start_standstill_s),
     ] {
         non_negative(&format!("estimator.{key}"), v)?;
@@ -186,12 +188,23 @@ fn estimator(s: &Scenario) -> Check {
         ("heading_gate_chi2", e.heading_gate_chi2),
         ("heading_fix_max_turn_deg", e.heading_fix_max_turn_deg),
         ("magnet_search_radius_m", e.magnet_search_radius_m),
+        ("relocalise_radius_m", e.relocalise_radius_m),
         ("goal_tolerance_m", e.goal_tolerance_m),
         ("encoder_stale_after_s", e.encoder_stale_after_s),
         ("gyro_stale_after_s", e.gyro_stale_after_s),
         ("degraded_speed_ratio", e.degraded_speed_ratio),
     ] {
         positive(&format!("estimator.{key}"), v)?;
+    }
+    non_negative("estimator.adaptive_gain", e.adaptive_gain)?;
+    if !(e.adaptive_gain <= 1.0) {
+        return fail("estimator.adaptive_gain", "a log-step in [0, 1]");
+    }
+    if !(e.adaptive_max_innovation_ratio >= 1.0 && e.adaptive_max_innovation_ratio <= 100.0) {
+        return fail("estimator.adaptive_max_innovation_ratio", "a ratio in [1, 100]");
+    }
+    if !(e.adaptive_max_scale >= 1.0 && e.adaptive_max_scale <= 1e4) {
+        return fail("estimator.adaptive_max_scale", "a variance scale in [1, 10000]");
     }
     if e.degraded_speed_ratio > 1.0 {
         return fail("estimator.degraded_speed_ratio", "a ratio in (0, 1]");
