@@ -163,7 +163,7 @@ pub struct Estimator<'a> {
     gyro_check: GyroCheck,
     /// The last interval's gyro rate was a spike.
     gyro_spiking: bool,
-    hall_watch: HallWatch,
+    pub(super) hall_watch: HallWatch,
     /// λ on the bias walk (`adaptive`).
     pub(super) heading_noise: super::adaptive::NoiseScale,
     /// λ on the wheels' travel noise (`adaptive`).

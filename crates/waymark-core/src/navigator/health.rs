@@ -255,6 +255,9 @@ impl GyroCheck {
     }
 }
 
+/// The most a sighting's lead counts, m (a floor magnet's field reaches a few centimetres).
+pub const MAX_SIGHTING_LEAD_M: f64 = 0.05;
+
 /// Expected magnets against detected crossings (module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HallWatch {
@@ -263,11 +266,14 @@ pub struct HallWatch {
     /// Travel since the decoder last saw a magnet, m.
     since_detected_m: f64,
     missed_in_a_row: u32,
+    /// How far before the bar's centre line reaches a magnet the bar first sees it: half the
+    /// last crossing's travel, m (the field's reach, which the nominal geometry does not give).
+    lead_m: f64,
 }
 
 impl Default for HallWatch {
     fn default() -> Self {
-        Self { pending_m: None, since_detected_m: f64::INFINITY, missed_in_a_row: 0 }
+        Self { pending_m: None, since_detected_m: f64::INFINITY, missed_in_a_row: 0, lead_m: 0.0 }
     }
 }
 
@@ -275,8 +281,16 @@ impl HallWatch {
     /// The estimated bar swept a magnet well inside its span; its crossing must be seen within
     /// `allow_m` of travel either side (a detection that close before counts).
     pub fn expect(&mut self, allow_m: f64) {
-        if self.pending_m.is_none() && self.since_detected_m > allow_m {
+        if self.pending_m.is_none() && self.since_detected_m > allow_m + self.lead_m {
             self.pending_m = Some(allow_m);
+        }
+    }
+
+    /// A crossing ended after `travel_m` from its first pattern to its last: the sighting's
+    /// lead is half of it, at most [`MAX_SIGHTING_LEAD_M`].
+    pub fn crossed(&mut self, travel_m: f64) {
+        if travel_m.is_finite() {
+            self.lead_m = (0.5 * travel_m).clamp(0.0, MAX_SIGHTING_LEAD_M);
         }
     }
 

@@ -49,6 +49,8 @@ struct AcceptedFix {
     offset_var_m2: f64,
     /// The estimated heading at the fix, rad.
     heading_rad: f64,
+    /// Its variance once the fix (and any heading fix it made) was applied, rad².
+    heading_var: f64,
 }
 
 /// The crossing under way and what happened since the last fix.
@@ -96,6 +98,9 @@ impl Estimator<'_> {
             CrossingStep::Over => self.crossing.last_pose = Some(pose),
             CrossingStep::Exited(crossing) => {
                 self.counters.crossings_detected += 1;
+                if let (Some(first), Some(last)) = (self.crossing.first_pose, self.crossing.last_pose) {
+                    self.hall_watch.crossed(first.position().distance_to(last.position()));
+                }
                 if self.config.mode.uses_hall() {
                     self.fix(stamp, crossing, events);
                 }
@@ -264,11 +269,28 @@ impl Estimator<'_> {
     ) {
         let travel = core::mem::take(&mut self.crossing.travel_since_m);
         let heading_rad = self.ekf.pose().heading_rad;
-        let fix = AcceptedFix { magnet, offset_m, offset_var_m2, heading_rad };
+        let heading_var = self.ekf.covariance()[(2, 2)];
+        let fix = AcceptedFix { magnet, offset_m, offset_var_m2, heading_rad, heading_var };
         let previous = self.crossing.previous.replace(fix);
         let Some(from) = previous.filter(|p| p.magnet != magnet) else {
             return;
         };
+        self.pair_heading_fix(stamp, from, fix, travel, events);
+        if let Some(this) = self.crossing.previous.as_mut() {
+            this.heading_var = self.ekf.covariance()[(2, 2)];
+        }
+    }
+
+    /// The heading fix of a pair (module docs).
+    fn pair_heading_fix(
+        &mut self,
+        stamp: Stamp,
+        from: AcceptedFix,
+        to: AcceptedFix,
+        travel: f64,
+        events: &mut impl EventSink,
+    ) {
+        let (magnet, offset_m, offset_var_m2, heading_rad) = (to.magnet, to.offset_m, to.offset_var_m2, to.heading_rad);
         let (a, b) = (self.magnets[from.magnet as usize], self.magnets[magnet as usize]);
         let length = a.distance_to(b);
         let e = &self.config;
@@ -281,10 +303,18 @@ impl Estimator<'_> {
         {
             return events.emit(stamp, skip(HeadingFixSkip::NotStraight));
         }
-        let Some(heading) = heading_from_pair(a, from.offset_m, b, offset_m) else {
+        let Some(chord) = heading_from_pair(a, from.offset_m, b, offset_m) else {
             return events.emit(stamp, skip(HeadingFixSkip::Inconsistent));
         };
-        let var = (from.offset_var_m2 + offset_var_m2) / sq(length) + sq(e.heading_fix_std_floor_rad);
+        // On a path of constant curvature the chord's heading is the mean of its ends': the
+        // heading at B is the chord's plus half the turn between, which is the filter's own
+        // estimate, with the uncertainty the drive between added (a quarter of its growth).
+        let estimated_turn = angle_diff(heading_rad, from.heading_rad);
+        let heading = wrap_angle(chord + 0.5 * estimated_turn);
+        let turn_var = (self.ekf.covariance()[(2, 2)] - from.heading_var).max(0.0);
+        let var = (from.offset_var_m2 + offset_var_m2) / sq(length)
+            + sq(e.heading_fix_std_floor_rad)
+            + 0.25 * turn_var;
         let innovation = Vector1::new(wrap_angle(heading - self.ekf.pose().heading_rad));
         let h = crate::ekf::component_jacobian(2);
         let update = self.ekf.update(&innovation, &h, &Matrix1::new(var), e.heading_gate_chi2);

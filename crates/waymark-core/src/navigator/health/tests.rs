@@ -136,3 +136,22 @@ fn each_fault_is_reported_once_when_it_begins_and_once_when_it_ends() {
     assert_eq!(set.set(f, false), Some(crate::events::Event::FaultCleared { fault: f, sensor: None }));
     assert_eq!(set.set(f, false), None);
 }
+
+#[test]
+fn the_sighting_lead_of_the_last_crossing_counts_as_seen() {
+    // The bar first sees a magnet half a crossing (12 mm of a 24 mm one) before its centre line
+    // reaches it: an expectation 15 mm after the sighting, allowed 5 mm, is within 5 + 12 = 17.
+    let mut watch = HallWatch::default();
+    watch.crossed(0.024);
+    watch.detected();
+    assert!(!watch.travelled(0.015));
+    watch.expect(0.005);
+    assert!(!watch.travelled(1.0), "seen");
+    // Without the lead the same expectation is pending, and missed 5 mm on.
+    let mut bare = HallWatch::default();
+    bare.detected();
+    assert!(!bare.travelled(0.015));
+    bare.expect(0.005);
+    assert!(!bare.travelled(0.004));
+    assert!(bare.travelled(0.002), "missed");
+}
