@@ -177,7 +177,13 @@ impl Ekf {
     /// `heading_var` (rad²), uncorrelated with the rest, and adds `added_bias_var` to the gyro
     /// bias's variance (a recovery's reset: the bias may be what lost the filter). The wheel
     /// scales keep their estimates and variances. Non-finite inputs change nothing.
-    pub fn reset_pose_with(&mut self, pose: Pose, position: [[f64; 2]; 2], heading_var: f64, added_bias_var: f64) {
+    pub fn reset_pose_with(
+        &mut self,
+        pose: Pose,
+        position: [[f64; 2]; 2],
+        heading_var: f64,
+        added_bias_var: f64,
+    ) {
         let inputs = [position[0][0], position[0][1], position[1][1], heading_var, added_bias_var];
         if !pose.is_finite() || inputs.iter().any(|v| !v.is_finite()) {
             return;

@@ -91,7 +91,12 @@ mod tests {
 
     #[test]
     fn a_slow_gyro_reads_the_mean_rate_of_the_ticks_since_its_last_sample() {
-        let model = GyroModel { rate_hz: 100.0, noise_std_radps: 0.0, bias_radps: 0.0, bias_walk_radps_per_sqrt_s: 0.0 };
+        let model = GyroModel {
+            rate_hz: 100.0,
+            noise_std_radps: 0.0,
+            bias_radps: 0.0,
+            bias_walk_radps_per_sqrt_s: 0.0,
+        };
         let mut gyro = Gyro::new(model, 1);
         // Ticks of 5 ms, the rate alternating 0.1 and 0.3 rad/s: each 10 ms sample reads 0.2.
         let readings: Vec<f64> = (0..40u64)

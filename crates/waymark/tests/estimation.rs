@@ -44,3 +44,56 @@ fn a_one_percent_common_wheel_error_is_learnt_from_the_magnets() {
         assert!(out.summary.reached_goal, "seed {seed}");
     }
 }
+
+/// The straight base world with a second of heavy slip (σ 0.5 over 2 mm: about 20 mm of travel
+/// on each wheel, and a degree of heading) from 5 s: every later crossing lands outside the
+/// gate unless the estimator recovers.
+fn kidnapped(relocalise_after: &str) -> waymark::RunOutput {
+    let base = std::fs::read_to_string(suite().join("straight-base.toml")).expect("the world");
+    let text =
+        format!("{base}\n[[faults]]\nkind = \"slip_burst\"\nstart_s = 5.0\nend_s = 6.0\nslip_std = 0.5\n");
+    let o = [waymark::Override {
+        key: "estimator.relocalise_after_rejections".into(),
+        value: relocalise_after.into(),
+    }];
+    let prepared = waymark::load_str(&text, "kidnapped", &o).unwrap_or_else(|e| panic!("{e}"));
+    waymark::run(&prepared, RunOptions { events: true, ..RunOptions::default() })
+}
+
+#[test]
+fn recovery_re_acquires_the_magnets_after_forced_rejections() {
+    use waymark::event_line::EventBody;
+    // Without recovery the filter never comes back: the goal is missed by decimetres.
+    let lost = kidnapped("0");
+    assert!(!lost.summary.reached_goal);
+    assert!(lost.summary.magnets.accepted <= 4, "{:?}", lost.summary.magnets);
+    // With it (2 rejections): lost at the second isolated rejection, reset at once, slowed,
+    // and every crossing after accepted; the goal within the 10 mm.
+    let out = kidnapped("2");
+    let names: Vec<(f64, &str)> = out
+        .events
+        .iter()
+        .filter_map(|e| {
+            let name = match &e.event {
+                EventBody::MagnetRejected { .. } => "rejected",
+                EventBody::LocalisationLost { rejections: 2, .. } => "lost",
+                EventBody::Relocalised { .. } => "relocalised",
+                EventBody::MagnetAccepted { .. } => "accepted",
+                _ => return None,
+            };
+            Some((e.t_s, name))
+        })
+        .collect();
+    let lost_at = names.iter().position(|(_, n)| *n == "lost").expect("localisation_lost");
+    assert_eq!(names[lost_at - 1].1, "rejected");
+    assert_eq!(names[lost_at - 2].1, "rejected");
+    assert_eq!(names[lost_at + 1].1, "relocalised");
+    assert_eq!(names[lost_at].0, names[lost_at + 1].0, "the reset comes with the loss");
+    assert!(names[lost_at + 2..].iter().all(|(_, n)| *n == "accepted"), "{names:?}");
+    let slowed = out.events.iter().any(|e| {
+        matches!(e.event, EventBody::Slowed { reason: waymark_core::events::SlowReason::LocalisationLost })
+    });
+    assert!(slowed);
+    assert!(out.summary.reached_goal);
+    assert!(out.summary.final_position_error_m <= 0.010, "{}", out.summary.final_position_error_m);
+}

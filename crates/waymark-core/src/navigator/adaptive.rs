@@ -15,7 +15,7 @@
 //!
 //! λ ← clamp(λ·exp(κ·(min(r, r_max) − 1)), 1, λ_max)
 //!
-//! - A consistent filter has E[r] = 1, so λ does not drift: κ·(r − 1) has mean zero, and the
+//! - A consistent filter has E\[r\] = 1, so λ does not drift: κ·(r − 1) has mean zero, and the
 //!   floor at 1 keeps the filter no more confident than its configured model.
 //! - A bias that walks faster gives r > 1 fix after fix, and λ grows geometrically until the
 //!   filter's heading uncertainty covers its errors; when the fixes agree again (r < 1), λ

@@ -290,7 +290,8 @@ impl Estimator<'_> {
         travel: f64,
         events: &mut impl EventSink,
     ) {
-        let (magnet, offset_m, offset_var_m2, heading_rad) = (to.magnet, to.offset_m, to.offset_var_m2, to.heading_rad);
+        let (magnet, offset_m, offset_var_m2, heading_rad) =
+            (to.magnet, to.offset_m, to.offset_var_m2, to.heading_rad);
         let (a, b) = (self.magnets[from.magnet as usize], self.magnets[magnet as usize]);
         let length = a.distance_to(b);
         let e = &self.config;

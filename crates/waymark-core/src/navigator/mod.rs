@@ -99,14 +99,13 @@ mod config;
 pub mod controller;
 pub mod estimator;
 pub mod health;
-pub mod recovery;
 mod magnets;
+pub mod recovery;
 pub mod supervisor;
 
 pub use config::{
-    AdaptiveNoise, AvoidanceConfig, ControllerConfig, ErraticRule, EstimatorConfig, EstimatorMode, HealthConfig,
-    RecoveryConfig,
-    NavigatorConfig, RangeSensors, StuckRule, MAX_RANGE_SENSORS,
+    AdaptiveNoise, AvoidanceConfig, ControllerConfig, ErraticRule, EstimatorConfig, EstimatorMode,
+    HealthConfig, NavigatorConfig, RangeSensors, RecoveryConfig, StuckRule, MAX_RANGE_SENSORS,
 };
 pub use estimator::Counters;
 pub use supervisor::{Manoeuvre, Mode, Slowdowns};

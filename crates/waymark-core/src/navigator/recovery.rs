@@ -72,7 +72,8 @@ impl Recovery {
     /// An isolated crossing outside the gate: whether the estimator is now lost.
     pub fn rejected(&mut self, config: &RecoveryConfig) -> bool {
         self.rejections = self.rejections.saturating_add(1);
-        let lost = config.relocalise_after_rejections > 0 && self.rejections >= config.relocalise_after_rejections;
+        let lost =
+            config.relocalise_after_rejections > 0 && self.rejections >= config.relocalise_after_rejections;
         if lost {
             self.rejections = 0;
             self.lost = true;
@@ -123,8 +124,8 @@ pub fn reset_on_magnet(
     let xx = c * c * along + s * s * lateral + floor;
     let yy = s * s * along + c * c * lateral + floor;
     let xy = s * c * (along - lateral);
-    let heading_var = ekf.covariance()[(2, 2)]
-        + config.relocalise_heading_std_rad * config.relocalise_heading_std_rad;
+    let heading_var =
+        ekf.covariance()[(2, 2)] + config.relocalise_heading_std_rad * config.relocalise_heading_std_rad;
     ekf.reset_pose_with(pose, [[xx, xy], [xy, yy]], heading_var, bias_var);
     pose
 }

@@ -8,9 +8,11 @@ use waymark_core::geometry::{Point, Pose};
 use waymark_core::hall::BarGeometry;
 use waymark_core::kinematics::DiffDrive;
 use waymark_core::navigator::{
+    AdaptiveNoise, ControllerConfig, EstimatorConfig, EstimatorMode, NavigatorConfig, RecoveryConfig,
+};
+use waymark_core::navigator::{
     AvoidanceConfig, ErraticRule, HealthConfig, RangeSensors, StuckRule, MAX_RANGE_SENSORS,
 };
-use waymark_core::navigator::{AdaptiveNoise, ControllerConfig, RecoveryConfig, EstimatorConfig, EstimatorMode, NavigatorConfig};
 use waymark_core::profile::{ProfileError, ProfileSpec, SpeedProfile};
 use waymark_core::route::{Route, RouteError, SegmentSpec};
 use waymark_core::tracker::TrackerGains;
