@@ -7,7 +7,7 @@ use core::f64::consts::PI;
 
 /// Wraps an angle to (−π, π]. Non-finite input is returned unchanged (NaN stays NaN).
 pub fn wrap_angle(angle_rad: f64) -> f64 {
-    if !angle_rad.is_finite() {
+    if !angle_rad.is_finite() || (angle_rad > -PI && angle_rad <= PI) {
         return angle_rad;
     }
     let mut a = libm::fmod(angle_rad, 2.0 * PI);

@@ -13,7 +13,7 @@
 //! - heading change Δθ = (r − l)/L from the encoders, or Δθ = (ω̄ − b)·Δt from the gyro's mean
 //!   rate ω̄ over the same Δt (gyrodometry: the gyro is far better at heading than two wheels of
 //!   slightly unequal diameter, and a bias state lets the Hall heading fixes calibrate it);
-//! - the pose moves along the exact arc ([`integrate_arc`]); F = ∂f/∂x (for θ: the ERRATA's
+//! - the pose moves along the exact arc ([`crate::kinematics::integrate_arc`]); F = ∂f/∂x (for θ: the ERRATA's
 //!   \[\[1,0,−Δs c sin φ\],\[0,1,Δs c cos φ\],\[0,0,1\]\] with φ = θ + Δθ/2 and c = sinc(Δθ/2), the
 //!   factor that makes it exact; for b: −Δt ∂f/∂Δθ; for k_c, k_d: ∂f/∂Δs·∂Δs/∂k +
 //!   ∂f/∂Δθ·∂Δθ/∂k), G = ∂f/∂u, and P ← F P Fᵀ + G M Gᵀ + Q, with M the input noise, every
@@ -25,13 +25,14 @@
 //!   the posterior.
 //!
 //! Update (Eq. 10 made robust): innovation ν = z − h(x), S = H P Hᵀ + R, Mahalanobis gate
-//! ν ᵀ S⁻¹ ν ≤ χ², K = P Hᵀ S⁻¹, x ← x + K ν, and the Joseph form
-//! P ← (I − K H) P (I − K H)ᵀ + K R Kᵀ, computed expanded as P − KHP − (KHP)ᵀ + K S Kᵀ and
-//! symmetrised. A non-finite input leaves the state as it was.
+//! ν ᵀ S⁻¹ ν ≤ χ², K = P Hᵀ S⁻¹, x ← x + K ν, and P ← P − K H P symmetrised; a gain masked to
+//! some components (not optimal) takes the Joseph form
+//! P ← (I − K H) P (I − K H)ᵀ + K R Kᵀ, computed expanded as P − KHP − (KHP)ᵀ + K S Kᵀ, which
+//! equals the first for the optimal gain. A non-finite input leaves the state as it was.
 
 use crate::angle::{sinc, sinc_derivative, wrap_angle};
 use crate::geometry::Pose;
-use crate::kinematics::integrate_arc;
+use crate::kinematics::arc_with;
 use nalgebra::{SMatrix, SVector};
 
 /// The state's size.
@@ -336,7 +337,7 @@ impl Ekf {
         }
         let scale_var =
             noise.wheel_scale_walk_per_sqrt_m * noise.wheel_scale_walk_per_sqrt_m * libm::fabs(ds);
-        let pose = integrate_arc(self.pose(), ds, dtheta);
+        let pose = arc_with(self.pose(), ds * c, (sin_phi, cos_phi), dtheta);
         self.state[0] = pose.x_m;
         self.state[1] = pose.y_m;
         self.state[2] = pose.heading_rad;
@@ -353,7 +354,14 @@ impl Ekf {
         p[(3, 3)] += bias_var;
         p[(K_COMMON, K_COMMON)] += scale_var;
         p[(K_DIFFERENTIAL, K_DIFFERENTIAL)] += scale_var;
-        self.covariance = symmetrised(&p);
+        // Only the pose block's off-diagonal pairs can differ in their last bit ([`transformed`]
+        // adds them in two orders); every other entry is built symmetric.
+        for (i, j) in [(0, 1), (0, 2), (1, 2)] {
+            let mean = 0.5 * (p[(i, j)] + p[(j, i)]);
+            p[(i, j)] = mean;
+            p[(j, i)] = mean;
+        }
+        self.covariance = p;
         true
     }
 
@@ -396,17 +404,26 @@ impl Ekf {
         h: &Jacobian<M>,
         r: &SMatrix<f64, M, M>,
     ) -> Result<Scored<M>, UpdateRejection> {
-        if innovation.iter().chain(h.iter()).chain(r.iter()).any(|v| !v.is_finite()) {
+        if !(all_finite(innovation.as_slice()) && all_finite(h.as_slice()) && all_finite(r.as_slice())) {
             return Err(UpdateRejection::NonFinite);
         }
-        let hp = h * self.covariance;
-        let s = hp * h.transpose() + r;
+        // A measurement of the pose alone (the magnet fixes) has zeros in H's last columns: H P
+        // and H P Hᵀ from its pose block, half the products.
+        let pose_only = h.fixed_columns::<3>(3).iter().all(|v| *v == 0.0);
+        let (hp, s) = if pose_only {
+            let j = h.fixed_columns::<3>(0);
+            let hp: Jacobian<M> = j * self.covariance.fixed_rows::<3>(0);
+            (hp, hp.fixed_columns::<3>(0) * j.transpose() + r)
+        } else {
+            let hp = h * self.covariance;
+            (hp, hp * h.transpose() + r)
+        };
         let s_inv = s.try_inverse().ok_or(UpdateRejection::Singular)?;
         let mahalanobis2 = (innovation.transpose() * s_inv * innovation)[(0, 0)];
         if !mahalanobis2.is_finite() {
             return Err(UpdateRejection::Singular);
         }
-        Ok(Scored { innovation: *innovation, h: *h, hp, s, s_inv, mahalanobis2 })
+        Ok(Scored { innovation: *innovation, hp, s, s_inv, mahalanobis2 })
     }
 
     /// Applies a scored measurement (no gate: the caller has judged it), correcting the
@@ -424,22 +441,34 @@ impl Ekf {
         let correction = k * scored.innovation;
         self.state += correction;
         self.state[2] = wrap_angle(self.state[2]);
-        // The Joseph form (I − KH)P(I − KH)ᵀ + KRKᵀ, expanded: P − K(HP) − (HP)ᵀKᵀ + K S Kᵀ.
-        // The same matrix for any K (also the masked one), from M×4 products only.
-        let khp = k * hp;
-        let joseph = p - khp - khp.transpose() + k * scored.s * k.transpose();
-        self.covariance = symmetrised(&joseph);
+        if correct.iter().all(|keep| *keep) {
+            // The optimal gain: the Joseph form below equals P − K(HP) exactly, as K S Kᵀ =
+            // K(HP) when K = (HP)ᵀS⁻¹. Its upper triangle is computed and mirrored, so the
+            // result is symmetric by construction.
+            let mut updated = p;
+            for i in 0..N {
+                for j in i..N {
+                    let v = p[(i, j)] - k.row(i).dot(&hp.column(j).transpose());
+                    updated[(i, j)] = v;
+                    updated[(j, i)] = v;
+                }
+            }
+            self.covariance = updated;
+        } else {
+            // A masked gain is not optimal: the Joseph form (I − KH)P(I − KH)ᵀ + KRKᵀ,
+            // expanded: P − K(HP) − (HP)ᵀKᵀ + K S Kᵀ, holds for any K.
+            let khp = k * hp;
+            self.covariance = symmetrised(&(p - khp - khp.transpose() + k * scored.s * k.transpose()));
+        }
         UpdateOutcome { mahalanobis2: scored.mahalanobis2 }
     }
 }
 
-/// A measurement scored against the filter: innovation ν, Jacobian H, S, S⁻¹ and νᵀS⁻¹ν.
+/// A measurement scored against the filter: innovation ν, H P, S, S⁻¹ and νᵀS⁻¹ν.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Scored<const M: usize> {
     /// ν = z − h(x).
     pub innovation: SVector<f64, M>,
-    /// H = ∂h/∂x.
-    pub h: Jacobian<M>,
     /// H P, formed once for S and the gain.
     pub hp: Jacobian<M>,
     /// S = H P Hᵀ + R.
@@ -451,22 +480,30 @@ pub struct Scored<const M: usize> {
 }
 
 /// F P Fᵀ for an F that is the identity but for its first three rows (the pose's sensitivities
-/// to θ, b, k_c and k_d): row and column operations instead of two full products.
+/// to θ, b, k_c and k_d), and a symmetric P: with F = I + E, E zero below its third row,
+/// F P Fᵀ = P + E P + (E P)ᵀ + E P Eᵀ, where only E P (3×N) and E P Eᵀ (3×3) are products.
 fn transformed(p: &Covariance, f: &Covariance) -> Covariance {
-    let off = f - Covariance::identity();
-    let mut fp = *p;
-    for i in 0..3 {
-        for j in 0..N {
-            fp[(i, j)] += (2..N).map(|k| off[(i, k)] * p[(k, j)]).sum::<f64>();
-        }
-    }
-    let mut out = fp;
-    for j in 0..3 {
-        for i in 0..N {
-            out[(i, j)] += (2..N).map(|k| off[(j, k)] * fp[(i, k)]).sum::<f64>();
-        }
-    }
+    // E's columns for x and y are zero (the motion does not depend on where the robot is), and
+    // so is its θ row's θ entry: E is its 3×4 block over θ, b, k_c, k_d.
+    let mut e: SMatrix<f64, 3, 4> = f.fixed_view::<3, 4>(0, 2).into_owned();
+    e[(2, 0)] -= 1.0;
+    let ep: SMatrix<f64, 3, N> = e * p.fixed_rows::<4>(2);
+    let epe: SMatrix<f64, 3, 3> = ep.fixed_columns::<4>(2) * e.transpose();
+    let mut out = *p;
+    let mut top = out.fixed_rows_mut::<3>(0);
+    top += ep;
+    let mut left = out.fixed_columns_mut::<3>(0);
+    left += ep.transpose();
+    let mut corner = out.fixed_view_mut::<3, 3>(0, 0);
+    corner += epe;
     out
+}
+
+/// Whether every value is finite: v·0 is 0 for a finite v and NaN otherwise, so the sum is 0
+/// exactly when all are (one pass of multiply-adds, no branch per value).
+#[inline]
+fn all_finite(values: &[f64]) -> bool {
+    values.iter().fold(0.0, |sum, v| sum + v * 0.0) == 0.0
 }
 
 fn symmetrised(p: &Covariance) -> Covariance {

@@ -90,8 +90,14 @@ impl DiffDrive {
 /// curvature; see the module docs).
 pub fn integrate_arc(pose: Pose, ds_m: f64, dtheta_rad: f64) -> Pose {
     let chord = ds_m * sinc(0.5 * dtheta_rad);
-    let (s, c) = libm::sincos(pose.heading_rad + 0.5 * dtheta_rad);
-    Pose::new(pose.x_m + chord * c, pose.y_m + chord * s, pose.heading_rad + dtheta_rad)
+    let along = libm::sincos(pose.heading_rad + 0.5 * dtheta_rad);
+    arc_with(pose, chord, along, dtheta_rad)
+}
+
+/// [`integrate_arc`] from its parts, for a caller that has them already: the chord
+/// Δs·sinc(Δθ/2) and (sin, cos) of the chord's heading θ + Δθ/2.
+pub fn arc_with(pose: Pose, chord_m: f64, (sin, cos): (f64, f64), dtheta_rad: f64) -> Pose {
+    Pose::new(pose.x_m + chord_m * cos, pose.y_m + chord_m * sin, pose.heading_rad + dtheta_rad)
 }
 
 /// Travel and heading change of the body from the two wheels' travels.
