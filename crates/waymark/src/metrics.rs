@@ -28,6 +28,9 @@ pub struct EstimationStats {
     /// Estimate against truth at the run's last tick, m.
     pub final_m: f64,
     pub heading_rmse_deg: f64,
+    /// The true distance driven since the last accepted magnet fix (the whole run's without
+    /// one), m: what the final estimation error is judged against.
+    pub driven_since_last_fix_m: f64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -215,6 +218,7 @@ impl Metrics {
             max_m: round(self.est_max),
             final_m: round(self.last_estimation_m),
             heading_rmse_deg: round(rad_to_deg((self.heading_sq / n).sqrt())),
+            driven_since_last_fix_m: 0.0,
         }
     }
 

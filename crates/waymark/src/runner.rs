@@ -115,6 +115,8 @@ struct TickEvents {
     /// The faults the health checks flagged, kept whatever `keep` says (at most
     /// [`MAX_FAULTS_LISTED`]).
     faults: Vec<crate::metrics::FaultDetected>,
+    /// A magnet fix was accepted since the runner last looked.
+    fixed: bool,
 }
 
 /// `faults_detected` lists at most this many, so that a fault flapping for hours keeps the
@@ -124,7 +126,10 @@ pub const MAX_FAULTS_LISTED: usize = 1000;
 impl EventSink for TickEvents {
     fn emit(&mut self, stamp: Stamp, event: Event) {
         match event {
-            Event::MagnetAccepted { mahalanobis2, .. } => self.consistency.fix(mahalanobis2),
+            Event::MagnetAccepted { mahalanobis2, .. } => {
+                self.fixed = true;
+                self.consistency.fix(mahalanobis2)
+            }
             Event::AvoidanceEntered => self.avoidance.episodes += 1,
             Event::Replanned { .. } => self.avoidance.replans += 1,
             Event::FaultDetected { fault, sensor } if self.faults.len() < MAX_FAULTS_LISTED => {
@@ -187,7 +192,9 @@ pub fn run_into(
         consistency: Consistency::default(),
         avoidance: Default::default(),
         faults: Vec::new(),
+        fixed: false,
     };
+    let mut last_fix_driven_m = 0.0;
     let mut faults = FaultPlan::new(prepared.faults.clone(), prepared.sonar.angles_rad.len(), seed);
     let mut deliveries = Deliveries::default();
     let mut commands = Commands::default();
@@ -270,6 +277,9 @@ pub fn run_into(
         let estimate = navigator.estimate_at(now);
         metrics.observe(truth, estimate.pose());
         tick_events.consistency.observe(truth, robot.twist(), &estimate);
+        if std::mem::take(&mut tick_events.fixed) {
+            last_fix_driven_m = robot.driven_m();
+        }
         if options.trajectory {
             sink.row(&recorder.row(now, truth, robot.twist(), &estimate, &step, &metrics));
         }
@@ -324,6 +334,7 @@ pub fn run_into(
     let mut summary = metrics.summary(prepared, arrived, end_stamp, &robot, hall.crossings(), counters);
     summary.collided = collided;
     summary.consistency = tick_events.consistency.stats();
+    summary.estimation.driven_since_last_fix_m = crate::metrics::round(robot.driven_m() - last_fix_driven_m);
     summary.faults_detected = tick_events.faults;
     summary.avoidance = crate::metrics::AvoidanceStats {
         time_s: crate::metrics::round(avoiding_ticks as f64 * dt_s),
