@@ -65,3 +65,24 @@ fn nees_in_the_summary_is_what_the_trajectory_columns_give() {
     assert!((reported("nis_mean") / nis - 1.0).abs() < 0.01, "{} vs {nis}", reported("nis_mean"));
     let _ = std::fs::remove_dir_all(&out);
 }
+
+#[test]
+fn a_run_whose_noise_the_filter_knows_has_its_nees_inside_the_band() {
+    // The paper-lab robot and sensors on the L base world of the estimation suite, seeds 1-10:
+    // the filter's noise model is that hardware's (slip, gyro, bias walk at or a little above
+    // the truth). Issue #8's band for the base worlds: mean position NEES in [1, 3] (2 expected)
+    // and heading NEES in [0.3, 2] (1 expected); wider than a χ² band of independent samples,
+    // as a run's ticks are correlated. Measured: 1.16 and 0.45.
+    let path =
+        std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/estimation/l-base.toml");
+    let (mut position, mut heading) = (0.0, 0.0);
+    for seed in 1..=10u64 {
+        let o = [waymark::Override { key: "seed".into(), value: seed.to_string() }];
+        let prepared = waymark::load_file(&path, &o).unwrap_or_else(|e| panic!("{e}"));
+        let c = waymark::run(&prepared, waymark::RunOptions::default()).summary.consistency;
+        position += c.nees_position_mean.expect("moving ticks") / 10.0;
+        heading += c.nees_heading_mean.expect("moving ticks") / 10.0;
+    }
+    assert!((1.0..=3.0).contains(&position), "position NEES {position}");
+    assert!((0.3..=2.0).contains(&heading), "heading NEES {heading}");
+}

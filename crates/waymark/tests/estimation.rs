@@ -26,12 +26,27 @@ fn every_world_of_the_suite_loads() {
 #[test]
 fn a_one_percent_common_wheel_error_is_learnt_from_the_magnets() {
     // Both wheels 1 % larger than nominal on the 15 m straight, magnets every 1 m: the common
-    // scale state ends within 0.1 % of the truth, and no crossing is rejected.
+    // scale state is within 0.1 % of the truth after 5 fixes and at the end, and no crossing is
+    // rejected.
     for seed in 1..=5 {
         let path = suite().join("straight-common-p1.0pct.toml");
         let mut prepared = waymark::load_file(&path, &[]).expect("loads");
         prepared.scenario.seed = seed;
-        let out = waymark::run(&prepared, RunOptions { trajectory: true, ..RunOptions::default() });
+        let options = RunOptions { trajectory: true, events: true, ..RunOptions::default() };
+        let out = waymark::run(&prepared, options);
+        let fifth = out
+            .events
+            .iter()
+            .filter(|e| matches!(e.event, waymark::event_line::EventBody::MagnetAccepted { .. }))
+            .nth(4)
+            .expect("five fixes")
+            .t_s;
+        let after = out.trajectory.iter().find(|r| r.t_s > fifth).expect("a row after the fifth fix");
+        assert!(
+            (after.wheel_scale_common_est - 0.01).abs() < 0.001,
+            "seed {seed}: k_c {} after 5 fixes",
+            after.wheel_scale_common_est
+        );
         let last = out.trajectory.last().expect("rows");
         assert!(
             (last.wheel_scale_common_est - 0.01).abs() < 0.001,
