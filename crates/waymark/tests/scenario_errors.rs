@@ -169,3 +169,19 @@ fn the_command_exits_2_and_writes_nothing() {
     assert!(!Path::new(&out_dir).exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_adaptive_noise_and_the_recovery_keys_outside_their_ranges() {
+    let mode = "mode = \"encoder+imu+hall\"";
+    let with = |line: &str| format!("{mode}\n{line}");
+    check(mode, &with("adaptive_gain = 2.0"), "estimator.adaptive_gain", "2.0", "[0, 1]");
+    check(mode, &with("adaptive_max_scale = 0.5"), "estimator.adaptive_max_scale", "0.5", "[1, 10000]");
+    check(
+        mode,
+        &with("adaptive_max_innovation_ratio = 1000.0"),
+        "estimator.adaptive_max_innovation_ratio",
+        "1000.0",
+        "[1, 100]",
+    );
+    check(mode, &with("relocalise_radius_m = -0.2"), "estimator.relocalise_radius_m", "-0.2", "> 0");
+}

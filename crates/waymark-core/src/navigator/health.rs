@@ -127,7 +127,7 @@ impl FrozenWatch {
             Some(since) if !moved_since(since) => Some(since),
             _ => Some(now),
         };
-        if self.frozen_at.is_some_and(|at| moved_since(at)) {
+        if self.frozen_at.is_some_and(moved_since) {
             self.frozen_at = None;
         }
         if self.commanded_since.is_some_and(|s| now.saturating_sub(s) >= c.frozen_after_us) {

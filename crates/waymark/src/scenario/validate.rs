@@ -197,7 +197,8 @@ fn estimator(s: &Scenario) -> Check {
         positive(&format!("estimator.{key}"), v)?;
     }
     non_negative("estimator.adaptive_gain", e.adaptive_gain)?;
-    if !(e.adaptive_gain <= 1.0) {
+    // ≥ 0 and not NaN already (`non_negative`).
+    if e.adaptive_gain > 1.0 {
         return fail("estimator.adaptive_gain", "a log-step in [0, 1]");
     }
     if !(e.adaptive_max_innovation_ratio >= 1.0 && e.adaptive_max_innovation_ratio <= 100.0) {
