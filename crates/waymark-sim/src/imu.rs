@@ -74,15 +74,14 @@ impl Gyro {
 mod tests {
     use super::*;
 
+    /// A 100 Hz gyro with white noise and a constant bias, no walk.
+    fn model(noise_std_radps: f64, bias_radps: f64) -> GyroModel {
+        GyroModel { rate_hz: 100.0, noise_std_radps, bias_radps, bias_walk_radps_per_sqrt_s: 0.0 }
+    }
+
     #[test]
     fn mean_reading_is_rate_plus_bias() {
-        let model = GyroModel {
-            rate_hz: 100.0,
-            noise_std_radps: 0.01,
-            bias_radps: 0.002,
-            bias_walk_radps_per_sqrt_s: 0.0,
-        };
-        let mut gyro = Gyro::new(model, 3);
+        let mut gyro = Gyro::new(model(0.01, 0.002), 3);
         let n = 40_000u64;
         let sum: f64 = (0..n).filter_map(|k| gyro.sample(k * 10_000, 0.5)).map(|s| s.yaw_rate_radps).sum();
         // Standard error 0.01/√40000 = 5e-5.
@@ -91,13 +90,7 @@ mod tests {
 
     #[test]
     fn a_slow_gyro_reads_the_mean_rate_of_the_ticks_since_its_last_sample() {
-        let model = GyroModel {
-            rate_hz: 100.0,
-            noise_std_radps: 0.0,
-            bias_radps: 0.0,
-            bias_walk_radps_per_sqrt_s: 0.0,
-        };
-        let mut gyro = Gyro::new(model, 1);
+        let mut gyro = Gyro::new(model(0.0, 0.0), 1);
         // Ticks of 5 ms, the rate alternating 0.1 and 0.3 rad/s: each 10 ms sample reads 0.2.
         let readings: Vec<f64> = (0..40u64)
             .filter_map(|k| gyro.sample(k * 5_000, if k % 2 == 0 { 0.1 } else { 0.3 }))
