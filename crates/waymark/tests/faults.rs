@@ -88,11 +88,13 @@ fn a_sonar_stuck_facing_the_box_is_flagged_and_phantoms_everywhere_stop_the_robo
     let faults = "[[faults]]\nkind = \"sonar_stuck\"\nstart_s = 2.5\nsensor = 6";
     let out = run_with(OBSTACLES, faults, &[]);
     let stuck = out.summary.faults_detected.iter().find(|f| f.kind == Fault::RangeSensorStuck);
-    // Five equal readings at 10 Hz take 0.4 s after the first; the robot must also have moved
-    // 0.2 m along the sensor's axis, so no sooner than 2.9 s.
+    // Five equal readings at 10 Hz take 0.4 s after the first, and the first is the sensor's
+    // last true reading before 2.5 s (the fault repeats it), in (2.4, 2.5]; the robot must also
+    // have moved 0.2 m along the sensor's axis or turned 20° (it turns as it starts avoiding,
+    // at 2.25 s), so no sooner than 2.8 s.
     let stuck = stuck.expect("stuck detected");
     assert_eq!(stuck.sensor, Some(6));
-    assert!(stuck.t_s >= 2.9, "{}", stuck.t_s);
+    assert!(stuck.t_s > 2.8, "{}", stuck.t_s);
     assert!(!out.summary.collided);
     let out = run_with(OBSTACLES, "[[faults]]\nkind = \"sonar_phantom\"\nprobability = 1.0", &[]);
     assert!(!out.summary.collided, "it collided every run before the erratic check");

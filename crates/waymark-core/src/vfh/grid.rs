@@ -326,19 +326,22 @@ impl HistogramGrid {
 
     /// The HIMM update of one reading from a sensor at `sensor` (position and acoustic axis).
     pub fn update(&mut self, sensor: Pose, range: Range, min_range_m: f64, max_range_m: f64) {
-        self.update_cone(sensor, range, min_range_m, max_range_m, 0.0);
+        self.update_cone(sensor, range, (min_range_m, max_range_m), 0.0, 0.0);
     }
 
     /// The HIMM update with the cone's free space (module docs): also −1 along `CONE_RAYS` − 1
     /// more rays spread evenly over ±`half_beam_rad`, each to `CONE_SHORT_CELLS` short of the echo.
+    /// The echo goes `echo_bearing_rad` from the axis (where the cone's neighbours place it,
+    /// `navigator::avoidance::bearing`; 0 for HIMM's axis), and that ray is the one cleared to it.
     pub fn update_cone(
         &mut self,
         sensor: Pose,
         range: Range,
-        min_range_m: f64,
-        max_range_m: f64,
+        (min_range_m, max_range_m): (f64, f64),
         half_beam_rad: f64,
+        echo_bearing_rad: f64,
     ) {
+        let echo_ray = Pose::new(sensor.x_m, sensor.y_m, sensor.heading_rad + echo_bearing_rad);
         if half_beam_rad > 0.0 && range == Range::TooClose {
             return; // the cone model: somewhere within the minimum range, place unknown
         }
@@ -350,7 +353,7 @@ impl HistogramGrid {
             }
             .min(CONE_CLEARS_TO_M);
             let hit_cell = match range {
-                Range::Echo(r) => Some(self.cell_of(sensor.transform_point(r, 0.0))),
+                Range::Echo(r) => Some(self.cell_of(echo_ray.transform_point(r, 0.0))),
                 _ => None,
             };
             let half = (CONE_RAYS / 2) as i32;
@@ -371,13 +374,13 @@ impl HistogramGrid {
             Range::NoEcho => (max_range_m, None),
             Range::TooClose => (0.0, Some(min_range_m)),
         };
-        let hit_cell = hit.map(|r| self.cell_of(sensor.transform_point(r, 0.0)));
+        let hit_cell = hit.map(|r| self.cell_of(echo_ray.transform_point(r, 0.0)));
         let mut before = |grid: &mut Self, cell, k: Option<usize>| {
             if let Some(k) = k.filter(|_| Some(cell) != hit_cell) {
                 grid.cells[k] = grid.cells[k].saturating_sub(1);
             }
         };
-        self.for_each_cell_on_ray(sensor, clear_to, &mut before);
+        self.for_each_cell_on_ray(echo_ray, clear_to, &mut before);
         if let Some(cell) = hit_cell {
             self.add(cell, 3);
         }

@@ -38,6 +38,9 @@ pub struct VfhConfig {
     pub sectors: usize,
     /// s_max: sectors from which an opening is wide.
     pub wide_opening_sectors: usize,
+    /// a: how many sectors inside a wide opening's border its candidates lie (VFH+: s_max/2;
+    /// [`select`] module docs).
+    pub wide_opening_aim_sectors: usize,
     /// μ1, μ2, μ3 of the cost (Eq. 34).
     pub weights: CostWeights,
     /// The robot's radius, m.
@@ -67,6 +70,7 @@ impl Default for VfhConfig {
             window_cells: 33,
             sectors: 72,
             wide_opening_sectors: 16,
+            wide_opening_aim_sectors: 8,
             weights: CostWeights { target: 5.0, current: 2.0, previous: 2.0 },
             robot_radius_m: 0.3,
             safety_distance_m: 0.1,
@@ -184,17 +188,18 @@ impl Vfh {
     }
 
     /// Takes one range reading from a sensor at `sensor` whose cone is ±`half_beam_rad` wide
-    /// (0: the acoustic axis alone), the grid kept centred on `robot`.
+    /// (0: the acoustic axis alone), its echo `echo_bearing_rad` from the axis, the grid kept
+    /// centred on `robot`.
     pub fn integrate(
         &mut self,
         robot: Point,
         sensor: Pose,
         range: Range,
-        (min_range_m, max_range_m): (f64, f64),
-        half_beam_rad: f64,
+        limits_m: (f64, f64),
+        (half_beam_rad, echo_bearing_rad): (f64, f64),
     ) {
         self.grid.recentre(robot);
-        self.grid.update_cone(sensor, range, min_range_m, max_range_m, half_beam_rad);
+        self.grid.update_cone(sensor, range, limits_m, half_beam_rad, echo_bearing_rad);
     }
 
     /// One VFH+ cycle (module docs).
@@ -227,8 +232,14 @@ impl Vfh {
         let n = self.sectors();
         let target = sector_of(target_rad, n);
         let current = sector_of(pose.heading_rad, n);
-        let steering =
-            select::select(blocked, c.wide_opening_sectors, target, current, self.previous, &c.weights);
+        let steering = select::select(
+            blocked,
+            (c.wide_opening_sectors, c.wide_opening_aim_sectors),
+            target,
+            current,
+            self.previous,
+            &c.weights,
+        );
         if let Steering::Direction { sector } = steering {
             self.previous = Some(sector);
         }

@@ -7,11 +7,17 @@
 //!
 //! Openings are runs of free sectors, found modulo n so that one across the ±180° seam is one
 //! opening. With right border k_r and left border k_l (counter-clockwise from k_r): wider than
-//! s_max sectors is wide, with candidates k_r + s_max/2, k_l − s_max/2 and k_t if it lies
-//! between those two; otherwise narrow, with its midpoint k_r + (width − 1)/2, taken modulo n
+//! s_max sectors is wide, with candidates k_r + a, k_l − a and k_t if it lies between those
+//! two; otherwise narrow, with its midpoint k_r + (width − 1)/2, taken modulo n
 //! (an opening across the seam has its midpoint on the right side of it). Every free sector
 //! open: the target alone. The cost g(c) = μ1 Δ(c, k_t) + μ2 Δ(c, k_θ) + μ3 Δ(c, k_prev), with
 //! Δ(a, b) = min(|a − b|, n − |a − b|) (wrapping); the lowest wins, the first on a tie.
+//!
+//! The aim into a wide opening, a (`docs/avoidance.md`): VFH+ takes a = s_max/2 (8 sectors of
+//! 5°, 40° inside the obstacle's enlarged edge), the default here; `wide_opening_aim_sectors`
+//! sets it apart from s_max (at most s_max/2). A smaller aim passes closer, within the safety
+//! distance the enlargement already holds, and so detours less; measured, it also brings the
+//! robot near enough that phantom echoes lead it into contact, so it is not the default.
 
 /// The outcome of a VFH+ cycle.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -65,11 +71,19 @@ pub fn openings(blocked: &[bool], mut f: impl FnMut(usize, usize)) {
     }
 }
 
-/// Candidate directions of one opening (right border `k_r`, `width` sectors), via `f`.
-pub fn candidates(k_r: usize, width: usize, n: usize, s_max: usize, target: usize, mut f: impl FnMut(usize)) {
+/// Candidate directions of one opening (right border `k_r`, `width` sectors, of `n`; wide from
+/// `s_max`; a wide one's border candidates `aim` sectors inside it, at most s_max/2), via `f`.
+pub fn candidates(
+    k_r: usize,
+    width: usize,
+    (n, s_max, aim): (usize, usize, usize),
+    target: usize,
+    mut f: impl FnMut(usize),
+) {
     if width > s_max {
-        let c_right = (k_r + s_max / 2) % n;
-        let c_left = (k_r + width - 1 - s_max / 2) % n;
+        let m = aim.min(s_max / 2);
+        let c_right = (k_r + m) % n;
+        let c_left = (k_r + width - 1 - m) % n;
         f(c_right);
         f(c_left);
         // The target, if it lies counter-clockwise between c_right and c_left.
@@ -85,7 +99,7 @@ pub fn candidates(k_r: usize, width: usize, n: usize, s_max: usize, target: usiz
 /// The steering direction of Eqs. 32-35.
 pub fn select(
     blocked: &[bool],
-    s_max: usize,
+    (s_max, aim): (usize, usize),
     target: usize,
     current: usize,
     previous: Option<usize>,
@@ -101,7 +115,7 @@ pub fn select(
     let previous = previous.unwrap_or(current);
     let mut best: Option<(f64, usize)> = None;
     openings(blocked, |k_r, width| {
-        candidates(k_r, width, n, s_max, target, |c| {
+        candidates(k_r, width, (n, s_max, aim), target, |c| {
             let cost = w.target * sector_distance(c, target, n) as f64
                 + w.current * sector_distance(c, current, n) as f64
                 + w.previous * sector_distance(c, previous, n) as f64;

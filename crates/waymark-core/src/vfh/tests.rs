@@ -177,13 +177,21 @@ fn narrow_and_wide_openings_and_their_candidates() {
     blocked[30..=59].iter_mut().for_each(|b| *b = false);
     assert_eq!(collect_openings(&blocked), std::vec![(10, 5), (30, 30)]);
     let mut narrow = Vec::new();
-    candidates(10, 5, 72, 16, 0, |c| narrow.push(c));
+    candidates(10, 5, (72, 16, 8), 0, |c| narrow.push(c));
     assert_eq!(narrow, std::vec![12]);
     let mut wide = Vec::new();
-    candidates(30, 30, 72, 16, 45, |c| wide.push(c));
+    // VFH+'s aim, s_max/2 = 8 sectors inside each border (30 and 59).
+    candidates(30, 30, (72, 16, 8), 45, |c| wide.push(c));
     assert_eq!(wide, std::vec![38, 51, 45]);
+    // Waymark's aim of 5 sectors: 30 + 5 and 59 − 5; an aim beyond s_max/2 is held to it.
+    let mut tight = Vec::new();
+    candidates(30, 30, (72, 16, 5), 45, |c| tight.push(c));
+    assert_eq!(tight, std::vec![35, 54, 45]);
+    let mut held = Vec::new();
+    candidates(30, 30, (72, 16, 12), 45, |c| held.push(c));
+    assert_eq!(held, std::vec![38, 51, 45]);
     let mut wide_target_outside = Vec::new();
-    candidates(30, 30, 72, 16, 20, |c| wide_target_outside.push(c));
+    candidates(30, 30, (72, 16, 8), 20, |c| wide_target_outside.push(c));
     assert_eq!(wide_target_outside, std::vec![38, 51]);
     // An opening across the seam (68..=71, 0..=3) is one opening; its midpoint is 71.
     let mut seam = [true; 72];
@@ -192,7 +200,7 @@ fn narrow_and_wide_openings_and_their_candidates() {
     }
     assert_eq!(collect_openings(&seam), std::vec![(68, 8)]);
     let mut mid = Vec::new();
-    candidates(68, 8, 72, 16, 0, |c| mid.push(c));
+    candidates(68, 8, (72, 16, 8), 0, |c| mid.push(c));
     assert_eq!(mid, std::vec![71]);
 }
 
@@ -206,9 +214,9 @@ fn cost_wraps_around_and_no_free_direction_is_explicit() {
     blocked[30] = false;
     // Target and heading at sector 2: the seam opening's midpoint 71 is 3 sectors away across
     // the seam; sector 30 is 28 away.
-    assert_eq!(select(&blocked, 16, 2, 2, None, &w), Steering::Direction { sector: 71 });
-    assert_eq!(select(&[true; 72], 16, 0, 0, None, &w), Steering::NoFreeDirection);
-    assert_eq!(select(&[false; 72], 16, 40, 0, None, &w), Steering::Direction { sector: 40 });
+    assert_eq!(select(&blocked, (16, 8), 2, 2, None, &w), Steering::Direction { sector: 71 });
+    assert_eq!(select(&[true; 72], (16, 8), 0, 0, None, &w), Steering::NoFreeDirection);
+    assert_eq!(select(&[false; 72], (16, 8), 40, 0, None, &w), Steering::Direction { sector: 40 });
 }
 
 #[test]
@@ -288,4 +296,29 @@ fn rays_clear_exactly_the_cells_they_cross() {
         assert_eq!(untouched, 0, "heading {heading}: a crossed cell was not cleared");
         assert_eq!(lowered.len(), expected.len(), "heading {heading}");
     }
+}
+
+#[test]
+fn an_echo_placed_off_the_axis_goes_where_its_bearing_points_and_its_ray_is_cleared() {
+    let mut grid = HistogramGrid::new(41, 0.1, Point::new(0.05, 0.05));
+    for _ in 0..2 {
+        grid.update(Pose::new(0.05, 0.05, 0.0), Range::Echo(1.0), 0.3, 4.0);
+    }
+    // Two axis echoes at 1.0 m: +3 twice on the cell ahead, (10, 0).
+    assert_eq!(grid.get((10, 0)), 6);
+    // Echoes from the same sensor placed 10° to the left (the overlap rule's answer): the cell
+    // at 1.0 m along 10°, (0.05 + cos 10°, 0.05 + sin 10°) = (1.035, 0.224), is (10, 2); the ray
+    // along 10° clears the axis cell no more, and the cone's edge rays (±12.5° of the axis)
+    // stop two cells short of the range.
+    let sensor = Pose::new(0.05, 0.05, 0.0);
+    grid.update_cone(sensor, Range::Echo(1.0), (0.3, 4.0), deg_to_rad(12.5), deg_to_rad(10.0));
+    assert_eq!(grid.get((10, 2)), 3);
+    assert_eq!(grid.get((10, 0)), 6);
+    // A cell on the 10° ray before the echo, at 0.5 m: (0.54, 0.14) is (5, 1). An echo there
+    // makes it 3; the next reading, its echo at 1.0 m along 10°, takes 1 off along that ray and
+    // 1 along the cone's left edge (12.5°, through (0.54, 0.16), the same cell): 1.
+    grid.update(Pose::new(0.05, 0.05, deg_to_rad(10.0)), Range::Echo(0.5), 0.3, 4.0);
+    assert_eq!(grid.get((5, 1)), 3);
+    grid.update_cone(sensor, Range::Echo(1.0), (0.3, 4.0), deg_to_rad(12.5), deg_to_rad(10.0));
+    assert_eq!(grid.get((5, 1)), 1);
 }

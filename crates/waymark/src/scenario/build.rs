@@ -218,6 +218,7 @@ fn avoidance_config(s: &Scenario) -> AvoidanceConfig {
             window_cells: a.window_cells as usize,
             sectors: (360.0 / a.sector_deg).round() as usize,
             wide_opening_sectors: a.wide_opening_sectors as usize,
+            wide_opening_aim_sectors: (a.wide_opening_aim_deg / a.sector_deg).round() as usize,
             weights: CostWeights {
                 target: a.weights.target,
                 current: a.weights.current,

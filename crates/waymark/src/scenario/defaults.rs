@@ -143,6 +143,7 @@ impl Default for AvoidanceSpec {
             window_cells: v.window_cells as u32,
             sector_deg: 360.0 / v.sectors as f64,
             wide_opening_sectors: v.wide_opening_sectors as u32,
+            wide_opening_aim_deg: v.wide_opening_aim_sectors as f64 * 360.0 / v.sectors as f64,
             weights: WeightsSpec::default(),
             safety_distance_m: v.safety_distance_m,
             threshold_low: v.threshold_low,

@@ -311,6 +311,7 @@ pub struct AvoidanceSpec {
     pub window_cells: u32,
     pub sector_deg: f64,
     pub wide_opening_sectors: u32,
+    pub wide_opening_aim_deg: f64,
     pub weights: WeightsSpec,
     pub safety_distance_m: f64,
     pub threshold_low: f64,

@@ -254,6 +254,9 @@ fn avoidance(s: &Scenario) -> Check {
     if a.wide_opening_sectors == 0 {
         return fail("avoidance.wide_opening_sectors", "a count > 0");
     }
+    if !(a.wide_opening_aim_deg.is_finite() && (0.0..=180.0).contains(&a.wide_opening_aim_deg)) {
+        return fail("avoidance.wide_opening_aim_deg", "an angle in [0, 180] degrees");
+    }
     positive("avoidance.weights.target", a.weights.target)?;
     positive("avoidance.weights.current", a.weights.current)?;
     positive("avoidance.weights.previous", a.weights.previous)?;

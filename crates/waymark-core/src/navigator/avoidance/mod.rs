@@ -1,17 +1,17 @@
 //! Avoidance: the navigator's use of VFH+, the range sensors, a local planner and a protective
 //! stop, in parts with one concern each (`docs/avoidance.md`):
 //! [`health`] (the sensors' readings and faults), [`corridor`] (corridor and trigger geometry),
-//! [`choice`] (VFH+'s direction within the dead-end bound), [`planner`] (A* over the inflated
-//! grid), [`recovery`] (spins, back-ups, the retry clock) and [`protective`] (the protective
-//! field, apart from VFH+).
+//! [`bearing`] (an echo's place in its cone), [`choice`] (VFH+'s direction within the dead-end
+//! bound), [`planner`] (A* over the inflated grid), [`recovery`] (spins, back-ups, the retry
+//! clock) and [`protective`] (the protective field, apart from VFH+).
 //!
 //! Inputs: range readings (REP-117) from sensors whose nominal geometry is known, the estimate,
 //! the route and the measured speed. Output: the twist to drive, limited by the protective
 //! field, and causes raised with the supervisor. Modes are the supervisor's
 //! ([`super::supervisor`]); avoidance changes none of its own.
 //!
-//! - Every finite or ±Inf reading updates the grid at the sensor's estimated pose; a bad one is
-//!   dropped, counted and reported ([`health`]).
+//! - Every finite or ±Inf reading updates the grid at the sensor's estimated pose, its echo where
+//!   the neighbours place it ([`bearing`]); a bad one is dropped and reported ([`health`]).
 //! - Every `CHECK_PERIOD_US` the route's corridor (half-width r = robot radius + safety
 //!   distance) from the robot's progress s to s + `trigger_distance_m` is checked against the
 //!   grid's certain cells. While it is free, the tracker drives.
@@ -28,13 +28,13 @@
 //!   (an obstacle in the way the robot drives but off the route's corridor), avoidance is
 //!   entered as for a blocked corridor.
 //! - Avoidance is left when the robot has passed the blocked point and the corridor ahead and
-//!   the way back to the route are free, or within `end_of_route_m` of the route's end; the
-//!   supervisor then has the reference re-timed from where the robot is.
+//!   the way back are free, or near the route's end; the reference is then re-timed.
 //! - Whatever the mode, the twist goes through the protective field ([`protective`]) before
 //!   the drive's limits.
 //! - The robot's progress along the route is its projection within
 //!   [s − `progress_behind_m`, s + `progress_ahead_m`] of the last one.
 
+pub mod bearing;
 pub mod choice;
 mod config;
 pub mod corridor;
@@ -53,6 +53,7 @@ use crate::kinematics::Twist;
 use crate::route::Route;
 use crate::vfh::{Steering, Vfh};
 use crate::Stamp;
+use bearing::ConeOverlap;
 use corridor::CertainCells;
 use health::RangeHealth;
 use planner::{Inflation, Planner};
@@ -107,8 +108,7 @@ pub(super) enum Decision {
     Track,
     /// Drive this twist instead.
     Steer(Twist),
-    /// Stand.
-    Stop,
+    Stop, // stand
 }
 
 /// What avoidance sees of the robot at a tick.
@@ -143,6 +143,7 @@ pub(super) struct Avoider {
     recovery: Recovery,
     /// Since when the protective stop has held the robot still against its command.
     held_since: Option<Stamp>,
+    overlap: ConeOverlap,
 }
 
 impl Avoider {
@@ -160,6 +161,7 @@ impl Avoider {
             target_s_m: 0.0,
             recovery: Recovery::default(),
             held_since: None,
+            overlap: ConeOverlap::default(),
         }
     }
 
@@ -212,7 +214,9 @@ impl Avoider {
             Ok(range) => {
                 let s = &config.sensors;
                 let half_beam = 0.5 * s.beam_width_rad;
-                self.vfh.integrate(robot.position(), pose, range, (s.min_range_m, s.max_range_m), half_beam);
+                let bearing = self.overlap.place(s, sensor as usize, range, stamp);
+                let limits = (s.min_range_m, s.max_range_m);
+                self.vfh.integrate(robot.position(), pose, range, limits, (half_beam, bearing));
             }
             Err(reason) => events.emit(stamp, Event::ReadingDropped { sensor: Sensor::Range, reason }),
         }
@@ -295,12 +299,12 @@ impl Avoider {
                 dx * dx + dy * dy <= near2
             })
         };
-        let sensors = &config.sensors;
         // An echo's obstacle lies somewhere on the arc across the cone at its range.
         for e in recent() {
             hit(e.at);
             squeezed |= e.at.distance_to(here) < squeeze_reach;
         }
+        let sensors = &config.sensors;
         for echo in self.health.fresh_echoes(now, config.stale_after_us) {
             if !echo.too_close {
                 echo.arc.iter().for_each(|p| hit(*p));
