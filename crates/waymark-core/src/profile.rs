@@ -138,6 +138,7 @@ pub struct SpeedProfile {
     length_m: f64,
     duration_s: f64,
     braking_mps2: f64,
+    cruise_mps: f64,
 }
 
 impl SpeedProfile {
@@ -181,6 +182,7 @@ impl SpeedProfile {
             length_m,
             duration_s: 0.0,
             braking_mps2,
+            cruise_mps: v_c,
         };
         let mut s = 0.0;
         for k in 0..n {
@@ -234,6 +236,11 @@ impl SpeedProfile {
     /// β = v_c²/(2d), m/s².
     pub fn braking_mps2(&self) -> f64 {
         self.braking_mps2
+    }
+
+    /// v_c: the cruise speed, m/s.
+    pub fn cruise_mps(&self) -> f64 {
+        self.cruise_mps
     }
 
     /// The route's length, m.

@@ -20,6 +20,11 @@
 //!   0.5 m/s on the paper's robot). Beyond 2·`goal_tolerance_m` (a lateral error the tracker
 //!   cannot remove at v_r = 0) the final approach turns toward the goal point (or away, to back
 //!   onto it when it lies behind) and drives, v = k1·d·cos(e), ω = k3·e, e the bearing error.
+//! - **The rejoin** after a detour (or any re-time, [`super::clock::Rejoin`]): |v| is capped at
+//!   the route's cruise speed (× the degraded ratio while slowed), ω scaled with it to keep the
+//!   curvature ([`cap_speed`]). Kanayama's v = v_r·cos e3 + k1·e1 would otherwise close a
+//!   lateral gap at k1 times its along-heading part: 0.75 m/s at a 0.2 m/s cruise. Settling is
+//!   capped so too (its approach, v = k1·d, can begin well off the goal after a detour).
 //! - **Limits**: v and ω are scaled together so that |ω| ≤ ω_max and no wheel exceeds its speed
 //!   ([`DiffDrive::limit_keeping_curvature`]).
 
@@ -45,6 +50,11 @@ pub struct ControllerConfig {
     pub stop_tolerance_m: f64,
     /// v_settle: the least speed while settling, m/s.
     pub settle_speed_mps: f64,
+    /// The rejoin after a detour ends once the robot is this near the route, m
+    /// ([`super::clock::Rejoin`]).
+    pub rejoin_tolerance_m: f64,
+    /// …and its heading this near the route's, rad.
+    pub rejoin_heading_tolerance_rad: f64,
 }
 
 impl Default for ControllerConfig {
@@ -56,6 +66,8 @@ impl Default for ControllerConfig {
             goal_tolerance_m: 0.01,
             stop_tolerance_m: 0.001,
             settle_speed_mps: 0.01,
+            rejoin_tolerance_m: 0.02,
+            rejoin_heading_tolerance_rad: 5f64.to_radians(),
         }
     }
 }
@@ -111,6 +123,21 @@ fn approach(gains: &TrackerGains, pose: Pose, goal: Point) -> Twist {
     Twist { v_mps: v, omega_radps: gains.k3_per_s * error }
 }
 
+/// A magnet fix that would make the tracker ask this much above the cruise speed (k1·Δ over
+/// v_c) re-times the reference instead (`navigator` module docs).
+pub const FIX_SPEED_EXCESS: f64 = 0.025;
+
+/// The twist slowed to at most `max_speed_mps`, keeping its curvature (a turn on the spot,
+/// v = 0, is left as it is).
+pub fn cap_speed(twist: Twist, max_speed_mps: f64) -> Twist {
+    let speed = libm::fabs(twist.v_mps);
+    if speed <= max_speed_mps {
+        return twist;
+    }
+    let scale = max_speed_mps.max(0.0) / speed;
+    Twist { v_mps: twist.v_mps * scale, omega_radps: twist.omega_radps * scale }
+}
+
 /// The drive's limits, keeping the curvature.
 pub fn limit(drive: &DiffDrive, twist: Twist) -> Twist {
     drive.limit_keeping_curvature(twist)
@@ -120,6 +147,18 @@ pub fn limit(drive: &DiffDrive, twist: Twist) -> Twist {
 mod tests {
     use super::*;
     use crate::kinematics::integrate_arc;
+
+    #[test]
+    fn a_speed_cap_keeps_the_curvature() {
+        let capped = cap_speed(Twist { v_mps: 0.5, omega_radps: 1.0 }, 0.2);
+        assert_eq!((capped.v_mps, capped.omega_radps), (0.2, 0.4));
+        let backwards = cap_speed(Twist { v_mps: -0.5, omega_radps: 1.0 }, 0.2);
+        assert_eq!((backwards.v_mps, backwards.omega_radps), (-0.2, 0.4));
+        let slow = Twist { v_mps: 0.1, omega_radps: 1.0 };
+        assert_eq!(cap_speed(slow, 0.2), slow);
+        let spin = Twist { v_mps: 0.0, omega_radps: 3.0 };
+        assert_eq!(cap_speed(spin, 0.2), spin);
+    }
 
     #[test]
     fn settling_closes_along_the_heading_and_stops_within_the_stop_tolerance() {

@@ -11,7 +11,9 @@
 //!   fixes and heading fixes, its counters): readings in, estimate and events out;
 //! - the [`supervisor`]: the robot's one [`Mode`], changed only by its transition function,
 //!   which emits every mode event with its reason;
-//! - the [`clock`]: the reference clock (start, pause, re-time after a rejoin, degrade);
+//! - the [`clock`]: the reference clock (start, pause, re-time after a rejoin, degrade) and the
+//!   rejoin that follows every re-time (applied in `retime.rs`, with the re-time after a magnet
+//!   fix that moves the estimate along the track);
 //! - the [`controller`]: tracker, settling on the goal, the drive's limits;
 //! - avoidance (VFH+, the range sensors' health, recoveries), which raises its causes with the
 //!   supervisor like every other part.
@@ -19,7 +21,8 @@
 //! One control step: health checks (encoders stale stop the robot; a stale gyro, or some faulty
 //! range sensors, slow it; more faulty range sensors than allowed stop it; a non-finite estimate
 //! stops it for good) → the start standstill → avoidance → the reference clock (running at 1,
-//! at `degraded_speed_ratio` while slowed, paused otherwise; re-timed when a transition asks) →
+//! at `degraded_speed_ratio` while slowed, paused otherwise, and slowed with the speed cap while
+//! rejoining; re-timed when a transition asks, when the rejoin ends, and after a large fix) →
 //! the reference → the controller for the mode → the drive's limits. The first `control` starts
 //! the route clock; readings should be handed over before the `control` of their tick.
 //!
@@ -101,6 +104,7 @@ pub mod estimator;
 pub mod health;
 mod magnets;
 pub mod recovery;
+mod retime;
 pub mod supervisor;
 
 pub use config::{
@@ -119,7 +123,7 @@ use crate::route::Route;
 use crate::tracker::TrackingError;
 use crate::Stamp;
 use avoidance::{Avoider, Decision, Situation};
-use clock::ReferenceClock;
+use clock::{ReferenceClock, Rejoin};
 use controller::Settle;
 use estimator::Estimator;
 use health::Fault;
@@ -198,6 +202,10 @@ pub struct Navigator<'a> {
     estimator: Estimator<'a>,
     supervisor: Supervisor,
     clock: ReferenceClock,
+    rejoin: Rejoin,
+    /// How far magnet fixes have moved the estimate along its heading since the last control
+    /// step, m.
+    fix_shift_m: f64,
     avoider: Option<Avoider>,
     estop_engaged: bool,
     /// The faults in force, each reported once when it begins and ends.
@@ -223,6 +231,8 @@ impl<'a> Navigator<'a> {
             estimator: Estimator::new(&config, route, magnets),
             supervisor: Supervisor::new(config.start_standstill_us > 0),
             clock: ReferenceClock::default(),
+            rejoin: Rejoin::default(),
+            fix_shift_m: 0.0,
             avoider: config.avoidance.enabled.then(|| Avoider::new(&config.avoidance, start.position())),
             estop_engaged: false,
             faults: health::FaultSet::default(),
@@ -276,7 +286,14 @@ impl<'a> Navigator<'a> {
                 self.estimator.on_encoders(stamp, left_ticks, right_ticks, events)
             }
             Reading::Gyro { stamp, yaw_rate_radps } => self.estimator.on_gyro(stamp, yaw_rate_radps, events),
-            Reading::HallBar { stamp, pattern } => self.estimator.on_hall(stamp, pattern, events),
+            Reading::HallBar { stamp, pattern } => {
+                let before = self.estimator.pose().position();
+                self.estimator.on_hall(stamp, pattern, events);
+                let after = self.estimator.pose();
+                let (dx, dy) = (after.x_m - before.x_m, after.y_m - before.y_m);
+                let (sin, cos) = libm::sincos(after.heading_rad);
+                self.fix_shift_m += dx * cos + dy * sin;
+            }
             Reading::Range { stamp, sensor, range_m } => {
                 let pose = self.estimator.pose_at(stamp);
                 if let Some(avoider) = self.avoider.as_mut() {
@@ -312,15 +329,13 @@ impl<'a> Navigator<'a> {
             }
             _ => Decision::Track,
         };
-        if self.supervisor.take_retime() {
-            let here = self.route.project(pose.position(), 0.0, self.route.length_m());
-            self.clock.retime(now, self.profile.time_at(here.s_m));
-        }
+        self.retime(now, pose);
         let rate = match self.supervisor.mode() {
             Mode::Tracking | Mode::Settling => speed_ratio,
             _ => 0.0,
         };
-        self.clock.advance(now, rate);
+        // While the rejoin's cap slows the robot, the reference runs slower by the same ratio.
+        self.clock.advance(now, rate * self.rejoin.time_scale());
         let reference = reference_at(self.route, &self.profile, self.clock.t_s(now));
         if reference.finished {
             self.supervisor.apply(now, Cause::ReferenceFinished, events);
@@ -332,6 +347,16 @@ impl<'a> Navigator<'a> {
             (Mode::Settling, _) => self.settle(now, events),
             (Mode::Avoiding(_), Decision::Steer(twist)) => twist,
             _ => Twist::default(),
+        };
+        // The rejoin's cap; settling (its final approach can start well off the goal after a
+        // detour) never exceeds the cruise speed either.
+        let twist = match (self.supervisor.mode(), self.rejoin.s_m()) {
+            (Mode::Tracking, Some(_)) | (Mode::Settling, _) => {
+                let capped = controller::cap_speed(twist, self.profile.cruise_mps() * speed_ratio);
+                self.rejoin.set_time_scale(capped.v_mps, twist.v_mps);
+                capped
+            }
+            _ => twist,
         };
         let twist = match self.avoider.as_mut() {
             Some(avoider) => avoider.protect(&self.config.avoidance, &at, twist),
@@ -345,10 +370,15 @@ impl<'a> Navigator<'a> {
     }
 
     /// Settling on the goal: the controller's twist, or the stop rule raised with the supervisor.
+    /// A robot on the goal but faster than twice the settling speed (one that reaches it
+    /// straight from a rejoin) brakes there first: it could not stop within the tolerance.
     fn settle(&mut self, now: Stamp, events: &mut impl EventSink) -> Twist {
         let goal = self.route.end_pose();
-        match controller::settle(&self.config.controller, self.estimator.pose_at(now), goal) {
+        let c = &self.config.controller;
+        let slow = libm::fabs(self.estimator.speed_mps()) <= 2.0 * c.settle_speed_mps;
+        match controller::settle(c, self.estimator.pose_at(now), goal) {
             Settle::Drive(twist) => twist,
+            Settle::AtGoal if !slow => Twist::default(),
             Settle::AtGoal => {
                 self.supervisor.apply(now, Cause::GoalReached, events);
                 Twist::default()

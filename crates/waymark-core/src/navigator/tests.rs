@@ -167,6 +167,41 @@ fn a_crossing_of_a_mapped_magnet_corrects_the_position() {
 }
 
 #[test]
+fn a_fix_that_moves_the_estimate_re_times_the_reference_to_it() {
+    let (route, profile) = straight();
+    // A magnet the robot crosses 5 mm later than its odometry says.
+    let magnets = [Point::new(0.10, 0.0)];
+    let mut nav = Navigator::new(config(EstimatorMode::EncoderImuHall), &route, profile, &magnets);
+    let mut log = Log::default();
+    let per_count = core::f64::consts::PI * 0.15 / 4096.0;
+    let (mut travelled_m, mut k) = (0.0f64, 0u64);
+    let mut step = nav.control(0, &mut log);
+    // Exact straight wheels until the estimate reads x = 0.105 m; the bar then says 0.10.
+    while nav.estimate().pose().x_m < 0.105 {
+        k += 1;
+        travelled_m += step.wheels.left_mps * 0.01;
+        let ticks = (travelled_m / per_count).floor() as i64;
+        nav.handle(Reading::Encoders { stamp: k * 10_000, left_ticks: ticks, right_ticks: ticks }, &mut log);
+        nav.handle(Reading::Gyro { stamp: k * 10_000, yaw_rate_radps: 0.0 }, &mut log);
+        step = nav.control(k * 10_000, &mut log);
+    }
+    assert_eq!(step.mode, Mode::Tracking);
+    let x_before = nav.estimate().pose().x_m;
+    // The bar crosses the magnet centred (bits 7 and 8): the estimate moves back toward 0.10.
+    nav.handle(Reading::HallBar { stamp: k * 10_000 + 5_000, pattern: 0b11 << 7 }, &mut log);
+    nav.handle(Reading::HallBar { stamp: k * 10_000 + 6_000, pattern: 0 }, &mut log);
+    assert_eq!(nav.counters().magnets_accepted, 1);
+    let x = nav.estimate().pose().x_m;
+    assert!(x < x_before - 0.001, "x {x_before} -> {x}");
+    // The next step's reference stands where the corrected estimate, carried to that step's
+    // stamp, projects.
+    let now = k * 10_000 + 10_000;
+    let at_now = nav.estimate_at(now).pose().x_m;
+    let after = nav.control(now, &mut log).reference.s_m;
+    assert!((after - at_now).abs() < 1e-6, "reference {after}, estimate {at_now}");
+}
+
+#[test]
 fn standing_at_the_start_calibrates_the_gyro_bias_and_holds_the_heading() {
     let (route, profile) = straight();
     let mut config = config(EstimatorMode::EncoderImu);
@@ -350,6 +385,66 @@ fn relocalising_sets_the_pose_and_a_new_route_starts_from_where_the_robot_is() {
     assert!(step.reference.s_m < 1e-3 && (step.reference.pose.x_m - 1.5).abs() < 1e-3);
     assert!(log.any(|e| *e == Event::RouteChanged));
     assert!(log.any(|e| matches!(e, Event::Relocalised { .. })));
+}
+
+/// A robot put 0.5 m beside the straight, heading 45° toward it, the reference re-timed to its
+/// projection: Kanayama's v = v_r·cos e3 + k1·e1 would ask 0.2·cos 45° + 1·0.354 = 0.495 m/s
+/// (e1 = 0.5·sin 45°). The rejoin caps it at the cruise speed and runs the reference slower by
+/// the same ratio, and the robot still arrives.
+#[test]
+fn a_rejoin_from_beside_the_route_never_exceeds_the_cruise_speed() {
+    let (route, profile) = straight();
+    let mut nav = Navigator::new(config(EstimatorMode::Encoder), &route, profile, &[]);
+    let mut log = Log::default();
+    tick(&mut nav, &mut log, 0);
+    let mut pose = Pose::new(1.0, 0.5, -core::f64::consts::FRAC_PI_4);
+    nav.relocalise(10_000, pose, 0.002, 0.01, &mut log);
+    let per_count = core::f64::consts::PI * 0.15 / 4096.0;
+    let (mut left_m, mut right_m) = (0.0f64, 0.0f64);
+    let (mut max_v, mut max_off_route_v, mut first_v) = (0.0f64, 0.0f64, None);
+    let mut early_s = (0.0f64, 0.0f64);
+    for k in 1..6_000u64 {
+        let stamp = k * 10_000;
+        let counts = |m: f64| (m / per_count).floor() as i64;
+        nav.handle(
+            Reading::Encoders { stamp, left_ticks: counts(left_m), right_ticks: counts(right_m) },
+            &mut log,
+        );
+        let step = nav.control(stamp, &mut log);
+        if step.mode == Mode::Arrived {
+            // Capped while off the route; after it, the tracker's own k1·e1 (issue #10: 5 %).
+            assert!(max_off_route_v <= 0.2 + 1e-12, "max v off the route {max_off_route_v}");
+            assert!(max_v <= 1.05 * 0.2, "max v {max_v}");
+            // The reference over the first 0.5 s: 0.1 m at its own 0.2 m/s; the cap's ratio is
+            // 0.2 / 0.495 = 0.40 at first and rises as e1 shrinks (0.045 m measured).
+            let first_half_second = early_s.1 - early_s.0;
+            assert!(first_half_second < 0.6 * 0.1, "{first_half_second} m in the first 0.5 s");
+            let first: f64 = first_v.unwrap_or(0.0);
+            assert!((first - 0.2).abs() < 1e-9, "the cap binds at once: {first}");
+            // Settling accepts an estimate within 2·goal_tolerance_m of the goal (the tracker's
+            // lateral convergence with these gains is over-damped: 0.5 m → 0.02 m over 2 m).
+            let reach = 2.0 * ControllerConfig::default().goal_tolerance_m;
+            let off = libm::hypot(pose.x_m - 3.0, pose.y_m);
+            assert!(off <= reach + 0.002, "{pose:?}");
+            return;
+        }
+        first_v.get_or_insert(step.twist.v_mps);
+        if k == 1 {
+            early_s.0 = step.reference.s_m;
+        }
+        if k == 51 {
+            early_s.1 = step.reference.s_m;
+        }
+        max_v = max_v.max(step.twist.v_mps.abs());
+        if pose.y_m.abs() > 0.02 {
+            max_off_route_v = max_off_route_v.max(step.twist.v_mps.abs());
+        }
+        let (l, r) = (step.wheels.left_mps * 0.01, step.wheels.right_mps * 0.01);
+        left_m += l;
+        right_m += r;
+        pose = crate::kinematics::integrate_arc(pose, 0.5 * (l + r), (r - l) / 0.47);
+    }
+    panic!("no arrival; mode {:?}", nav.mode());
 }
 
 /// Drives the estimator 0.2 m/s straight along +x with the gyro reading a wobble of ±`wobble`

@@ -173,6 +173,8 @@ fn navigator_config(s: &Scenario, mode: EstimatorMode) -> NavigatorConfig {
             goal_tolerance_m: e.goal_tolerance_m,
             stop_tolerance_m: c.stop_tolerance_m,
             settle_speed_mps: c.settle_speed_mps,
+            rejoin_tolerance_m: c.rejoin_tolerance_m,
+            rejoin_heading_tolerance_rad: deg_to_rad(c.rejoin_heading_tolerance_deg),
         },
         // Never below the encoders' own period (`safety.rs` refuses that).
         encoder_stale_after_us: micros(e.encoder_stale_after_s),

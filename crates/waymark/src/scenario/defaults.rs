@@ -121,6 +121,8 @@ impl Default for ControllerSpec {
             curvature_preview_s: c.curvature_preview_s,
             stop_tolerance_m: c.stop_tolerance_m,
             settle_speed_mps: c.settle_speed_mps,
+            rejoin_tolerance_m: c.rejoin_tolerance_m,
+            rejoin_heading_tolerance_deg: c.rejoin_heading_tolerance_rad.to_degrees(),
         }
     }
 }

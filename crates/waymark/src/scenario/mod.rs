@@ -292,6 +292,8 @@ pub struct ControllerSpec {
     pub curvature_preview_s: f64,
     pub stop_tolerance_m: f64,
     pub settle_speed_mps: f64,
+    pub rejoin_tolerance_m: f64,
+    pub rejoin_heading_tolerance_deg: f64,
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]

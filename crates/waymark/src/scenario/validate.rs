@@ -57,6 +57,11 @@ pub fn validate(s: &Scenario) -> Check {
     non_negative("controller.curvature_preview_s", c.curvature_preview_s)?;
     positive("controller.stop_tolerance_m", c.stop_tolerance_m)?;
     positive("controller.settle_speed_mps", c.settle_speed_mps)?;
+    positive("controller.rejoin_tolerance_m", c.rejoin_tolerance_m)?;
+    let heading = c.rejoin_heading_tolerance_deg;
+    if !(heading.is_finite() && heading > 0.0 && heading <= 180.0) {
+        return fail("controller.rejoin_heading_tolerance_deg", "an angle in (0, 180] degrees");
+    }
     avoidance(s)?;
     health(s)?;
     super::safety::check(s)?;

@@ -29,8 +29,8 @@
 //!   entered as for a blocked corridor.
 //! - Avoidance is left when the robot has passed the blocked point and the corridor ahead and
 //!   the way back are free, or near the route's end; the reference is then re-timed.
-//! - Whatever the mode, the twist goes through the protective field ([`protective`]) before
-//!   the drive's limits.
+//! - Whatever the mode, the twist goes through the protective field ([`protective`], applied
+//!   in `guard.rs`) before the drive's limits.
 //! - The robot's progress along the route is its projection within
 //!   [s − `progress_behind_m`, s + `progress_ahead_m`] of the last one.
 
@@ -38,6 +38,7 @@ pub mod bearing;
 pub mod choice;
 mod config;
 pub mod corridor;
+mod guard;
 pub mod health;
 pub mod planner;
 pub mod protective;
@@ -57,7 +58,6 @@ use bearing::ConeOverlap;
 use corridor::CertainCells;
 use health::RangeHealth;
 use planner::{Inflation, Planner};
-use protective::{limit_speed, ProtectiveField};
 use recovery::Recovery;
 
 /// How often the corridor ahead is checked, µs.
@@ -66,7 +66,7 @@ const CHECK_PERIOD_US: u64 = 50_000;
 /// corridor, in the way the robot is driving), the robot starts avoiding, µs.
 const HELD_BEFORE_AVOIDING_US: u64 = 1_000_000;
 /// A command faster than this that the protective stop brings below it holds the robot, m/s.
-const HELD_MPS: f64 = 0.01;
+pub(super) const HELD_MPS: f64 = 0.01;
 /// Waiting this long with no way and no plan, the robot starts a recovery manoeuvre, µs.
 const WAIT_BEFORE_RECOVERY_US: u64 = 3_000_000;
 /// While following a plan, it is made again from where the robot is this often, µs.
@@ -91,15 +91,8 @@ const PLAN_GOAL_OFFSET_COST: u16 = 30;
 /// behind (the planner's dead-end rule: such a way round goes through space the sensors have
 /// not seen, such as the far side of a wall): it is not taken.
 const PLAN_MAX_DETOUR_RATIO: f64 = 3.0;
-/// How far the protective field looks at most, m.
-const PROTECTIVE_REACH_MAX_M: f64 = 3.0;
-/// A sensor within this of the heading looks along the travel: its −Inf is always braked for.
-const AHEAD_RAD: f64 = 0.5;
-/// Turn rates and speeds this close count as one arc, rad/s and m/s.
-const SAME_TURN_RADPS: f64 = 0.05;
-const SAME_SPEED_MPS: f64 = 0.02;
 /// The protective field remembers near echoes this long, µs.
-const ECHO_MEMORY_US: u64 = 5_000_000;
+pub(super) const ECHO_MEMORY_US: u64 = 5_000_000;
 
 /// What avoidance decided for this tick.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -236,116 +229,6 @@ impl Avoider {
 
     fn certain(&self, config: &AvoidanceConfig) -> CertainCells<'_> {
         CertainCells { grid: self.vfh.grid(), certainty: config.vfh.blocking_certainty }
-    }
-
-    /// The protective field of this robot (module docs of [`protective`]).
-    fn field(config: &AvoidanceConfig) -> ProtectiveField {
-        ProtectiveField {
-            swept_radius_m: config.vfh.robot_radius_m + config.min_gap_m,
-            margin_m: config.protective_margin_m,
-            decel_mps2: config.protective_decel_mps2,
-        }
-    }
-
-    /// `twist` limited by the protective field and the squeeze rule at `now` (module docs of
-    /// [`protective`]). Two arcs are checked: the command's, at the robot's present speed when
-    /// that is the greater (a robot told to stop still travels), and the one the robot is on
-    /// now (its wheels take time to change it).
-    pub(super) fn protect(&mut self, config: &AvoidanceConfig, at: &Situation, twist: Twist) -> Twist {
-        let limited = self.protective_limit(config, at, twist);
-        let held = libm::fabs(twist.v_mps) > HELD_MPS && libm::fabs(limited.v_mps) <= HELD_MPS;
-        self.held_since = if held { self.held_since.or(Some(at.now)) } else { None };
-        limited
-    }
-
-    fn protective_limit(&self, config: &AvoidanceConfig, at: &Situation, twist: Twist) -> Twist {
-        let (pose, now) = (at.pose, at.now);
-        let field = Self::field(config);
-        let sweep = if libm::fabs(at.speed_mps) > libm::fabs(twist.v_mps) {
-            Twist { v_mps: at.speed_mps, omega_radps: twist.omega_radps }
-        } else {
-            twist
-        };
-        let current = Twist { v_mps: at.speed_mps, omega_radps: at.turn_rate_radps };
-        let reach = field.reach_m(libm::fabs(sweep.v_mps)).min(PROTECTIVE_REACH_MAX_M);
-        let near = reach + field.swept_radius_m;
-        let mut free = reach;
-        // The arc the robot is on now, when it differs from the command's.
-        let differs = libm::fabs(current.omega_radps - sweep.omega_radps) > SAME_TURN_RADPS
-            || libm::fabs(current.v_mps - sweep.v_mps) > SAME_SPEED_MPS;
-        let arcs = [field.sweep(pose, sweep), field.sweep(pose, current)];
-        let arcs = if differs { &arcs[..] } else { &arcs[..1] };
-        let here = pose.position();
-        let mut hit = |p: Point| {
-            // Beyond the reach plus the swept radius nothing is hit within the reach.
-            if libm::fabs(p.x_m - here.x_m) <= near && libm::fabs(p.y_m - here.y_m) <= near {
-                for arc in arcs {
-                    if let Some(s) = arc.contact(p) {
-                        free = free.min(s);
-                    }
-                }
-            }
-        };
-        let squeeze_reach = config.vfh.enlargement_radius_m();
-        let mut squeezed = false;
-        self.certain(config).near(here, near, |c| {
-            squeezed |= c.distance_to(here) <= squeeze_reach;
-            hit(c);
-        });
-        let near2 = near * near;
-        let recent = || {
-            self.health.recent_echoes(now, ECHO_MEMORY_US).filter(move |e| {
-                let (dx, dy) = (e.at.x_m - here.x_m, e.at.y_m - here.y_m);
-                dx * dx + dy * dy <= near2
-            })
-        };
-        // An echo's obstacle lies somewhere on the arc across the cone at its range.
-        for e in recent() {
-            hit(e.at);
-            squeezed |= e.at.distance_to(here) < squeeze_reach;
-        }
-        let sensors = &config.sensors;
-        for echo in self.health.fresh_echoes(now, config.stale_after_us) {
-            if !echo.too_close {
-                echo.arc.iter().for_each(|p| hit(*p));
-            } else if !self.explained(config, &echo, pose, recent()) {
-                // −Inf that nothing remembered explains: something may be anywhere in the cone
-                // within the minimum range; brake if the sweep reaches any of it.
-                health::cone_samples(sensors, echo.sensor, config.min_gap_m).for_each(&mut hit);
-            }
-        }
-        let mut limit = field.speed_limit(free, at.speed_mps);
-        if squeezed {
-            limit = limit.min(config.squeeze_speed_mps);
-        }
-        limit_speed(twist, limit, at.speed_mps)
-    }
-
-    /// Whether a −Inf `echo` is explained by something remembered in its cone within the
-    /// minimum range (a near echo, or a certain cell: −Inf puts nothing in the grid, so such a
-    /// cell was an echo once). A sensor looking along the travel is never explained away: what
-    /// it cannot range lies ahead.
-    fn explained(
-        &self,
-        config: &AvoidanceConfig,
-        echo: &health::Echo,
-        pose: Pose,
-        mut recent: impl Iterator<Item = health::Echo>,
-    ) -> bool {
-        let sensors = &config.sensors;
-        if libm::fabs(wrap_angle(echo.sensor.heading_rad - pose.heading_rad)) <= AHEAD_RAD {
-            return false;
-        }
-        if recent.any(|e| health::in_cone(sensors, echo.sensor, e.at, 0.0)) {
-            return true;
-        }
-        let inside = sensors.min_range_m * (1.0 + libm::sin(0.5 * sensors.beam_width_rad));
-        let cell_slack = config.vfh.cell_m * core::f64::consts::FRAC_1_SQRT_2;
-        let mut explained = false;
-        self.certain(config).near(echo.sensor.position(), inside + cell_slack, |c| {
-            explained |= health::in_cone(sensors, echo.sensor, c, cell_slack);
-        });
-        explained
     }
 
     /// One tick of avoidance in the supervisor's present mode (module docs).

@@ -4,6 +4,7 @@
 extern crate std;
 use super::*;
 use crate::route::SegmentSpec;
+use guard::HELD_BEFORE_TURNING_AWAY_US;
 use std::vec::Vec;
 
 fn config() -> AvoidanceConfig {
@@ -55,6 +56,36 @@ fn a_front_sensor_too_close_to_range_brakes_a_moving_robot_and_lets_a_standing_o
     // Its reading goes stale after `stale_after_us`: the brake is released.
     let later = c.stale_after_us + 1;
     assert_eq!(a.protect(&c, &situation(later, 0.3), twist(0.3, 0.0)), twist(0.3, 0.0));
+}
+
+#[test]
+fn held_by_a_side_sensor_too_close_to_range_the_robot_turns_away_from_it() {
+    let c = config();
+    let pose = Pose::new(AT.x_m, AT.y_m, 0.0);
+    let mut events = |_: Stamp, _: Event| {};
+    // Sensor 10 looks 67.5° left and reads −Inf every 100 ms (10 Hz), nothing remembered to
+    // explain it. Its cone starts on the footprint's edge ahead of the axle, so any forward arc
+    // sweeps it: the robot is held.
+    let ahead = twist(0.2, 0.0);
+    let held = 10_000 + HELD_BEFORE_TURNING_AWAY_US;
+    let mut run = |sensor: u8| {
+        let mut a = Avoider::new(&c, AT);
+        let mut out = Vec::new();
+        for now in (10_000..=held).step_by(10_000) {
+            if now % 100_000 == 10_000 {
+                a.on_range(&c, pose, now, sensor, f64::NEG_INFINITY, &mut events);
+            }
+            out.push(a.protect(&c, &situation(now, 0.0), ahead));
+        }
+        out
+    };
+    let left = run(10);
+    // Held, standing, until `HELD_BEFORE_TURNING_AWAY_US` has passed...
+    assert!(left[..left.len() - 1].iter().all(|t| *t == twist(0.0, 0.0)), "{left:?}");
+    // ...then a turn on the spot to the right, away from it.
+    assert_eq!(left[left.len() - 1], twist(0.0, -recovery::SPIN_RADPS));
+    // The same −Inf on the right (sensor 1, 67.5° right) turns it left.
+    assert_eq!(*run(1).last().unwrap(), twist(0.0, recovery::SPIN_RADPS));
 }
 
 #[test]

@@ -1,0 +1,162 @@
+//! The protective stop as the avoider applies it (module docs of [`super::protective`] for the
+//! field itself): the free distance along the arcs the robot will sweep, from the grid's
+//! certain cells, the near echoes remembered for `ECHO_MEMORY_US`, the latest raw readings, and
+//! each −Inf reading's cone when nothing remembered explains it; the squeeze rule; and, when a
+//! −Inf beside the robot that nothing explains has held it still for
+//! `HELD_BEFORE_TURNING_AWAY_US`, a turn on the spot away from it (safe for a round footprint:
+//! the cone then looks elsewhere, the obstacle is ranged from further off or left behind, and
+//! the command that was held is tried again each tick).
+//!
+//! Inputs: the avoidance parameters, the situation (pose, speed, turn rate, time), the twist
+//! asked for. Output: the twist limited (m/s, rad/s); `held_since` updated.
+
+use super::protective::{limit_speed, ProtectiveField};
+use super::{health, recovery, AvoidanceConfig, Avoider, Situation, ECHO_MEMORY_US, HELD_MPS};
+use crate::angle::wrap_angle;
+use crate::geometry::{Point, Pose};
+use crate::kinematics::Twist;
+
+/// Held this long by a −Inf beside it that nothing explains, the robot turns away from it, µs.
+pub(super) const HELD_BEFORE_TURNING_AWAY_US: u64 = 500_000;
+/// How far the protective field looks at most, m.
+const PROTECTIVE_REACH_MAX_M: f64 = 3.0;
+/// A sensor within this of the heading looks along the travel: its −Inf is always braked for.
+const AHEAD_RAD: f64 = 0.5;
+/// Turn rates and speeds this close count as one arc, rad/s and m/s.
+const SAME_TURN_RADPS: f64 = 0.05;
+const SAME_SPEED_MPS: f64 = 0.02;
+
+impl Avoider {
+    /// The protective field of this robot (module docs of [`protective`]).
+    fn field(config: &AvoidanceConfig) -> ProtectiveField {
+        ProtectiveField {
+            swept_radius_m: config.vfh.robot_radius_m + config.min_gap_m,
+            margin_m: config.protective_margin_m,
+            decel_mps2: config.protective_decel_mps2,
+        }
+    }
+
+    /// `twist` limited by the protective field and the squeeze rule at `now` (module docs of
+    /// [`protective`]). Two arcs are checked: the command's, at the robot's present speed when
+    /// that is the greater (a robot told to stop still travels), and the one the robot is on
+    /// now (its wheels take time to change it).
+    pub(in crate::navigator) fn protect(
+        &mut self,
+        config: &AvoidanceConfig,
+        at: &Situation,
+        twist: Twist,
+    ) -> Twist {
+        let (limited, unexplained_side) = self.protective_limit(config, at, twist);
+        let held = libm::fabs(twist.v_mps) > HELD_MPS && libm::fabs(limited.v_mps) <= HELD_MPS;
+        self.held_since = if held { self.held_since.or(Some(at.now)) } else { None };
+        let held_long =
+            self.held_since.is_some_and(|t| at.now.saturating_sub(t) >= HELD_BEFORE_TURNING_AWAY_US);
+        match unexplained_side.filter(|_| held_long) {
+            // Held by a −Inf beside it that nothing explains: turn on the spot away from it.
+            Some(side) => Twist { v_mps: 0.0, omega_radps: -libm::copysign(recovery::SPIN_RADPS, side) },
+            None => limited,
+        }
+    }
+
+    /// The limited twist, and the side (the sign of its bearing) of a −Inf beside the robot that
+    /// nothing explains, if any.
+    fn protective_limit(
+        &self,
+        config: &AvoidanceConfig,
+        at: &Situation,
+        twist: Twist,
+    ) -> (Twist, Option<f64>) {
+        let (pose, now) = (at.pose, at.now);
+        let field = Self::field(config);
+        let sweep = if libm::fabs(at.speed_mps) > libm::fabs(twist.v_mps) {
+            Twist { v_mps: at.speed_mps, omega_radps: twist.omega_radps }
+        } else {
+            twist
+        };
+        let current = Twist { v_mps: at.speed_mps, omega_radps: at.turn_rate_radps };
+        let reach = field.reach_m(libm::fabs(sweep.v_mps)).min(PROTECTIVE_REACH_MAX_M);
+        let near = reach + field.swept_radius_m;
+        let mut free = reach;
+        // The arc the robot is on now, when it differs from the command's.
+        let differs = libm::fabs(current.omega_radps - sweep.omega_radps) > SAME_TURN_RADPS
+            || libm::fabs(current.v_mps - sweep.v_mps) > SAME_SPEED_MPS;
+        let arcs = [field.sweep(pose, sweep), field.sweep(pose, current)];
+        let arcs = if differs { &arcs[..] } else { &arcs[..1] };
+        let here = pose.position();
+        let mut hit = |p: Point| {
+            // Beyond the reach plus the swept radius nothing is hit within the reach.
+            if libm::fabs(p.x_m - here.x_m) <= near && libm::fabs(p.y_m - here.y_m) <= near {
+                for arc in arcs {
+                    if let Some(s) = arc.contact(p) {
+                        free = free.min(s);
+                    }
+                }
+            }
+        };
+        let squeeze_reach = config.vfh.enlargement_radius_m();
+        let mut squeezed = false;
+        self.certain(config).near(here, near, |c| {
+            squeezed |= c.distance_to(here) <= squeeze_reach;
+            hit(c);
+        });
+        let near2 = near * near;
+        let recent = || {
+            self.health.recent_echoes(now, ECHO_MEMORY_US).filter(move |e| {
+                let (dx, dy) = (e.at.x_m - here.x_m, e.at.y_m - here.y_m);
+                dx * dx + dy * dy <= near2
+            })
+        };
+        // An echo's obstacle lies somewhere on the arc across the cone at its range.
+        for e in recent() {
+            hit(e.at);
+            squeezed |= e.at.distance_to(here) < squeeze_reach;
+        }
+        let sensors = &config.sensors;
+        let mut unexplained_side = None;
+        for echo in self.health.fresh_echoes(now, config.stale_after_us) {
+            if !echo.too_close {
+                echo.arc.iter().for_each(|p| hit(*p));
+            } else if !self.explained(config, &echo, pose, recent()) {
+                let bearing = wrap_angle(echo.sensor.heading_rad - pose.heading_rad);
+                if libm::fabs(bearing) > AHEAD_RAD {
+                    unexplained_side = Some(bearing);
+                }
+                // −Inf that nothing remembered explains: something may be anywhere in the cone
+                // within the minimum range; brake if the sweep reaches any of it.
+                health::cone_samples(sensors, echo.sensor, config.min_gap_m).for_each(&mut hit);
+            }
+        }
+        let mut limit = field.speed_limit(free, at.speed_mps);
+        if squeezed {
+            limit = limit.min(config.squeeze_speed_mps);
+        }
+        (limit_speed(twist, limit, at.speed_mps), unexplained_side)
+    }
+
+    /// Whether a −Inf `echo` is explained by something remembered in its cone within the
+    /// minimum range (a near echo, or a certain cell: −Inf puts nothing in the grid, so such a
+    /// cell was an echo once). A sensor looking along the travel is never explained away: what
+    /// it cannot range lies ahead.
+    fn explained(
+        &self,
+        config: &AvoidanceConfig,
+        echo: &health::Echo,
+        pose: Pose,
+        mut recent: impl Iterator<Item = health::Echo>,
+    ) -> bool {
+        let sensors = &config.sensors;
+        if libm::fabs(wrap_angle(echo.sensor.heading_rad - pose.heading_rad)) <= AHEAD_RAD {
+            return false;
+        }
+        if recent.any(|e| health::in_cone(sensors, echo.sensor, e.at, 0.0)) {
+            return true;
+        }
+        let inside = sensors.min_range_m * (1.0 + libm::sin(0.5 * sensors.beam_width_rad));
+        let cell_slack = config.vfh.cell_m * core::f64::consts::FRAC_1_SQRT_2;
+        let mut explained = false;
+        self.certain(config).near(echo.sensor.position(), inside + cell_slack, |c| {
+            explained |= health::in_cone(sensors, echo.sensor, c, cell_slack);
+        });
+        explained
+    }
+}
