@@ -152,11 +152,7 @@ impl Metrics {
             last_cross_track_m: 0.0,
             last_estimation_m: 0.0,
             route: prepared.route.clone(),
-            excess: crate::excess::ExcessDetour::new(
-                &prepared.route,
-                &prepared.world,
-                prepared.scenario.robot.radius_m + prepared.scenario.avoidance.safety_distance_m,
-            ),
+            excess: prepared.excess.clone(),
             max_excess_m: None,
         }
     }

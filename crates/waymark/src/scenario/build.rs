@@ -112,6 +112,9 @@ pub struct Prepared {
     pub hall: HallBarModel,
     pub sonar: SonarModel,
     pub world: World,
+    /// The excess detour's D_σ(s) for this route, these obstacles and radius + safety distance
+    /// (`excess.rs`), computed once for every run of the scenario; `None` without obstacles.
+    pub excess: Option<crate::excess::ExcessDetour>,
     /// The hardware faults in time (ground truth: only the simulator sees them).
     pub faults: Vec<waymark_sim::faults::ScheduledFault>,
     pub dt_us: u64,
@@ -349,7 +352,13 @@ impl Prepared {
         let dt_us = (s.dt_s * 1e6).round() as u64;
         let names: Vec<String> = s.map.magnets.iter().map(|m| m.name.clone()).collect();
         let faults = super::faults::build(&s.faults, &names);
+        let excess = crate::excess::ExcessDetour::new(
+            &route,
+            &world,
+            s.robot.radius_m + s.avoidance.safety_distance_m,
+        );
         Ok(Self {
+            excess,
             faults,
             mode,
             route,
