@@ -18,7 +18,10 @@
 //! robot may be treated as a point (Ulrich & Borenstein 1998, Sect. 2.1); here a cell of
 //! certainty ≥ `blocking_certainty` also blocks its whole enlarged interval [β − γ, β + γ] in
 //! H^m, whatever the sum: one certain cell blocks the directions that would bring the
-//! robot within r of it, as a wall does.
+//! robot within r of it, as a wall does. Only cells within the window's inscribed circle
+//! (radius: half the window's side) do so: the window is square, and its corner cells, 1.41
+//! times as far, blocked diagonal directions that the same cell along an axis would not have
+//! (in BARN's clutter they closed all but a few sectors, and robots circled in open space).
 
 use super::binary::BinaryHistogram;
 use super::polar::{WindowCells, WindowGeometry, MAX_SECTORS};
@@ -70,6 +73,8 @@ pub fn masked_histogram(
     blocking_certainty: u8,
 ) -> MaskedHistogram {
     let ((xr, yr), (xl, yl)) = turning_centres(heading_rad, turn_radius_m);
+    // Only within the window's inscribed circle: the same reach in every direction.
+    let reach_m = window.half as f64 * window.cell_m();
     let (mut right, mut left) = (-PI, PI);
     let n = binary.sectors;
     let mut blocked = [false; MAX_SECTORS];
@@ -77,8 +82,10 @@ pub fn masked_histogram(
         if c < blocking_certainty {
             continue;
         }
-        cell.for_each_sector(n, |k| blocked[k] = true);
         let (dx, dy) = (cell.di as f64 * window.cell_m(), cell.dj as f64 * window.cell_m());
+        if dx * dx + dy * dy <= reach_m * reach_m {
+            cell.for_each_sector(n, |k| blocked[k] = true);
+        }
         let relative = wrap_angle(cell.beta_rad - heading_rad);
         if relative < 0.0 && relative > right && blocks(dx, dy, xr, yr, turn_radius_m, r_m) {
             right = relative;

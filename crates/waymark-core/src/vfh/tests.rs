@@ -164,6 +164,36 @@ fn one_certain_cell_blocks_its_enlarged_interval_as_a_wall_would() {
     assert!(m.as_slice().iter().all(|b| !b));
 }
 
+#[test]
+fn only_certain_cells_within_the_windows_inscribed_circle_block_directly() {
+    // The window is 33 cells of 0.1 m: its inscribed circle has radius 16 cells, 1.6 m.
+    let at = Point::new(0.05, 0.05);
+    let free = BinaryHistogram::free(72);
+    let mask_with = |cell: (i32, i32)| {
+        let mut grid = HistogramGrid::new(81, 0.1, at);
+        let robot = grid.cell_of(at);
+        grid.set((robot.0 + cell.0, robot.1 + cell.1), 3);
+        masked_histogram(
+            &free,
+            &WindowCells::read(&grid, robot, &window()),
+            &window(),
+            0.0,
+            0.0,
+            R_ENLARGE,
+            3,
+        )
+    };
+    // 16 cells along +x (1.6 m): inside; γ = asin(0.4 / 1.6) = 14.5°, so ±10° are blocked.
+    let m = mask_with((16, 0));
+    assert!(m.blocked[0] && m.blocked[2] && m.blocked[70], "1.6 m ahead blocks");
+    // 12 cells along each axis (45°, 1.70 m): in the window's corner region, outside the circle.
+    let m = mask_with((12, 12));
+    assert!(m.as_slice().iter().all(|b| !b), "a corner cell is only evidence in H^p");
+    // 11 and 11 (1.556 m): inside again; β = 45° = sector 9 blocked.
+    let m = mask_with((11, 11));
+    assert!(m.blocked[9], "1.56 m at 45° blocks");
+}
+
 fn collect_openings(blocked: &[bool]) -> Vec<(usize, usize)> {
     let mut out = Vec::new();
     openings(blocked, |k, w| out.push((k, w)));
