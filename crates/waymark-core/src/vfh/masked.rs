@@ -21,7 +21,7 @@
 //! robot within r of it, as a wall does. Only cells within the window's inscribed circle
 //! (radius: half the window's side) do so: the window is square, and its corner cells, 1.41
 //! times as far, blocked diagonal directions that the same cell along an axis would not have
-//! (in BARN's clutter they closed all but a few sectors, and robots circled in open space).
+//! (in BARN's clutter they closed all but a few sectors; `docs/avoidance.md`).
 
 use super::binary::BinaryHistogram;
 use super::polar::{WindowCells, WindowGeometry, MAX_SECTORS};
