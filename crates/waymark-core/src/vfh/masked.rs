@@ -18,10 +18,11 @@
 //! robot may be treated as a point (Ulrich & Borenstein 1998, Sect. 2.1); here a cell of
 //! certainty ≥ `blocking_certainty` also blocks its whole enlarged interval [β − γ, β + γ] in
 //! H^m, whatever the sum: one certain cell blocks the directions that would bring the
-//! robot within r of it, as a wall does. Only cells within the window's inscribed circle
-//! (radius: half the window's side) do so: the window is square, and its corner cells, 1.41
-//! times as far, blocked diagonal directions that the same cell along an axis would not have
-//! (in BARN's clutter they closed all but a few sectors; `docs/avoidance.md`).
+//! robot within r of it, as a wall does. Only cells within `blocking_reach_m` (default 1.6 m,
+//! the inscribed circle of the paper's window) do so; farther ones count in H^p, as in VFH+,
+//! where the distance weighting (a − b·d²) already makes them matter less: a certain cell
+//! anywhere in the square window (up to 2.26 m in its corners) closed all but a few sectors in
+//! BARN's clutter (`docs/avoidance.md`).
 
 use super::binary::BinaryHistogram;
 use super::polar::{WindowCells, WindowGeometry, MAX_SECTORS};
@@ -70,11 +71,9 @@ pub fn masked_histogram(
     heading_rad: f64,
     turn_radius_m: f64,
     r_m: f64,
-    blocking_certainty: u8,
+    (blocking_certainty, blocking_reach_m): (u8, f64),
 ) -> MaskedHistogram {
     let ((xr, yr), (xl, yl)) = turning_centres(heading_rad, turn_radius_m);
-    // Only within the window's inscribed circle: the same reach in every direction.
-    let reach_m = window.half as f64 * window.cell_m();
     let (mut right, mut left) = (-PI, PI);
     let n = binary.sectors;
     let mut blocked = [false; MAX_SECTORS];
@@ -83,7 +82,7 @@ pub fn masked_histogram(
             continue;
         }
         let (dx, dy) = (cell.di as f64 * window.cell_m(), cell.dj as f64 * window.cell_m());
-        if dx * dx + dy * dy <= reach_m * reach_m {
+        if dx * dx + dy * dy <= blocking_reach_m * blocking_reach_m {
             cell.for_each_sector(n, |k| blocked[k] = true);
         }
         let relative = wrap_angle(cell.beta_rad - heading_rad);

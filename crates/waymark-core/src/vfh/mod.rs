@@ -53,6 +53,9 @@ pub struct VfhConfig {
     pub threshold_high: f64,
     /// Certainty from which a cell can block a side of the masked histogram.
     pub blocking_certainty: u8,
+    /// Within this distance a cell of `blocking_certainty` blocks its enlarged sectors in the
+    /// masked histogram whatever H^p says; beyond it, it counts in H^p alone, m.
+    pub blocking_reach_m: f64,
     /// b of m = c²(a − b d²), 1/m²; a follows from a − b·d_max² = 1.
     pub b_per_m2: f64,
     /// Limit on |ω|, rad/s (for the turning circles).
@@ -77,6 +80,7 @@ impl Default for VfhConfig {
             threshold_low: 2000.0,
             threshold_high: 7000.0,
             blocking_certainty: 3,
+            blocking_reach_m: 1.6,
             b_per_m2: 1.0,
             max_turn_rate_radps: 120f64.to_radians(),
         }
@@ -218,7 +222,7 @@ impl Vfh {
             pose.heading_rad,
             turn_radius,
             c.enlargement_radius_m(),
-            c.blocking_certainty,
+            (c.blocking_certainty, c.blocking_reach_m),
         );
         let masked = self.masked.blocked;
         self.select_among(&masked[..self.sectors()], pose, target_rad)

@@ -119,7 +119,15 @@ fn turning_circles_block_each_side_per_the_corrected_equations() {
     // Heading 0, R = 1 m, r = 0.4, blocking certainty 3, every sector free in the binary histogram.
     let free = BinaryHistogram::free(72);
     let mask = |g: &HistogramGrid| {
-        masked_histogram(&free, &WindowCells::read(g, robot, &window()), &window(), 0.0, 1.0, R_ENLARGE, 3)
+        masked_histogram(
+            &free,
+            &WindowCells::read(g, robot, &window()),
+            &window(),
+            0.0,
+            1.0,
+            R_ENLARGE,
+            (3, 1.0),
+        )
     };
     let m = mask(&grid);
     assert!((m.right_limit_rad + PI / 4.0).abs() < 1e-12);
@@ -150,7 +158,15 @@ fn one_certain_cell_blocks_its_enlarged_interval_as_a_wall_would() {
     grid.set((robot.0 + 10, robot.1), 3);
     let free = BinaryHistogram::free(72);
     let mask = |g: &HistogramGrid| {
-        masked_histogram(&free, &WindowCells::read(g, robot, &window()), &window(), 0.0, 0.0, R_ENLARGE, 3)
+        masked_histogram(
+            &free,
+            &WindowCells::read(g, robot, &window()),
+            &window(),
+            0.0,
+            0.0,
+            R_ENLARGE,
+            (3, 1.0),
+        )
     };
     // R = 0: no turning circle reaches the cell; γ = asin(0.4 / 1.0) = 23.58°: −20°..20° blocked.
     let m = mask(&grid);
@@ -165,33 +181,26 @@ fn one_certain_cell_blocks_its_enlarged_interval_as_a_wall_would() {
 }
 
 #[test]
-fn only_certain_cells_within_the_windows_inscribed_circle_block_directly() {
-    // The window is 33 cells of 0.1 m: its inscribed circle has radius 16 cells, 1.6 m.
+fn only_certain_cells_within_the_blocking_reach_block_directly() {
+    // A reach of 1 m (the default), in a window of 33 cells of 0.1 m.
     let at = Point::new(0.05, 0.05);
     let free = BinaryHistogram::free(72);
     let mask_with = |cell: (i32, i32)| {
         let mut grid = HistogramGrid::new(81, 0.1, at);
         let robot = grid.cell_of(at);
         grid.set((robot.0 + cell.0, robot.1 + cell.1), 3);
-        masked_histogram(
-            &free,
-            &WindowCells::read(&grid, robot, &window()),
-            &window(),
-            0.0,
-            0.0,
-            R_ENLARGE,
-            3,
-        )
+        let cells = WindowCells::read(&grid, robot, &window());
+        masked_histogram(&free, &cells, &window(), 0.0, 0.0, R_ENLARGE, (3, 1.0))
     };
-    // 16 cells along +x (1.6 m): inside; γ = asin(0.4 / 1.6) = 14.5°, so ±10° are blocked.
-    let m = mask_with((16, 0));
-    assert!(m.blocked[0] && m.blocked[2] && m.blocked[70], "1.6 m ahead blocks");
-    // 12 cells along each axis (45°, 1.70 m): in the window's corner region, outside the circle.
-    let m = mask_with((12, 12));
-    assert!(m.as_slice().iter().all(|b| !b), "a corner cell is only evidence in H^p");
-    // 11 and 11 (1.556 m): inside again; β = 45° = sector 9 blocked.
-    let m = mask_with((11, 11));
-    assert!(m.blocked[9], "1.56 m at 45° blocks");
+    // 10 cells along +x (1.0 m): within; γ = asin(0.4 / 1.0) = 23.6°, so ±20° are blocked.
+    let m = mask_with((10, 0));
+    assert!(m.blocked[0] && m.blocked[4] && m.blocked[68], "1.0 m ahead blocks");
+    // 8 cells along each axis (45°, 1.13 m): beyond the reach, only evidence in H^p.
+    let m = mask_with((8, 8));
+    assert!(m.as_slice().iter().all(|b| !b), "1.13 m away does not block");
+    // 7 and 7 (0.99 m): within again; β = 45° = sector 9 blocked.
+    let m = mask_with((7, 7));
+    assert!(m.blocked[9], "0.99 m at 45° blocks");
 }
 
 fn collect_openings(blocked: &[bool]) -> Vec<(usize, usize)> {

@@ -234,6 +234,7 @@ fn avoidance_config(s: &Scenario) -> AvoidanceConfig {
             threshold_low: a.threshold_low,
             threshold_high: a.threshold_high,
             blocking_certainty: a.blocking_certainty as u8,
+            blocking_reach_m: a.blocking_reach_m,
             b_per_m2: a.b_per_m2,
             max_turn_rate_radps: deg_to_rad(s.robot.max_turn_rate_dps),
         },

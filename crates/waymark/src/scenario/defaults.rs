@@ -151,6 +151,7 @@ impl Default for AvoidanceSpec {
             threshold_low: v.threshold_low,
             threshold_high: v.threshold_high,
             blocking_certainty: v.blocking_certainty as u32,
+            blocking_reach_m: v.blocking_reach_m,
             lookahead_m: a.lookahead_m,
             trigger_distance_m: a.trigger_distance_m,
             slow_clearance_m: a.slow_clearance_m,

@@ -319,6 +319,7 @@ pub struct AvoidanceSpec {
     pub threshold_low: f64,
     pub threshold_high: f64,
     pub blocking_certainty: u32,
+    pub blocking_reach_m: f64,
     pub lookahead_m: f64,
     pub trigger_distance_m: f64,
     pub slow_clearance_m: f64,

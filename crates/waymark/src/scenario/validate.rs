@@ -273,6 +273,7 @@ fn avoidance(s: &Scenario) -> Check {
             format!("a threshold ≥ threshold_low = {}", a.threshold_low),
         );
     }
+    positive("avoidance.blocking_reach_m", a.blocking_reach_m)?;
     if a.blocking_certainty == 0 || a.blocking_certainty > 15 {
         return fail("avoidance.blocking_certainty", "a certainty in 1..=15");
     }

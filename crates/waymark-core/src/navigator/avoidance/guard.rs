@@ -1,6 +1,7 @@
 //! The protective stop as the avoider applies it (module docs of [`super::protective`] for the
 //! field itself): the free distance along the arcs the robot will sweep, from the grid's
-//! certain cells, the near echoes remembered for `ECHO_MEMORY_US`, the latest raw readings, and
+//! certain cells (squares: checked with the swept radius widened by half their diagonal), the
+//! near echoes remembered for `ECHO_MEMORY_US`, the latest raw readings, and
 //! each −Inf reading's cone when nothing remembered explains it; the squeeze rule; and, when a
 //! −Inf beside the robot that nothing explains has held it still for
 //! `HELD_BEFORE_TURNING_AWAY_US`, a turn on the spot away from it (safe for a round footprint:
@@ -82,8 +83,14 @@ impl Avoider {
             || libm::fabs(current.v_mps - sweep.v_mps) > SAME_SPEED_MPS;
         let arcs = [field.sweep(pose, sweep), field.sweep(pose, current)];
         let arcs = if differs { &arcs[..] } else { &arcs[..1] };
+        // A certain cell is a square: what it holds may reach its corners, half a diagonal from
+        // the centre the grid gives.
+        let half_diagonal_m = config.vfh.cell_m * core::f64::consts::FRAC_1_SQRT_2;
+        let cell_field = ProtectiveField { swept_radius_m: field.swept_radius_m + half_diagonal_m, ..field };
+        let cell_arcs = [cell_field.sweep(pose, sweep), cell_field.sweep(pose, current)];
+        let cell_arcs = if differs { &cell_arcs[..] } else { &cell_arcs[..1] };
         let here = pose.position();
-        let mut hit = |p: Point| {
+        let mut hit_with = |p: Point, arcs: &[super::protective::Sweep], near: f64| {
             // Beyond the reach plus the swept radius nothing is hit within the reach.
             if libm::fabs(p.x_m - here.x_m) <= near && libm::fabs(p.y_m - here.y_m) <= near {
                 for arc in arcs {
@@ -95,10 +102,11 @@ impl Avoider {
         };
         let squeeze_reach = config.vfh.enlargement_radius_m();
         let mut squeezed = false;
-        self.certain(config).near(here, near, |c| {
+        self.certain(config).near(here, near + half_diagonal_m, |c| {
             squeezed |= c.distance_to(here) <= squeeze_reach;
-            hit(c);
+            hit_with(c, cell_arcs, near + half_diagonal_m);
         });
+        let mut hit = |p: Point| hit_with(p, arcs, near);
         let near2 = near * near;
         let recent = || {
             self.health.recent_echoes(now, ECHO_MEMORY_US).filter(move |e| {

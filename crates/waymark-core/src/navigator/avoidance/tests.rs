@@ -24,7 +24,9 @@ fn twist(v_mps: f64, omega_radps: f64) -> Twist {
 #[test]
 fn the_protective_stop_brakes_for_one_thin_post_by_the_worked_limits() {
     let c = config();
-    // ρ = 0.3 + 0.03; margin 0.05; a = 0.5; reaction 0.1 s at 0.5 m/s = 0.05 m.
+    // A cell is a square: ρ = 0.3 + 0.03 + 0.1/√2 = 0.40071; margin 0.05; a = 0.5; reaction
+    // 0.1 s at 0.5 m/s = 0.05 m.
+    let rho = 0.33 + 0.1 * core::f64::consts::FRAC_1_SQRT_2;
     let limited = |ahead_cells: i32| {
         let mut a = Avoider::new(&c, AT);
         let robot = a.vfh.grid().cell_of(AT);
@@ -32,14 +34,14 @@ fn the_protective_stop_brakes_for_one_thin_post_by_the_worked_limits() {
         let mut a = a;
         a.protect(&c, &situation(0, 0.5), twist(0.5, 0.2))
     };
-    // 0.8 m ahead: contact after 0.47 m, room 0.37, limit √0.37 = 0.61 > 0.5: unchanged.
+    // 0.8 m ahead: contact after 0.399 m, room 0.299, limit √0.299 = 0.547 > 0.5: unchanged.
     assert_eq!(limited(8), twist(0.5, 0.2));
-    // 0.5 m ahead: contact after 0.17 m, room 0.07, limit √0.07; ω follows v down. (The
-    // arc the robot is on now, straight, meets the post first.)
-    let t = limited(5);
-    let v = 0.07f64.sqrt();
-    assert!((t.v_mps - v).abs() < 1e-9 && (t.omega_radps - 0.2 * v / 0.5).abs() < 1e-9, "{t:?}");
-    // 0.4 m ahead: contact after 0.07 m, no room: a stop, and no turn while still moving.
+    // 0.6 m ahead: contact after 0.6 − ρ, room that less 0.1, limit √(2·0.5·room); ω follows v
+    // down. (The arc the robot is on now, straight, meets the post first.)
+    let t = limited(6);
+    let v = (0.6 - rho - 0.1f64).sqrt();
+    assert!((t.v_mps - v).abs() < 1e-9 && (t.omega_radps - 0.2 * v / 0.5).abs() < 1e-9, "{t:?} {v}");
+    // 0.4 m ahead: within ρ already, no room: a stop, and no turn while still moving.
     assert_eq!(limited(4), twist(0.0, 0.0));
 }
 
