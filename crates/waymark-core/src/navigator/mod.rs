@@ -291,8 +291,10 @@ impl<'a> Navigator<'a> {
                 self.estimator.on_hall(stamp, pattern, events);
                 let after = self.estimator.pose();
                 let (dx, dy) = (after.x_m - before.x_m, after.y_m - before.y_m);
-                let (sin, cos) = libm::sincos(after.heading_rad);
-                self.fix_shift_m += dx * cos + dy * sin;
+                if dx != 0.0 || dy != 0.0 {
+                    let (sin, cos) = libm::sincos(after.heading_rad);
+                    self.fix_shift_m += dx * cos + dy * sin;
+                }
             }
             Reading::Range { stamp, sensor, range_m } => {
                 let pose = self.estimator.pose_at(stamp);

@@ -81,14 +81,16 @@ impl Avoider {
         // The arc the robot is on now, when it differs from the command's.
         let differs = libm::fabs(current.omega_radps - sweep.omega_radps) > SAME_TURN_RADPS
             || libm::fabs(current.v_mps - sweep.v_mps) > SAME_SPEED_MPS;
-        let arcs = [field.sweep(pose, sweep), field.sweep(pose, current)];
-        let arcs = if differs { &arcs[..] } else { &arcs[..1] };
+        let count = if differs { 2 } else { 1 };
+        let arcs_of = |f: ProtectiveField| [f.sweep(pose, sweep), f.sweep(pose, current)];
+        let arcs = arcs_of(field);
+        let arcs = &arcs[..count];
         // A certain cell is a square: what it holds may reach its corners, half a diagonal from
         // the centre the grid gives.
-        let half_diagonal_m = config.vfh.cell_m * core::f64::consts::FRAC_1_SQRT_2;
-        let cell_field = ProtectiveField { swept_radius_m: field.swept_radius_m + half_diagonal_m, ..field };
-        let cell_arcs = [cell_field.sweep(pose, sweep), cell_field.sweep(pose, current)];
-        let cell_arcs = if differs { &cell_arcs[..] } else { &cell_arcs[..1] };
+        let half_diagonal_m = half_diagonal(config);
+        let cell_arcs =
+            arcs_of(ProtectiveField { swept_radius_m: field.swept_radius_m + half_diagonal_m, ..field });
+        let cell_arcs = &cell_arcs[..count];
         let here = pose.position();
         let mut hit_with = |p: Point, arcs: &[super::protective::Sweep], near: f64| {
             // Beyond the reach plus the swept radius nothing is hit within the reach.
@@ -160,11 +162,16 @@ impl Avoider {
             return true;
         }
         let inside = sensors.min_range_m * (1.0 + libm::sin(0.5 * sensors.beam_width_rad));
-        let cell_slack = config.vfh.cell_m * core::f64::consts::FRAC_1_SQRT_2;
+        let cell_slack = half_diagonal(config);
         let mut explained = false;
         self.certain(config).near(echo.sensor.position(), inside + cell_slack, |c| {
             explained |= health::in_cone(sensors, echo.sensor, c, cell_slack);
         });
         explained
     }
+}
+
+/// Half a grid cell's diagonal: how far from its centre what a cell holds may reach, m.
+fn half_diagonal(config: &AvoidanceConfig) -> f64 {
+    config.vfh.cell_m * core::f64::consts::FRAC_1_SQRT_2
 }
