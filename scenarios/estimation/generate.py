@@ -6,8 +6,10 @@ how they were made. Base: the paper-lab robot and sensors (its errors included: 
 +0.4 % / −0.4 %, slip 0.01, gyro bias 0.03 °/s, walk 0.002 °/s/√s), cruise 0.5 m/s with the
 wheels allowed 1.5 m/s, magnets every 1 m, a 15 m route: a straight; an L (a 90° arc of r = 1 m
 between two equal straights); a U (a 180° arc of r = 1 m between two equal straights). Magnets
-lie on the straights, the first 0.5 m after each straight's start, the last at most half a
-spacing before its end. Each factor is varied alone, the others at the base:
+lie on the straights, the first 0.5 m after each straight's start, then every spacing while
+they stay 5 cm inside the straight (off the joint with the next segment and off the goal); so the
+last is at most half a spacing before its end wherever the spacing fits the straight, and a
+straight of 0.55 m or more has at least one magnet. Each factor is varied alone, the others at the base:
 
 - cruise {0.3, 0.5, 0.8, 1.0} m/s; magnet spacing {0.5, 1, 1.5, 2, 3} m;
 - wheel slip {0, 0.005, 0.01, 0.02, 0.03} (the std of each wheel's travel per sample, a ratio);
@@ -78,6 +80,10 @@ def route(kind, length):
     return [("line", round(side, 6)), ("arc", 1.0, turn), ("line", round(side, 6))]
 
 
+# A magnet stays this far inside its straight: off the joint with the next segment, off the goal.
+END_CLEARANCE_M = 0.05
+
+
 def walk(segments, spacing):
     """The route's end and the magnets on its straights."""
     x, y, h = 0.0, 0.0, 0.0
@@ -86,7 +92,7 @@ def walk(segments, spacing):
         if seg[0] == "line":
             length = seg[1]
             s = 0.5
-            while s <= length - 0.5 * spacing + 1e-9:
+            while s <= length - END_CLEARANCE_M + 1e-9:
                 magnets.append((x + s * math.cos(h), y + s * math.sin(h)))
                 s += spacing
             x, y = x + length * math.cos(h), y + length * math.sin(h)

@@ -72,7 +72,7 @@ fn a_run_whose_noise_the_filter_knows_has_its_nees_inside_the_band() {
     // the filter's noise model is that hardware's (slip, gyro, bias walk at or a little above
     // the truth). Issue #8's band for the base worlds: mean position NEES in [1, 3] (2 expected)
     // and heading NEES in [0.3, 2] (1 expected); wider than a χ² band of independent samples,
-    // as a run's ticks are correlated. Measured: 1.16 and 0.45.
+    // as a run's ticks are correlated. Measured: 1.13 and 0.43.
     let path =
         std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/estimation/l-base.toml");
     let (mut position, mut heading) = (0.0, 0.0);
