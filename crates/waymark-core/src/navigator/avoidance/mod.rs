@@ -75,6 +75,9 @@ const PLAN_REFRESH_US: u64 = 500_000;
 const PLAN_RETRY_US: u64 = 1_000_000;
 /// The plan follower heads for the path point this far on, m.
 const PLAN_CARROT_M: f64 = 0.5;
+/// A straight way to the plan's carrot may pass this much nearer a certain cell than the robot
+/// already is, m (the robot may stand closer than the plan's clearance; it must not go closer).
+const CLEARANCE_SLACK_M: f64 = 0.001;
 /// Following a plan directly ends after this much travel, and VFH+ steers again, m.
 const PLAN_FOLLOW_M: f64 = 1.0;
 /// Within this of the plan's end, the plan is done, m.
@@ -376,14 +379,7 @@ impl Avoider {
     fn make_plan(&mut self, config: &AvoidanceConfig, route: &Route, pose: Pose, now: Stamp) -> Option<f64> {
         self.last_plan = Some(now);
         self.planned = false;
-        // A cell's centre lies within half its diagonal of what echoed in it.
-        let half_diagonal = config.vfh.cell_m * core::f64::consts::FRAC_1_SQRT_2;
-        let r = config.vfh.robot_radius_m;
-        let inflation = Inflation {
-            certainty: config.vfh.blocking_certainty,
-            hard_m: r + config.min_gap_m + half_diagonal,
-            soft_m: r + config.vfh.safety_distance_m + half_diagonal,
-        };
+        let inflation = Self::inflation(config);
         let goals = self.plan_goals(route);
         let from = pose.position();
         let length = self
@@ -432,9 +428,37 @@ impl Avoider {
             supervisor.apply(now, Cause::ManoeuvreDone, events);
             return Decision::Stop;
         }
-        let carrot = path.carrot(pose.position(), PLAN_CARROT_M);
-        let heading = pose.position().bearing_to(carrot);
+        let heading = pose.position().bearing_to(self.clear_carrot(config, pose.position()));
         Decision::Steer(self.drive_toward(config, at, heading))
+    }
+
+    /// The carrot on the plan: the farthest point up to `PLAN_CARROT_M` along it that the robot
+    /// reaches in a straight line with the plan's hard clearance (or no nearer to a certain cell
+    /// than it already is), so that it does not cut a bend of the path where the protective
+    /// field would hold it; the path's next cell when none is.
+    fn clear_carrot(&self, config: &AvoidanceConfig, from: Point) -> Point {
+        let path = self.planner.path();
+        let certain = self.certain(config);
+        let hard_m = Self::inflation(config).hard_m;
+        let reach_m = certain.nearest(from, hard_m).map_or(hard_m, |d| d.min(hard_m) - CLEARANCE_SLACK_M);
+        let step_m = config.vfh.cell_m;
+        let steps = libm::ceil(PLAN_CARROT_M / step_m) as usize;
+        (0..steps)
+            .map(|k| path.carrot(from, PLAN_CARROT_M - k as f64 * step_m))
+            .find(|&carrot| certain.segment_clear(from, carrot, reach_m))
+            .unwrap_or_else(|| path.carrot(from, step_m))
+    }
+
+    /// The planner's inflation (module docs of [`planner`]): a cell's centre lies within half its
+    /// diagonal of what echoed in it.
+    fn inflation(config: &AvoidanceConfig) -> Inflation {
+        let half_diagonal = config.vfh.cell_m * core::f64::consts::FRAC_1_SQRT_2;
+        let r = config.vfh.robot_radius_m;
+        Inflation {
+            certainty: config.vfh.blocking_certainty,
+            hard_m: r + config.min_gap_m + half_diagonal,
+            soft_m: r + config.vfh.safety_distance_m + half_diagonal,
+        }
     }
 
     fn steer(
