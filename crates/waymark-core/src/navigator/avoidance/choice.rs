@@ -65,9 +65,11 @@ mod tests {
     #[test]
     fn a_free_sector_within_the_bound_is_chosen_when_vfh_plus_would_take_one_beyond_it() {
         // A ring of certain cells 1.2 m out, open from 40° to 180°. With r = 0.4 each cell
-        // blocks ±asin(0.4/1.2) = ±19.5°: one wide opening (more than s_max = 16 sectors).
+        // blocks ±asin(0.4/1.2) = ±19.5°: one wide opening (more than s_max = 16 sectors). The
+        // ring lies within a blocking reach of 1.6 m (the default's 1.0 m would leave it to the
+        // primary histogram).
         let at = Point::new(0.05, 0.05);
-        let mut vfh = Vfh::new(VfhConfig::default(), at);
+        let mut vfh = Vfh::new(VfhConfig { blocking_reach_m: 1.6, ..VfhConfig::default() }, at);
         let robot = vfh.grid().cell_of(at);
         for step in 0..720 {
             let deg = step as f64 * 0.5;

@@ -124,6 +124,8 @@ impl Avoider {
         let sensors = &config.sensors;
         let mut unexplained_side = None;
         for echo in self.health.fresh_echoes(now, config.stale_after_us) {
+            // Something within the minimum range of the rim may be within the safety distance.
+            squeezed |= echo.too_close;
             if !echo.too_close {
                 echo.arc.iter().for_each(|p| hit(*p));
             } else if !self.explained(config, &echo, pose, recent()) {
@@ -144,8 +146,8 @@ impl Avoider {
     }
 
     /// Whether a −Inf `echo` is explained by something remembered in its cone within the
-    /// minimum range (a near echo, or a certain cell: −Inf puts nothing in the grid, so such a
-    /// cell was an echo once). A sensor looking along the travel is never explained away: what
+    /// minimum range (a near echo, or a certain cell within a cell's diagonal of that region:
+    /// −Inf puts nothing in the grid, so such a cell was an echo once). A sensor looking along the travel is never explained away: what
     /// it cannot range lies ahead.
     fn explained(
         &self,
@@ -162,7 +164,10 @@ impl Avoider {
             return true;
         }
         let inside = sensors.min_range_m * (1.0 + libm::sin(0.5 * sensors.beam_width_rad));
-        let cell_slack = half_diagonal(config);
+        // A cell holds the face of an obstacle that echoed; the obstacle may reach a cell's
+        // diagonal beyond it (a post or box larger than a cell, whose unechoed part is what a
+        // neighbouring cone cannot range).
+        let cell_slack = core::f64::consts::SQRT_2 * config.vfh.cell_m;
         let mut explained = false;
         self.certain(config).near(echo.sensor.position(), inside + cell_slack, |c| {
             explained |= health::in_cone(sensors, echo.sensor, c, cell_slack);

@@ -20,8 +20,9 @@
 //!   ([`choice`]); ω = k_h·(φ − θ) and v = v_c·clamp(clearance/`slow_clearance_m`, v_min/v_c, 1)
 //!   ·max(0, cos(φ − θ)), clearance the distance from the footprint to the nearest certain cell.
 //! - No admissible direction: a local plan over the inflated grid to a route point beyond the
-//!   obstacle ([`planner`]); the robot follows it (a carrot `PLAN_CARROT_M` ahead on it, the same
-//!   speed law), re-planned every `PLAN_REFRESH_US`, until its end, then steers again. No plan:
+//!   obstacle ([`planner`]); the robot follows it (a carrot up to `PLAN_CARROT_M` ahead on it,
+//!   the farthest a straight way reaches with the plan's hard clearance, so that it does not
+//!   cut a bend of the path; the same speed law), re-planned every `PLAN_REFRESH_US`, until its end, then steers again. No plan:
 //!   the robot stops in front of the obstacle and retries ([`recovery`]: a plan every
 //!   `PLAN_RETRY_US`, spins, back-ups), then gives up after `blocked_retry_us` without progress.
 //! - Held still by the protective stop for `HELD_BEFORE_AVOIDING_US` while tracking or settling
@@ -437,16 +438,11 @@ impl Avoider {
     /// than it already is), so that it does not cut a bend of the path where the protective
     /// field would hold it; the path's next cell when none is.
     fn clear_carrot(&self, config: &AvoidanceConfig, from: Point) -> Point {
-        let path = self.planner.path();
         let certain = self.certain(config);
         let hard_m = Self::inflation(config).hard_m;
         let reach_m = certain.nearest(from, hard_m).map_or(hard_m, |d| d.min(hard_m) - CLEARANCE_SLACK_M);
-        let step_m = config.vfh.cell_m;
-        let steps = libm::ceil(PLAN_CARROT_M / step_m) as usize;
-        (0..steps)
-            .map(|k| path.carrot(from, PLAN_CARROT_M - k as f64 * step_m))
-            .find(|&carrot| certain.segment_clear(from, carrot, reach_m))
-            .unwrap_or_else(|| path.carrot(from, step_m))
+        let reachable = |carrot: Point| certain.segment_clear(from, carrot, reach_m);
+        self.planner.path().reachable_carrot(from, PLAN_CARROT_M, config.vfh.cell_m, reachable)
     }
 
     /// The planner's inflation (module docs of [`planner`]): a cell's centre lies within half its

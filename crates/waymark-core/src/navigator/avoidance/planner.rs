@@ -95,6 +95,25 @@ impl Path {
         *last
     }
 
+    /// The farthest of the carrots `ahead_m`, `ahead_m − step_m`, … (those at least half a step
+    /// on) for which `reachable` holds (a straight way to it is clear); the carrot one step
+    /// ahead when none is.
+    pub fn reachable_carrot(
+        &self,
+        p: Point,
+        ahead_m: f64,
+        step_m: f64,
+        reachable: impl Fn(Point) -> bool,
+    ) -> Point {
+        let steps = if step_m > 0.0 { libm::ceil(ahead_m / step_m) as usize } else { 0 };
+        (0..steps)
+            .map(|k| ahead_m - k as f64 * step_m)
+            .take_while(|&a| a >= 0.5 * step_m)
+            .map(|a| self.carrot(p, a))
+            .find(|&carrot| reachable(carrot))
+            .unwrap_or_else(|| self.carrot(p, step_m))
+    }
+
     /// The path's last point.
     pub fn end(&self) -> Option<Point> {
         self.points().last().copied()

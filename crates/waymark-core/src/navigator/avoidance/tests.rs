@@ -91,6 +91,68 @@ fn held_by_a_side_sensor_too_close_to_range_the_robot_turns_away_from_it() {
 }
 
 #[test]
+fn a_side_minus_inf_is_explained_by_a_certain_cell_within_a_cell_diagonal_of_its_cone() {
+    let c = config();
+    let pose = Pose::new(AT.x_m, AT.y_m, 0.0);
+    let mut events = |_: Stamp, _: Event| {};
+    let sensor = Avoider::sensor_pose(&c, pose, 10);
+    // A cell centre is explaining when it lies in the cone's near region, the cone widened by
+    // atan(slack/d) at its distance d and the region's edge moved out by the slack. Worked
+    // independently of the code: the angle of the cell's centre off the sensor's axis, against
+    // the half-beam plus that widening, with slack = one cell diagonal (0.141 m) or half of it.
+    let half = 0.5 * c.sensors.beam_width_rad;
+    let inside = c.sensors.min_range_m * (1.0 + libm::sin(half));
+    let off_axis_and_distance = |cell: Point| {
+        let (dx, dy) = (cell.x_m - sensor.x_m, cell.y_m - sensor.y_m);
+        let d = libm::hypot(dx, dy);
+        (libm::fabs(crate::angle::wrap_angle(libm::atan2(dy, dx) - sensor.heading_rad)), d)
+    };
+    let within = |cell: Point, slack: f64| {
+        let (off, d) = off_axis_and_distance(cell);
+        let ahead = d * libm::cos(off);
+        ahead > -slack && d <= inside + slack && off <= half + libm::atan2(slack, d.max(slack))
+    };
+    let diagonal = core::f64::consts::SQRT_2 * c.vfh.cell_m;
+    // A certain cell beyond the cone's rear edge and out of the forward sweep (more than
+    // ρ = 0.33 + 0.1/√2 = 0.401 m left of the robot's line), explaining with a diagonal's slack
+    // but not with half of it: an obstacle larger than a cell, whose echoed face lies just
+    // outside the cone that now reads −Inf.
+    let rho = 0.33 + 0.5 * diagonal;
+    let a = Avoider::new(&c, AT);
+    let robot = a.vfh.grid().cell_of(AT);
+    let cell = (-6..=6)
+        .flat_map(|i| (-6..=6).map(move |j| (robot.0 + i, robot.1 + j)))
+        .find(|&(i, j)| {
+            let centre = Point::new((i as f64 + 0.5) * c.vfh.cell_m, (j as f64 + 0.5) * c.vfh.cell_m);
+            let (_, left) = pose.to_body(centre);
+            left > rho + 0.01 && within(centre, diagonal) && !within(centre, 0.5 * diagonal)
+        })
+        .expect("a cell between the two slacks");
+    let mut with_cell = |reading: bool| {
+        let mut a = Avoider::new(&c, AT);
+        a.vfh.grid_mut().set(cell, 15);
+        let mut out = Vec::new();
+        for now in (10_000..=1_000_000).step_by(10_000) {
+            if reading && now % 100_000 == 10_000 {
+                a.on_range(&c, pose, now, 10, f64::NEG_INFINITY, &mut events);
+            }
+            out.push(a.protect(&c, &situation(now, 0.0), twist(0.2, 0.0)));
+        }
+        out
+    };
+    // With no reading the command passes (the cell is out of the sweep and beyond the squeeze
+    // reach r + d_s = 0.4 m). Explained, the −Inf holds nothing: the robot moves at the
+    // squeeze speed, since what it cannot range may lie within the safety distance.
+    let (explained, quiet) = (with_cell(true), with_cell(false));
+    assert!(quiet.iter().all(|t| *t == twist(0.2, 0.0)), "{quiet:?}");
+    assert!(explained.iter().all(|t| *t == twist(c.squeeze_speed_mps, 0.0)), "{explained:?}");
+    // The same −Inf with no cell is not: held, then turned away from (the test above).
+    let mut a = Avoider::new(&c, AT);
+    a.on_range(&c, pose, 10_000, 10, f64::NEG_INFINITY, &mut events);
+    assert_eq!(a.protect(&c, &situation(20_000, 0.0), twist(0.2, 0.0)), twist(0.0, 0.0));
+}
+
+#[test]
 fn boxed_in_the_robot_stops_retries_and_gives_up_when_the_retry_time_is_over() {
     let c = config();
     let route = Route::new(Pose::new(AT.x_m, AT.y_m, 0.0), &[SegmentSpec::Line { length_m: 6.0 }]).unwrap();

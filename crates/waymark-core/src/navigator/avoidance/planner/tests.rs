@@ -113,3 +113,21 @@ fn the_carrot_lies_ahead_on_the_path_from_the_nearest_point() {
     assert!(carrot.distance_to(Point::new(1.05, 0.05)) < 1e-9, "{carrot:?}");
     assert!(path.carrot(Point::new(1.9, 0.0), 1.0).distance_to(Point::new(2.05, 0.05)) < 1e-9);
 }
+
+#[test]
+fn the_reachable_carrot_is_the_farthest_one_a_straight_way_reaches() {
+    let from = Point::new(0.05, 0.05);
+    let grid = grid_at(from);
+    let mut planner = Planner::new();
+    let path = planner.plan(&grid, &inflation(3), from, [(Point::new(2.05, 0.05), 0)]).expect("a path");
+    // Carrots 0.5, 0.4, 0.3, 0.2, 0.1 m on from (0.05, 0.05): x = 0.55 … 0.15. Reachable up
+    // to x = 0.3: the one 0.2 m on, x = 0.25.
+    let carrot = path.reachable_carrot(from, 0.5, 0.1, |c| c.x_m <= 0.3);
+    assert!(carrot.distance_to(Point::new(0.25, 0.05)) < 1e-9, "{carrot:?}");
+    // All reachable: the full 0.5 m.
+    let carrot = path.reachable_carrot(from, 0.5, 0.1, |_| true);
+    assert!(carrot.distance_to(Point::new(0.55, 0.05)) < 1e-9, "{carrot:?}");
+    // None: one step on.
+    let carrot = path.reachable_carrot(from, 0.5, 0.1, |_| false);
+    assert!(carrot.distance_to(Point::new(0.15, 0.05)) < 1e-9, "{carrot:?}");
+}
