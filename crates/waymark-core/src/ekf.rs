@@ -209,6 +209,25 @@ impl Ekf {
         }
     }
 
+    /// Scales the pose-and-bias block of P by `factor` (≥ 1), and its correlations with the
+    /// wheel scales by √`factor` (P ← D P D, D = diag(√f, √f, √f, √f, 1, 1): still a
+    /// covariance). A fading-memory step (Fagin 1964; Xia et al., "Adaptive fading Kalman
+    /// filter", 1994): the filter admits it was more uncertain than it believed. Other inputs
+    /// change nothing.
+    pub fn inflate_pose_and_bias(&mut self, factor: f64) {
+        if !(factor.is_finite() && factor >= 1.0) {
+            return;
+        }
+        let root = libm::sqrt(factor);
+        for i in 0..N {
+            for j in 0..N {
+                let di = if i < K_COMMON { root } else { 1.0 };
+                let dj = if j < K_COMMON { root } else { 1.0 };
+                self.covariance[(i, j)] *= di * dj;
+            }
+        }
+    }
+
     /// The factors a wheel's counted travel is multiplied by for its true travel, left and
     /// right: 1 + k_c ∓ k_d/2.
     pub fn wheel_scale_factors(&self) -> (f64, f64) {

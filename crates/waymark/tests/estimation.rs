@@ -63,14 +63,17 @@ fn a_one_percent_common_wheel_error_is_learnt_from_the_magnets() {
 /// The straight base world with a second of heavy slip (σ 0.5 over 2 mm: about 20 mm of travel
 /// on each wheel, and a degree of heading) from 5 s: every later crossing lands outside the
 /// gate unless the estimator recovers.
-fn kidnapped(relocalise_after: &str) -> waymark::RunOutput {
+fn kidnapped(relocalise_after: &str, widen: bool) -> waymark::RunOutput {
     let base = std::fs::read_to_string(suite().join("straight-base.toml")).expect("the world");
     let text =
         format!("{base}\n[[faults]]\nkind = \"slip_burst\"\nstart_s = 5.0\nend_s = 6.0\nslip_std = 0.5\n");
-    let o = [waymark::Override {
-        key: "estimator.relocalise_after_rejections".into(),
-        value: relocalise_after.into(),
-    }];
+    let o = [
+        waymark::Override {
+            key: "estimator.relocalise_after_rejections".into(),
+            value: relocalise_after.into(),
+        },
+        waymark::Override { key: "estimator.widen_on_rejection".into(), value: widen.to_string() },
+    ];
     let prepared = waymark::load_str(&text, "kidnapped", &o).unwrap_or_else(|e| panic!("{e}"));
     waymark::run(&prepared, RunOptions { events: true, ..RunOptions::default() })
 }
@@ -79,12 +82,12 @@ fn kidnapped(relocalise_after: &str) -> waymark::RunOutput {
 fn recovery_re_acquires_the_magnets_after_forced_rejections() {
     use waymark::event_line::EventBody;
     // Without recovery the filter never comes back: the goal is missed by decimetres.
-    let lost = kidnapped("0");
+    let lost = kidnapped("0", false);
     assert!(!lost.summary.reached_goal);
     assert!(lost.summary.magnets.accepted <= 4, "{:?}", lost.summary.magnets);
-    // With it (2 rejections): lost at the second isolated rejection, reset at once, slowed,
-    // and every crossing after accepted; the goal within the 10 mm.
-    let out = kidnapped("2");
+    // With the reset alone (2 rejections): lost at the second isolated rejection, reset at
+    // once, slowed, and every crossing after accepted; the goal within the 10 mm.
+    let out = kidnapped("2", false);
     let names: Vec<(f64, &str)> = out
         .events
         .iter()
@@ -109,6 +112,23 @@ fn recovery_re_acquires_the_magnets_after_forced_rejections() {
         matches!(e.event, EventBody::Slowed { reason: waymark_core::events::SlowReason::LocalisationLost })
     });
     assert!(slowed);
+    assert!(out.summary.reached_goal);
+    assert!(out.summary.final_position_error_m <= 0.010, "{}", out.summary.final_position_error_m);
+}
+
+#[test]
+fn widening_takes_the_crossings_a_slip_burst_put_outside_the_gate() {
+    use waymark::event_line::EventBody;
+    // The same burst with the defaults: the first crossing outside the gate widens the filter
+    // and is accepted; no crossing is rejected, the estimator is never lost, and the goal is
+    // within the 10 mm.
+    let out = kidnapped("2", true);
+    let rejected = out.events.iter().filter(|e| matches!(e.event, EventBody::MagnetRejected { .. })).count();
+    let lost = out.events.iter().any(|e| matches!(e.event, EventBody::LocalisationLost { .. }));
+    assert_eq!(rejected, 0);
+    assert!(!lost);
+    let m = out.summary.magnets;
+    assert_eq!(m.accepted, m.detected, "{m:?}");
     assert!(out.summary.reached_goal);
     assert!(out.summary.final_position_error_m <= 0.010, "{}", out.summary.final_position_error_m);
 }

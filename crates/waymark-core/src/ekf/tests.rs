@@ -214,3 +214,27 @@ fn expanded_joseph_equals_the_factored_form_for_any_gain() {
     let factored = i_kh * p * i_kh.transpose() + k * r * k.transpose();
     assert!((ekf.covariance - factored).abs().max() < 1e-15);
 }
+
+#[test]
+fn widening_scales_the_pose_and_bias_block_and_its_correlations_by_hand() {
+    let mut ekf = Ekf::new(Pose::new(0.0, 0.0, 0.0), 0.01, 0.02, 0.001, 0.01);
+    // Give P a correlation between y and k_c, and between θ and b.
+    let mut p = *ekf.covariance();
+    p[(1, K_COMMON)] = 1e-6;
+    p[(K_COMMON, 1)] = 1e-6;
+    p[(2, 3)] = 2e-7;
+    p[(3, 2)] = 2e-7;
+    ekf.covariance = p;
+    ekf.inflate_pose_and_bias(4.0);
+    let q = ekf.covariance();
+    // Pose-and-bias block × 4, its correlations with the wheel scales × 2, the wheel block as it was.
+    assert!((q[(0, 0)] - 4.0 * 1e-4).abs() < 1e-15);
+    assert!((q[(2, 3)] - 4.0 * 2e-7).abs() < 1e-18);
+    assert!((q[(1, K_COMMON)] - 2.0 * 1e-6).abs() < 1e-18 && (q[(K_COMMON, 1)] - 2e-6).abs() < 1e-18);
+    assert!((q[(K_COMMON, K_COMMON)] - 1e-4).abs() < 1e-15);
+    // A factor below 1, or not finite, changes nothing.
+    let before = *ekf.covariance();
+    ekf.inflate_pose_and_bias(0.5);
+    ekf.inflate_pose_and_bias(f64::NAN);
+    assert_eq!(*ekf.covariance(), before);
+}

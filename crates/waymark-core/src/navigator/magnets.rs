@@ -31,6 +31,9 @@ use crate::hall::{bar_measurement, heading_from_pair, Crossing, CrossingStep};
 use crate::Stamp;
 use nalgebra::{Matrix1, Matrix2, Vector1, Vector2};
 
+/// A widened filter puts an isolated crossing's d² at this fraction of the gate.
+const WIDENED_TARGET: f64 = 0.5;
+
 /// Most mapped magnets the estimator uses: events name a magnet by a `u16` index, so those
 /// beyond the first 65,536 of the slice are never associated.
 pub const MAX_MAGNETS: usize = u16::MAX as usize + 1;
@@ -122,6 +125,16 @@ impl Estimator<'_> {
         if let Some(scored) = association.outcome.as_ref().ok().or(association.isolated.as_ref()) {
             self.adapt(&scored.scored);
         }
+        // Widening answers a process noise larger than modelled, not a fault: never while the
+        // gyro is found implausible or spiking (its heading is the encoders' then).
+        let healthy =
+            self.config.recovery.widen_on_rejection && !self.gyro_implausible() && !self.gyro_spiking();
+        let association = match (&association.outcome, &association.isolated, association.at) {
+            (Err(_), Some(isolated), Some(at)) if healthy => {
+                self.widened(isolated, at, offset_m, &noise).unwrap_or(association)
+            }
+            _ => association,
+        };
         match association.outcome {
             Ok(candidate) => {
                 self.recovery.accepted();
@@ -140,6 +153,31 @@ impl Estimator<'_> {
                         self.relocalise_on(stamp, &isolated, at, offset_m, &noise, events);
                     }
                 }
+            }
+        }
+    }
+
+    /// An isolated crossing outside the gate: the filter was more uncertain than it believed.
+    /// Its pose and bias covariance is widened by the factor that brings the crossing's d² to
+    /// `WIDENED_TARGET` of the gate, and the crossing associated again; the widened
+    /// association if the same magnet is then accepted, else the filter as it was and `None`.
+    fn widened(
+        &mut self,
+        isolated: &Candidate,
+        at: Pose,
+        offset_m: f64,
+        noise: &Matrix2<f64>,
+    ) -> Option<Association> {
+        let gate = self.config.magnet_gate_chi2;
+        let factor = isolated.scored.mahalanobis2 / (WIDENED_TARGET * gate);
+        let before = self.ekf;
+        self.ekf.inflate_pose_and_bias(factor);
+        let again = self.associate(at, offset_m, noise);
+        match &again.outcome {
+            Ok(c) if c.magnet == isolated.magnet => Some(again),
+            _ => {
+                self.ekf = before;
+                None
             }
         }
     }

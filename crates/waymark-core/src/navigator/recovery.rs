@@ -8,6 +8,10 @@
 //! Rule (the "reset" recovery of the best localisers: AMCL's and robot_localization's pose
 //! reset, here on a map of point landmarks, where a crossing of an *isolated* magnet is
 //! unambiguous whatever the filter believes):
+//! - First, an isolated crossing outside the gate widens the filter (`magnets`: a fading-memory
+//!   step that brings the crossing's d² to half the gate, then the crossing is associated
+//!   again): when the same magnet is then accepted, nothing is counted. Only what widening
+//!   cannot take (another magnet now also in the gate) counts below. `widen_on_rejection`.
 //! - A crossing is *isolated* when the magnet nearest its estimated position lies within
 //!   `relocalise_radius_m` of it and at most a quarter as far as the next nearest mapped magnet:
 //!   at 1 m spacing, any estimate within 0.2 m names its magnet.
@@ -30,6 +34,9 @@ use crate::geometry::{Point, Pose};
 /// The recovery's settings (in [`EstimatorConfig`](super::EstimatorConfig)).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RecoveryConfig {
+    /// Widen the filter on an isolated crossing outside the gate (`magnets`), before counting
+    /// it as a rejection.
+    pub widen_on_rejection: bool,
     /// Counted rejections in a row that make the estimator lost (0: never).
     pub relocalise_after_rejections: u16,
     /// The nearest magnet must lie this close to the crossing's estimated position, m.
@@ -43,6 +50,7 @@ pub struct RecoveryConfig {
 impl Default for RecoveryConfig {
     fn default() -> Self {
         Self {
+            widen_on_rejection: true,
             relocalise_after_rejections: 2,
             relocalise_radius_m: 0.2,
             relocalise_position_std_m: 0.002,

@@ -148,6 +148,7 @@ fn navigator_config(s: &Scenario, mode: EstimatorMode) -> NavigatorConfig {
                 max_scale: e.adaptive_max_scale,
             },
             recovery: RecoveryConfig {
+                widen_on_rejection: e.widen_on_rejection,
                 relocalise_after_rejections: e.relocalise_after_rejections,
                 relocalise_radius_m: e.relocalise_radius_m,
                 relocalise_position_std_m: e.relocalise_position_std_m,

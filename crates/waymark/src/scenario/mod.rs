@@ -253,6 +253,7 @@ pub struct EstimatorSpec {
     pub adaptive_max_innovation_ratio: f64,
     pub adaptive_max_scale: f64,
     /// The recovery (`core::navigator::recovery`).
+    pub widen_on_rejection: bool,
     pub relocalise_after_rejections: u16,
     pub relocalise_radius_m: f64,
     pub relocalise_position_std_m: f64,
