@@ -12,7 +12,7 @@
 //! asked for. Output: the twist limited (m/s, rad/s); `held_since` updated.
 
 use super::protective::{limit_speed, ProtectiveField};
-use super::{health, recovery, AvoidanceConfig, Avoider, Situation, ECHO_MEMORY_US, HELD_MPS};
+use super::{half_diagonal, health, recovery, AvoidanceConfig, Avoider, Situation, ECHO_MEMORY_US, HELD_MPS};
 use crate::angle::wrap_angle;
 use crate::geometry::{Point, Pose};
 use crate::kinematics::Twist;
@@ -147,8 +147,8 @@ impl Avoider {
 
     /// Whether a −Inf `echo` is explained by something remembered in its cone within the
     /// minimum range (a near echo, or a certain cell within a cell's diagonal of that region:
-    /// −Inf puts nothing in the grid, so such a cell was an echo once). A sensor looking along the travel is never explained away: what
-    /// it cannot range lies ahead.
+    /// −Inf puts nothing in the grid, so such a cell was an echo once). A sensor looking along
+    /// the travel is never explained away: what it cannot range lies ahead.
     fn explained(
         &self,
         config: &AvoidanceConfig,
@@ -167,16 +167,11 @@ impl Avoider {
         // A cell holds the face of an obstacle that echoed; the obstacle may reach a cell's
         // diagonal beyond it (a post or box larger than a cell, whose unechoed part is what a
         // neighbouring cone cannot range).
-        let cell_slack = core::f64::consts::SQRT_2 * config.vfh.cell_m;
+        let cell_slack = 2.0 * half_diagonal(config);
         let mut explained = false;
         self.certain(config).near(echo.sensor.position(), inside + cell_slack, |c| {
             explained |= health::in_cone(sensors, echo.sensor, c, cell_slack);
         });
         explained
     }
-}
-
-/// Half a grid cell's diagonal: how far from its centre what a cell holds may reach, m.
-fn half_diagonal(config: &AvoidanceConfig) -> f64 {
-    config.vfh.cell_m * core::f64::consts::FRAC_1_SQRT_2
 }

@@ -22,7 +22,8 @@
 //! - No admissible direction: a local plan over the inflated grid to a route point beyond the
 //!   obstacle ([`planner`]); the robot follows it (a carrot up to `PLAN_CARROT_M` ahead on it,
 //!   the farthest a straight way reaches with the plan's hard clearance, so that it does not
-//!   cut a bend of the path; the same speed law), re-planned every `PLAN_REFRESH_US`, until its end, then steers again. No plan:
+//!   cut a bend of the path; the same speed law), re-planned every `PLAN_REFRESH_US`, until its
+//!   end, then steers again. No plan:
 //!   the robot stops in front of the obstacle and retries ([`recovery`]: a plan every
 //!   `PLAN_RETRY_US`, spins, back-ups), then gives up after `blocked_retry_us` without progress.
 //! - Held still by the protective stop for `HELD_BEFORE_AVOIDING_US` while tracking or settling
@@ -448,7 +449,7 @@ impl Avoider {
     /// The planner's inflation (module docs of [`planner`]): a cell's centre lies within half its
     /// diagonal of what echoed in it.
     fn inflation(config: &AvoidanceConfig) -> Inflation {
-        let half_diagonal = config.vfh.cell_m * core::f64::consts::FRAC_1_SQRT_2;
+        let half_diagonal = half_diagonal(config);
         let r = config.vfh.robot_radius_m;
         Inflation {
             certainty: config.vfh.blocking_certainty,
@@ -497,6 +498,11 @@ impl Avoider {
             }
         }
     }
+}
+
+/// Half a grid cell's diagonal: how far from its centre what a cell holds may reach, m.
+fn half_diagonal(config: &AvoidanceConfig) -> f64 {
+    config.vfh.cell_m * core::f64::consts::FRAC_1_SQRT_2
 }
 
 #[cfg(test)]

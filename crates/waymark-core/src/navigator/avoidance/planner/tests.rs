@@ -102,12 +102,17 @@ fn among_goals_the_least_path_plus_own_cost_wins() {
     assert_eq!(path.end(), Some(grid.cell_centre(grid.cell_of(near))));
 }
 
-#[test]
-fn the_carrot_lies_ahead_on_the_path_from_the_nearest_point() {
+/// The plan on an empty grid from (0.05, 0.05) to (2.05, 0.05): a straight row of cell centres.
+fn straight_path() -> Path {
     let from = Point::new(0.05, 0.05);
     let grid = grid_at(from);
     let mut planner = Planner::new();
-    let path = planner.plan(&grid, &inflation(3), from, [(Point::new(2.05, 0.05), 0)]).expect("a path");
+    planner.plan(&grid, &inflation(3), from, [(Point::new(2.05, 0.05), 0)]).expect("a path").clone()
+}
+
+#[test]
+fn the_carrot_lies_ahead_on_the_path_from_the_nearest_point() {
+    let path = straight_path();
     let carrot = path.carrot(Point::new(0.52, 0.3), 0.5);
     // Nearest path point (0.55, 0.05); 0.5 m on: (1.05, 0.05).
     assert!(carrot.distance_to(Point::new(1.05, 0.05)) < 1e-9, "{carrot:?}");
@@ -116,10 +121,7 @@ fn the_carrot_lies_ahead_on_the_path_from_the_nearest_point() {
 
 #[test]
 fn the_reachable_carrot_is_the_farthest_one_a_straight_way_reaches() {
-    let from = Point::new(0.05, 0.05);
-    let grid = grid_at(from);
-    let mut planner = Planner::new();
-    let path = planner.plan(&grid, &inflation(3), from, [(Point::new(2.05, 0.05), 0)]).expect("a path");
+    let (from, path) = (Point::new(0.05, 0.05), straight_path());
     // Carrots 0.5, 0.4, 0.3, 0.2, 0.1 m on from (0.05, 0.05): x = 0.55 … 0.15. Reachable up
     // to x = 0.3: the one 0.2 m on, x = 0.25.
     let carrot = path.reachable_carrot(from, 0.5, 0.1, |c| c.x_m <= 0.3);
