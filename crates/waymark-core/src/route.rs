@@ -74,22 +74,69 @@ struct Segment {
     start_s_m: f64,
     length_m: f64,
     curvature_1pm: f64,
+    /// (sin, cos) of the start heading, computed once: a line's projection needs nothing else.
+    start_sin_cos: (f64, f64),
+    /// An arc's centre and the bearing from it to the start (unused on a line).
+    centre: Point,
+    start_angle_rad: f64,
 }
 
 impl Segment {
+    fn new(start: Pose, start_s_m: f64, length_m: f64, curvature_1pm: f64) -> Self {
+        let mut segment = Self {
+            start,
+            start_s_m,
+            length_m,
+            curvature_1pm,
+            start_sin_cos: libm::sincos(start.heading_rad),
+            ..Self::default()
+        };
+        if curvature_1pm != 0.0 {
+            segment.centre = start.transform_point(0.0, 1.0 / curvature_1pm);
+            segment.start_angle_rad = segment.centre.bearing_to(start.position());
+        }
+        segment
+    }
+
+    /// The pose at `local_m` along it: [`integrate_arc`]; on a line, the same numbers from the
+    /// stored (sin, cos).
     fn pose_at_local(&self, local_m: f64) -> Pose {
+        if self.curvature_1pm == 0.0 {
+            let (s, c) = self.start_sin_cos;
+            let (x, y) = (self.start.x_m + local_m * c, self.start.y_m + local_m * s);
+            return Pose { x_m: x, y_m: y, heading_rad: self.start.heading_rad };
+        }
         integrate_arc(self.start, local_m, local_m * self.curvature_1pm)
+    }
+
+    /// `p` in the body frame of the start pose: [`Pose::to_body`] with the stored (sin, cos).
+    fn start_to_body(&self, p: Point) -> (f64, f64) {
+        let (s, c) = self.start_sin_cos;
+        let (dx, dy) = (p.x_m - self.start.x_m, p.y_m - self.start.y_m);
+        (c * dx + s * dy, -s * dx + c * dy)
+    }
+
+    /// `p` in the body frame of the segment's pose at `local_m`. On a line that pose has the
+    /// start's heading, so this is [`Pose::to_body`] of [`Self::pose_at_local`] with the stored
+    /// (sin, cos), the same numbers without the two sines.
+    fn body_frame_at_local(&self, local_m: f64, p: Point) -> (f64, f64) {
+        let pose = self.pose_at_local(local_m);
+        if self.curvature_1pm != 0.0 {
+            return pose.to_body(p);
+        }
+        let (s, c) = self.start_sin_cos;
+        let (dx, dy) = (p.x_m - pose.x_m, p.y_m - pose.y_m);
+        (c * dx + s * dy, -s * dx + c * dy)
     }
 
     /// Local arc length of the point of this segment nearest `p`, clamped to `[lo, hi]`.
     fn nearest_local(&self, p: Point, lo: f64, hi: f64) -> f64 {
         if self.curvature_1pm == 0.0 {
-            let (forward, _) = self.start.to_body(p);
+            let (forward, _) = self.start_to_body(p);
             return forward.clamp(lo, hi);
         }
         let radius = 1.0 / libm::fabs(self.curvature_1pm);
-        let centre = self.start.transform_point(0.0, 1.0 / self.curvature_1pm);
-        let start_angle = centre.bearing_to(self.start.position());
+        let (centre, start_angle) = (self.centre, self.start_angle_rad);
         let point_angle = centre.bearing_to(p);
         let mut swept = if self.curvature_1pm > 0.0 {
             wrap_angle(point_angle - start_angle)
@@ -158,7 +205,7 @@ impl Route {
             if !(length_m > 0.0 && length_m.is_finite()) {
                 return Err(RouteError::BadSegment { index });
             }
-            let segment = Segment { start: pose, start_s_m: s, length_m, curvature_1pm };
+            let segment = Segment::new(pose, s, length_m, curvature_1pm);
             pose = segment.pose_at_local(length_m);
             s += length_m;
             segments[index] = segment;
@@ -191,7 +238,7 @@ impl Route {
     pub fn on_one_straight(&self, a: Point, b: Point, tolerance_m: f64) -> bool {
         self.segments().iter().filter(|seg| seg.curvature_1pm == 0.0).any(|seg| {
             let on = |p: Point| {
-                let (forward, left) = seg.start.to_body(p);
+                let (forward, left) = seg.start_to_body(p);
                 libm::fabs(left) <= tolerance_m
                     && forward >= -tolerance_m
                     && forward <= seg.length_m + tolerance_m
@@ -237,8 +284,7 @@ impl Route {
             // Never below lo, even where rounding puts a tiny segment's end before `from`.
             let hi = (to - seg.start_s_m).min(seg.length_m).max(lo);
             let local = seg.nearest_local(p, lo, hi);
-            let pose = seg.pose_at_local(local);
-            let (forward, left) = pose.to_body(p);
+            let (forward, left) = seg.body_frame_at_local(local, p);
             let distance_m = libm::hypot(forward, left);
             if distance_m < best.distance_m {
                 best = Projection { s_m: seg.start_s_m + local, distance_m, lateral_m: left };

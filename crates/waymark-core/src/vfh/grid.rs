@@ -25,6 +25,7 @@
 //! the robot's cell moves, only the rows and columns that enter the grid are cleared, so what the
 //! grid holds survives the move.
 
+use super::occupancy::RowBits;
 use crate::geometry::{Point, Pose};
 
 /// Rays a cone's free space is cleared along, the acoustic axis included (odd).
@@ -87,15 +88,65 @@ pub struct HistogramGrid {
     cell_m: f64,
     /// World cell of the grid's centre.
     centre: (i32, i32),
+    /// The cells of certainty > 0, and of certainty ≥ `certain_from`, one bit each (storage
+    /// rows and columns), kept by [`Self::store`]: the window scans read only these.
+    occupied: RowBits,
+    certain: RowBits,
+    certain_from: u8,
 }
 
 impl HistogramGrid {
     /// An empty grid of `cells` (odd, ≤ [`MAX_GRID_CELLS`]) centred on `at`.
     pub fn new(cells: usize, cell_m: f64, at: Point) -> Self {
         let n = cells.clamp(1, MAX_GRID_CELLS) as i32;
-        let mut grid = Self { cells: [0; MAX_GRID_CELLS * MAX_GRID_CELLS], n, cell_m, centre: (0, 0) };
+        let mut grid = Self {
+            cells: [0; MAX_GRID_CELLS * MAX_GRID_CELLS],
+            n,
+            cell_m,
+            centre: (0, 0),
+            occupied: RowBits::new(),
+            certain: RowBits::new(),
+            certain_from: u8::MAX,
+        };
         grid.centre = grid.cell_of(at);
         grid
+    }
+
+    /// Keeps the set of cells of certainty ≥ `from` (≥ 1) apart, so that the scans for them
+    /// ([`Self::for_each_in_window_at_least`] with this threshold) skip every other cell.
+    pub fn track_certain(&mut self, from: u8) {
+        self.certain_from = from.max(1);
+        self.certain.clear();
+        for k in 0..(self.n * self.n) as usize {
+            if self.cells[k] >= self.certain_from {
+                let n = self.n as usize;
+                self.certain.put(k / n, k % n, true);
+            }
+        }
+    }
+
+    /// Writes certainty `value` at storage index `k`, keeping the bit sets true.
+    fn store(&mut self, k: usize, value: u8) {
+        let old = self.cells[k];
+        if old == value {
+            return;
+        }
+        self.cells[k] = value;
+        let (was_certain, is_certain) = (old >= self.certain_from, value >= self.certain_from);
+        if (old > 0) != (value > 0) || was_certain != is_certain {
+            let n = self.n as usize;
+            let (row, column) = (k / n, k % n);
+            self.occupied.put(row, column, value > 0);
+            self.certain.put(row, column, is_certain);
+        }
+    }
+
+    /// Lowers the certainty at storage index `k` by one, down to 0.
+    fn decrement(&mut self, k: usize) {
+        let value = self.cells[k];
+        if value > 0 {
+            self.store(k, value - 1);
+        }
     }
 
     /// A cell's side, m.
@@ -144,8 +195,30 @@ impl HistogramGrid {
     }
 
     /// Calls `f(di, dj, certainty)` for every non-empty cell within `half` cells of `centre`
-    /// (a square window), row by row over the storage, skipping eight empty cells at a time.
-    pub fn for_each_in_window(&self, centre: (i32, i32), half: i32, mut f: impl FnMut(i32, i32, u8)) {
+    /// (a square window), row by row over the storage, in ascending storage column (the set
+    /// bits of the occupied cells: empty ones cost nothing).
+    pub fn for_each_in_window(&self, centre: (i32, i32), half: i32, f: impl FnMut(i32, i32, u8)) {
+        self.scan_window(&self.occupied, centre, half, f);
+    }
+
+    /// [`Self::for_each_in_window`] for the cells of certainty ≥ `threshold` only; fast when
+    /// `threshold` is the one [`Self::track_certain`] was given.
+    pub fn for_each_in_window_at_least(
+        &self,
+        centre: (i32, i32),
+        half: i32,
+        threshold: u8,
+        mut f: impl FnMut(i32, i32, u8),
+    ) {
+        let bits = if threshold == self.certain_from { &self.certain } else { &self.occupied };
+        self.scan_window(bits, centre, half, |di, dj, c| {
+            if c >= threshold {
+                f(di, dj, c)
+            }
+        });
+    }
+
+    fn scan_window(&self, bits: &RowBits, centre: (i32, i32), half: i32, mut f: impl FnMut(i32, i32, u8)) {
         let n = self.n;
         let h = n / 2;
         // The part of the window inside the grid, in world cells.
@@ -160,30 +233,24 @@ impl HistogramGrid {
         if i0 > i1 || j0 > j1 {
             return;
         }
-        for i in i0..=i1 {
-            let row = (i.rem_euclid(n) * n) as usize;
-            // Columns j0..=j1 are contiguous in storage but for one wrap.
-            let first = j0.rem_euclid(n);
-            let count = j1 - j0 + 1;
-            let head = count.min(n - first);
-            for (start, len, j_start) in [(first, head, j0), (0, count - head, j0 + head)] {
-                let cells = &self.cells[row + start as usize..row + (start + len) as usize];
-                for (chunk_index, chunk) in cells.chunks(8).enumerate() {
-                    let empty = match <[u8; 8]>::try_from(chunk) {
-                        Ok(eight) => u64::from_ne_bytes(eight) == 0,
-                        Err(_) => chunk.iter().all(|&c| c == 0),
-                    };
-                    if empty {
-                        continue;
-                    }
-                    for (offset, &c) in chunk.iter().enumerate() {
-                        if c > 0 {
-                            let j = j_start + (chunk_index * 8 + offset) as i32;
-                            f(i - centre.0, j - centre.1, c);
-                        }
-                    }
+        // Rows i0..=i1 and columns j0..=j1 are contiguous in storage but for one wrap each.
+        let split = |low: i32, high: i32| {
+            let first = low.rem_euclid(n);
+            let head = (high - low + 1).min(n - first);
+            [(first, head, low), (0, high - low + 1 - head, low + head)]
+        };
+        let columns = split(j0, j1);
+        for (row_start, rows, i_start) in split(i0, i1) {
+            bits.for_each_row(row_start as usize, (row_start + rows) as usize, |row| {
+                let i = i_start + (row as i32 - row_start);
+                let base = row * n as usize;
+                for (start, len, j_start) in columns {
+                    bits.for_each(row, start as usize, (start + len) as usize, |column| {
+                        let j = j_start + (column as i32 - start);
+                        f(i - centre.0, j - centre.1, self.cells[base + column]);
+                    });
                 }
-            }
+            });
         }
     }
 
@@ -192,21 +259,15 @@ impl HistogramGrid {
     pub fn for_each_at_least(&self, threshold: u8, mut f: impl FnMut((i32, i32), u8)) {
         let n = self.n;
         let low = (self.centre.0 - n / 2, self.centre.1 - n / 2);
-        let len = (n * n) as usize;
-        let cells = &self.cells[..len];
-        for (chunk_index, chunk) in cells.chunks(8).enumerate() {
-            if chunk.iter().all(|&c| c == 0) {
-                continue;
-            }
-            for (offset, &c) in chunk.iter().enumerate() {
+        for si in 0..n {
+            self.occupied.for_each(si as usize, 0, n as usize, |sj| {
+                let c = self.cells[(si * n) as usize + sj];
                 if c >= threshold.max(1) {
-                    let k = (chunk_index * 8 + offset) as i32;
-                    let (si, sj) = (k / n, k % n);
                     let i = low.0 + (si - low.0).rem_euclid(n);
-                    let j = low.1 + (sj - low.1).rem_euclid(n);
+                    let j = low.1 + (sj as i32 - low.1).rem_euclid(n);
                     f((i, j), c);
                 }
-            }
+            });
         }
     }
 
@@ -214,14 +275,14 @@ impl HistogramGrid {
     pub fn set(&mut self, cell: (i32, i32), certainty: u8) {
         if self.contains(cell) {
             let k = self.index(cell);
-            self.cells[k] = certainty.min(15);
+            self.store(k, certainty.min(15));
         }
     }
 
     fn add(&mut self, cell: (i32, i32), delta: i8) {
         if self.contains(cell) {
             let k = self.index(cell);
-            self.cells[k] = (self.cells[k] as i16 + delta as i16).clamp(0, 15) as u8;
+            self.store(k, (self.cells[k] as i16 + delta as i16).clamp(0, 15) as u8);
         }
     }
 
@@ -235,6 +296,8 @@ impl HistogramGrid {
         let h = self.n / 2;
         if di.abs() >= self.n || dj.abs() >= self.n {
             self.cells = [0; MAX_GRID_CELLS * MAX_GRID_CELLS];
+            self.occupied.clear();
+            self.certain.clear();
             self.centre = new;
             return;
         }
@@ -247,6 +310,9 @@ impl HistogramGrid {
                 let k = self.index((i, j));
                 self.cells[k] = 0;
             }
+            let row = i.rem_euclid(self.n) as usize;
+            self.occupied.clear_row(row);
+            self.certain.clear_row(row);
         }
         let entering_j =
             if dj > 0 { (new.1 + h - dj + 1)..=(new.1 + h) } else { (new.1 - h)..=(new.1 - h - dj - 1) };
@@ -255,6 +321,9 @@ impl HistogramGrid {
                 let k = self.index((i, j));
                 self.cells[k] = 0;
             }
+            let column = j.rem_euclid(self.n) as usize;
+            self.occupied.clear_column(column);
+            self.certain.clear_column(column);
         }
     }
 
@@ -304,10 +373,15 @@ impl HistogramGrid {
                 s
             }
         };
+        // The cell relative to the grid's centre, kept as the ray steps: inside when both are
+        // within half the side.
+        let h = n / 2;
+        let (mut di, mut dj) = (i - self.centre.0, j - self.centre.1);
         loop {
-            let inside = self.contains((i, j));
+            let inside = di.abs() <= h && dj.abs() <= h;
             f(self, (i, j), inside.then_some((si * n + sj) as usize));
-            let t = next_x.min(next_y);
+            // The nearer boundary (never NaN here: both are sums of finite steps or +∞).
+            let t = if next_x < next_y { next_x } else { next_y };
             steps_left = steps_left.saturating_sub(1);
             if t >= length_m || steps_left == 0 {
                 return;
@@ -315,10 +389,12 @@ impl HistogramGrid {
             if next_x < next_y {
                 next_x += delta_x;
                 i += step_i;
+                di += step_i;
                 si = wrap(si + step_i);
             } else {
                 next_y += delta_y;
                 j += step_j;
+                dj += step_j;
                 sj = wrap(sj + step_j);
             }
         }
@@ -364,7 +440,7 @@ impl HistogramGrid {
                     if let Some(k) =
                         k.filter(|&k| Some(cell) != hit_cell && grid.cells[k] < CONE_KEEPS_CERTAINTY)
                     {
-                        grid.cells[k] = grid.cells[k].saturating_sub(1);
+                        grid.decrement(k);
                     }
                 });
             }
@@ -377,7 +453,7 @@ impl HistogramGrid {
         let hit_cell = hit.map(|r| self.cell_of(echo_ray.transform_point(r, 0.0)));
         let mut before = |grid: &mut Self, cell, k: Option<usize>| {
             if let Some(k) = k.filter(|_| Some(cell) != hit_cell) {
-                grid.cells[k] = grid.cells[k].saturating_sub(1);
+                grid.decrement(k);
             }
         };
         self.for_each_cell_on_ray(echo_ray, clear_to, &mut before);

@@ -14,6 +14,7 @@
 pub mod binary;
 pub mod grid;
 pub mod masked;
+mod occupancy;
 pub mod polar;
 pub mod select;
 
@@ -122,8 +123,10 @@ impl Vfh {
             config.b_per_m2,
         );
         let n = window.sectors();
+        let mut grid = HistogramGrid::new(config.grid_cells, config.cell_m, at);
+        grid.track_certain(config.blocking_certainty);
         Self {
-            grid: HistogramGrid::new(config.grid_cells, config.cell_m, at),
+            grid,
             primary: PolarHistogram::zero(n),
             binary: BinaryHistogram::free(n),
             masked: MaskedHistogram {

@@ -361,3 +361,62 @@ fn an_echo_placed_off_the_axis_goes_where_its_bearing_points_and_its_ray_is_clea
     grid.update_cone(sensor, Range::Echo(1.0), (0.3, 4.0), deg_to_rad(12.5), deg_to_rad(10.0));
     assert_eq!(grid.get((5, 1)), 1);
 }
+
+/// Every non-empty cell within `half` of `centre`, by reading each one with `get`: the
+/// reference the bit-set scans must agree with, in their order (world row, then world column,
+/// ascending).
+fn window_by_get(grid: &HistogramGrid, centre: (i32, i32), half: i32, at_least: u8) -> Vec<(i32, i32, u8)> {
+    let mut out = Vec::new();
+    for i in centre.0 - half..=centre.0 + half {
+        for j in centre.1 - half..=centre.1 + half {
+            let c = grid.get((i, j));
+            if c >= at_least.max(1) {
+                out.push((i - centre.0, j - centre.1, c));
+            }
+        }
+    }
+    out
+}
+
+proptest::proptest! {
+    #[test]
+    fn the_window_scans_find_exactly_the_cells_get_reads_after_any_updates_and_moves(
+        moves in proptest::collection::vec(
+            (-4.0f64..4.0, -4.0f64..4.0, -3.2f64..3.2, 0.0f64..4.5, 0u8..5), 1..40),
+        centre in (-45i32..45, -45i32..45),
+        half in 0i32..45,
+    ) {
+        let mut grid = HistogramGrid::new(81, 0.1, Point::new(0.0, 0.0));
+        grid.track_certain(3);
+        let mut robot = Point::new(0.0, 0.0);
+        for (dx, dy, heading, range, kind) in moves {
+            // Walk the robot (the grid scrolls), then read: an echo, no echo, a cell set, or one
+            // cell set again and again (certainty rising and falling across the tracked
+            // threshold without passing through 0).
+            robot = Point::new(robot.x_m + 0.1 * dx, robot.y_m + 0.1 * dy);
+            grid.recentre(robot);
+            let sensor = Pose::new(robot.x_m, robot.y_m, heading);
+            match kind {
+                0 => grid.update_cone(sensor, Range::Echo(range.max(0.2)), (0.2, 4.0), 0.26, 0.1),
+                1 => grid.update_cone(sensor, Range::NoEcho, (0.2, 4.0), 0.26, 0.0),
+                2 => grid.update(sensor, Range::Echo(range.max(0.2)), 0.2, 4.0),
+                3 => grid.set(grid.cell_of(sensor.transform_point(range, 0.0)), (range * 3.0) as u8),
+                _ => grid.set((2, 3), 1 + (range * 1.5) as u8),
+            }
+        }
+        let at = (grid.centre().0 + centre.0, grid.centre().1 + centre.1);
+        for at_least in [0u8, 3, 5] {
+            let mut scanned = Vec::new();
+            if at_least == 0 {
+                grid.for_each_in_window(at, half, |di, dj, c| scanned.push((di, dj, c)));
+            } else {
+                grid.for_each_in_window_at_least(at, half, at_least, |di, dj, c| scanned.push((di, dj, c)));
+            }
+            proptest::prop_assert_eq!(&scanned, &window_by_get(&grid, at, half, at_least));
+        }
+        let mut all = Vec::new();
+        grid.for_each_at_least(2, |cell, c| all.push((cell, c)));
+        let whole = window_by_get(&grid, grid.centre(), 40, 2);
+        proptest::prop_assert_eq!(all.len(), whole.len());
+    }
+}

@@ -30,10 +30,8 @@ impl CertainCells<'_> {
         let grid = self.grid;
         let centre = grid.cell_of(p);
         let half = libm::ceil(reach_m / grid.cell_m()) as i32;
-        grid.for_each_in_window(centre, half, |di, dj, c| {
-            if c >= self.certainty {
-                f(grid.cell_centre((centre.0 + di, centre.1 + dj)));
-            }
+        grid.for_each_in_window_at_least(centre, half, self.certainty, |di, dj, _| {
+            f(grid.cell_centre((centre.0 + di, centre.1 + dj)));
         });
     }
 

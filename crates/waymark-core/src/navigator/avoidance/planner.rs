@@ -178,10 +178,7 @@ impl Planner {
         let centre = (self.corner.0 + HALF, self.corner.1 + HALF);
         let (hard2, soft2) = (hard_m * hard_m, soft_m * soft_m);
         let (mut hard, mut soft) = (self.hard, self.soft);
-        grid.for_each_in_window(centre, HALF + reach, |di, dj, c| {
-            if c < certainty {
-                return;
-            }
+        grid.for_each_in_window_at_least(centre, HALF + reach, certainty, |di, dj, _| {
             let obstacle = (centre.0 + di, centre.1 + dj);
             for u in -reach..=reach {
                 for v in -reach..=reach {

@@ -1,0 +1,154 @@
+//! Which cells of the certainty grid hold something: one bit a cell, row by row of the grid's
+//! storage, kept by the grid as it writes (part of [`HistogramGrid`](super::grid::HistogramGrid)).
+//!
+//! Inputs: (storage row, storage column) of a cell whose state changed. Output: the set columns
+//! of a storage row in a column range, in ascending order, found a 64-bit word at a time
+//! (`trailing_zeros`), so a window scan costs a few instructions per row and one per set cell
+//! instead of one per cell. No units, no frames: indices only.
+//!
+//! A bit set means the cell's state holds (the grid keeps two of these: certainty > 0, and
+//! certainty at least the blocking threshold). The grid's scans read cells through these bits
+//! only, so a bit left set on an empty cell would cost a visit, and one left clear would hide a
+//! cell: every write goes through the grid's one store function.
+
+use super::grid::MAX_GRID_CELLS;
+
+/// 64-bit words a storage row needs.
+const WORDS: usize = MAX_GRID_CELLS.div_ceil(64);
+
+/// One bit a cell of a `MAX_GRID_CELLS`-square storage.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct RowBits {
+    rows: [[u64; WORDS]; MAX_GRID_CELLS],
+    /// Bit r set when row r has any bit set: a scan skips empty rows a word at a time too.
+    nonempty_rows: [u64; WORDS],
+}
+
+impl RowBits {
+    /// All clear.
+    pub(super) fn new() -> Self {
+        Self { rows: [[0; WORDS]; MAX_GRID_CELLS], nonempty_rows: [0; WORDS] }
+    }
+
+    /// Sets or clears the bit of (row, column).
+    pub(super) fn put(&mut self, row: usize, column: usize, on: bool) {
+        let (word, bit) = (column / 64, column % 64);
+        if on {
+            self.rows[row][word] |= 1 << bit;
+        } else {
+            self.rows[row][word] &= !(1 << bit);
+        }
+        self.mark_row(row);
+    }
+
+    /// Keeps `nonempty_rows` true for `row`.
+    fn mark_row(&mut self, row: usize) {
+        let any = self.rows[row].iter().any(|&w| w != 0);
+        put_bit(&mut self.nonempty_rows, row, any);
+    }
+
+    /// Clears a whole row.
+    pub(super) fn clear_row(&mut self, row: usize) {
+        self.rows[row] = [0; WORDS];
+        put_bit(&mut self.nonempty_rows, row, false);
+    }
+
+    /// Clears one column in every row.
+    pub(super) fn clear_column(&mut self, column: usize) {
+        for row in 0..MAX_GRID_CELLS {
+            if self.rows[row][column / 64] & (1 << (column % 64)) != 0 {
+                self.rows[row][column / 64] &= !(1 << (column % 64));
+                self.mark_row(row);
+            }
+        }
+    }
+
+    /// Calls `f(row)` for every row in `start..end` with any bit set, ascending.
+    pub(super) fn for_each_row(&self, start: usize, end: usize, f: impl FnMut(usize)) {
+        for_each_set(&self.nonempty_rows, start, end, f);
+    }
+
+    /// Clears everything.
+    pub(super) fn clear(&mut self) {
+        *self = Self::new();
+    }
+
+    /// Calls `f(column)` for every set column of `row` in `start..end`, ascending.
+    pub(super) fn for_each(&self, row: usize, start: usize, end: usize, f: impl FnMut(usize)) {
+        for_each_set(&self.rows[row], start, end, f);
+    }
+}
+
+fn put_bit(words: &mut [u64; WORDS], index: usize, on: bool) {
+    if on {
+        words[index / 64] |= 1 << (index % 64);
+    } else {
+        words[index / 64] &= !(1 << (index % 64));
+    }
+}
+
+/// Calls `f(index)` for every set bit of `words` in `start..end`, ascending.
+fn for_each_set(words: &[u64; WORDS], start: usize, end: usize, mut f: impl FnMut(usize)) {
+    let end = end.min(WORDS * 64);
+    if start >= end {
+        return;
+    }
+    let (first, last) = (start / 64, (end - 1) / 64);
+    for (word_index, &word) in words.iter().enumerate().take(last + 1).skip(first) {
+        let base = word_index * 64;
+        let mut word = word;
+        if start > base {
+            word &= u64::MAX << (start - base);
+        }
+        if end < base + 64 {
+            word &= (1u64 << (end - base)) - 1;
+        }
+        while word != 0 {
+            f(base + word.trailing_zeros() as usize);
+            word &= word - 1;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn columns(bits: &RowBits, row: usize, start: usize, end: usize) -> heapless::Vec<usize, 16> {
+        let mut out = heapless::Vec::new();
+        bits.for_each(row, start, end, |c| out.push(c).unwrap());
+        out
+    }
+
+    #[test]
+    fn set_columns_come_back_in_order_within_the_range_across_words() {
+        let mut bits = RowBits::new();
+        for c in [0, 5, 63, 64, 65, 127, 128] {
+            bits.put(3, c, true);
+        }
+        bits.put(4, 10, true);
+        bits.put(100, 1, true);
+        let mut rows: heapless::Vec<usize, 4> = heapless::Vec::new();
+        bits.for_each_row(0, 129, |r| rows.push(r).unwrap());
+        assert_eq!(rows.as_slice(), &[3, 4, 100]);
+        bits.put(100, 1, false);
+        rows.clear();
+        bits.for_each_row(4, 129, |r| rows.push(r).unwrap());
+        assert_eq!(rows.as_slice(), &[4], "row 3 is before the range, row 100 empty again");
+        assert_eq!(columns(&bits, 3, 0, 129).as_slice(), &[0, 5, 63, 64, 65, 127, 128]);
+        // A range ends exclusive and starts inclusive, wherever it cuts a word.
+        assert_eq!(columns(&bits, 3, 5, 65).as_slice(), &[5, 63, 64]);
+        assert_eq!(columns(&bits, 3, 6, 63).as_slice(), &[] as &[usize]);
+        assert_eq!(columns(&bits, 3, 64, 64).as_slice(), &[] as &[usize]);
+        assert_eq!(columns(&bits, 3, 100, 500).as_slice(), &[127, 128]);
+        bits.put(3, 64, false);
+        bits.clear_column(10);
+        assert_eq!(columns(&bits, 3, 60, 70).as_slice(), &[63, 65]);
+        assert_eq!(columns(&bits, 4, 0, 129).as_slice(), &[] as &[usize]);
+        bits.clear_row(3);
+        assert_eq!(columns(&bits, 3, 0, 129).as_slice(), &[] as &[usize]);
+        rows.clear();
+        bits.for_each_row(0, 129, |r| rows.push(r).unwrap());
+        assert_eq!(rows.as_slice(), &[] as &[usize], "row 4 emptied by its column, row 3 cleared");
+    }
+}
