@@ -25,7 +25,7 @@
 //! the robot's cell moves, only the rows and columns that enter the grid are cleared, so what the
 //! grid holds survives the move.
 
-use super::occupancy::RowBits;
+use super::occupancy::{Columns, RowBits};
 use crate::geometry::{Point, Pose};
 
 /// Rays a cone's free space is cleared along, the acoustic axis included (odd).
@@ -141,14 +141,6 @@ impl HistogramGrid {
         }
     }
 
-    /// Lowers the certainty at storage index `k` by one, down to 0.
-    fn decrement(&mut self, k: usize) {
-        let value = self.cells[k];
-        if value > 0 {
-            self.store(k, value - 1);
-        }
-    }
-
     /// A cell's side, m.
     pub fn cell_m(&self) -> f64 {
         self.cell_m
@@ -239,13 +231,15 @@ impl HistogramGrid {
             let head = (high - low + 1).min(n - first);
             [(first, head, low), (0, high - low + 1 - head, low + head)]
         };
-        let columns = split(j0, j1);
+        let columns = split(j0, j1).map(|(start, len, j_start)| {
+            (Columns::new(start as usize, (start + len) as usize), start, j_start)
+        });
         for (row_start, rows, i_start) in split(i0, i1) {
             bits.for_each_row(row_start as usize, (row_start + rows) as usize, |row| {
                 let i = i_start + (row as i32 - row_start);
                 let base = row * n as usize;
-                for (start, len, j_start) in columns {
-                    bits.for_each(row, start as usize, (start + len) as usize, |column| {
+                for (mask, start, j_start) in &columns {
+                    bits.for_each_in(row, mask, |column| {
                         let j = j_start + (column as i32 - start);
                         f(i - centre.0, j - centre.1, self.cells[base + column]);
                     });
@@ -437,10 +431,12 @@ impl HistogramGrid {
                 let offset = half_beam_rad * k as f64 / half as f64;
                 let ray = Pose::new(sensor.x_m, sensor.y_m, sensor.heading_rad + offset);
                 self.for_each_cell_on_ray(ray, side_to, &mut |grid: &mut Self, cell, k| {
-                    if let Some(k) =
-                        k.filter(|&k| Some(cell) != hit_cell && grid.cells[k] < CONE_KEEPS_CERTAINTY)
-                    {
-                        grid.decrement(k);
+                    // Most cells a ray crosses are empty: their certainty is read first.
+                    if let Some(k) = k {
+                        let value = grid.cells[k];
+                        if value > 0 && value < CONE_KEEPS_CERTAINTY && Some(cell) != hit_cell {
+                            grid.store(k, value - 1);
+                        }
                     }
                 });
             }
@@ -452,8 +448,11 @@ impl HistogramGrid {
         };
         let hit_cell = hit.map(|r| self.cell_of(echo_ray.transform_point(r, 0.0)));
         let mut before = |grid: &mut Self, cell, k: Option<usize>| {
-            if let Some(k) = k.filter(|_| Some(cell) != hit_cell) {
-                grid.decrement(k);
+            if let Some(k) = k {
+                let value = grid.cells[k];
+                if value > 0 && Some(cell) != hit_cell {
+                    grid.store(k, value - 1);
+                }
             }
         };
         self.for_each_cell_on_ray(echo_ray, clear_to, &mut before);

@@ -24,7 +24,7 @@ use crate::geometry::{Point, Pose};
 use binary::BinaryHistogram;
 use grid::{HistogramGrid, Range};
 use masked::{masked_histogram, MaskedHistogram};
-use polar::{primary_from, sector_of, PolarHistogram, WindowCells, WindowGeometry};
+use polar::{primary_into, sector_of, PolarHistogram, WindowCells, WindowGeometry};
 
 /// VFH+ parameters (defaults in `docs/scenarios.md`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -215,7 +215,7 @@ impl Vfh {
         self.grid.recentre(pose.position());
         let robot_cell = self.grid.cell_of(pose.position());
         self.cells.fill(&self.grid, robot_cell, &self.window);
-        self.primary = primary_from(&self.cells, &self.window);
+        primary_into(&mut self.primary, &self.cells, &self.window);
         self.binary.update(&self.primary, c.threshold_low, c.threshold_high);
         let turn_radius = libm::fabs(speed_mps) / c.max_turn_rate_radps;
         self.masked = masked_histogram(

@@ -75,7 +75,49 @@ impl RowBits {
 
     /// Calls `f(column)` for every set column of `row` in `start..end`, ascending.
     pub(super) fn for_each(&self, row: usize, start: usize, end: usize, f: impl FnMut(usize)) {
-        for_each_set(&self.rows[row], start, end, f);
+        self.for_each_in(row, &Columns::new(start, end), f);
+    }
+
+    /// Calls `f(column)` for every set column of `row` among `columns`, ascending.
+    pub(super) fn for_each_in(&self, row: usize, columns: &Columns, mut f: impl FnMut(usize)) {
+        let words = &self.rows[row];
+        for word_index in columns.first..columns.end {
+            let mut word = words[word_index] & columns.mask[word_index];
+            while word != 0 {
+                f(word_index * 64 + word.trailing_zeros() as usize);
+                word &= word - 1;
+            }
+        }
+    }
+}
+
+/// A range of columns as word masks, computed once for a scan of many rows.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Columns {
+    mask: [u64; WORDS],
+    /// The words that can hold any: `first..end`.
+    first: usize,
+    end: usize,
+}
+
+impl Columns {
+    /// The columns `start..end` (clipped to the storage).
+    pub(super) fn new(start: usize, end: usize) -> Self {
+        let end = end.min(WORDS * 64);
+        let mut mask = [0; WORDS];
+        if start >= end {
+            return Self { mask, first: 0, end: 0 };
+        }
+        for (word_index, word) in mask.iter_mut().enumerate() {
+            let (low, high) = (word_index * 64, word_index * 64 + 64);
+            if end <= low || start >= high {
+                continue;
+            }
+            let from = start.saturating_sub(low);
+            let to = end.min(high) - low;
+            *word = (u64::MAX << from) & (u64::MAX >> (64 - to));
+        }
+        Self { mask, first: start / 64, end: (end - 1) / 64 + 1 }
     }
 }
 
@@ -89,22 +131,11 @@ fn put_bit(words: &mut [u64; WORDS], index: usize, on: bool) {
 
 /// Calls `f(index)` for every set bit of `words` in `start..end`, ascending.
 fn for_each_set(words: &[u64; WORDS], start: usize, end: usize, mut f: impl FnMut(usize)) {
-    let end = end.min(WORDS * 64);
-    if start >= end {
-        return;
-    }
-    let (first, last) = (start / 64, (end - 1) / 64);
-    for (word_index, &word) in words.iter().enumerate().take(last + 1).skip(first) {
-        let base = word_index * 64;
-        let mut word = word;
-        if start > base {
-            word &= u64::MAX << (start - base);
-        }
-        if end < base + 64 {
-            word &= (1u64 << (end - base)) - 1;
-        }
+    let columns = Columns::new(start, end);
+    for word_index in columns.first..columns.end {
+        let mut word = words[word_index] & columns.mask[word_index];
         while word != 0 {
-            f(base + word.trailing_zeros() as usize);
+            f(word_index * 64 + word.trailing_zeros() as usize);
             word &= word - 1;
         }
     }

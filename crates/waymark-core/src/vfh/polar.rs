@@ -217,10 +217,19 @@ pub fn primary_histogram(
 /// H^p from the window's non-empty cells.
 pub fn primary_from(cells: &WindowCells, window: &WindowGeometry) -> PolarHistogram {
     let mut h = PolarHistogram::zero(window.sectors);
+    primary_into(&mut h, cells, window);
+    h
+}
+
+/// [`primary_from`] into `h`, reused: only the window's sectors are cleared and summed (the
+/// cycle's histogram is 360 sectors long and copying it cost more than filling it).
+pub fn primary_into(h: &mut PolarHistogram, cells: &WindowCells, window: &WindowGeometry) {
+    let used = h.sectors.max(window.sectors).min(MAX_SECTORS);
+    h.values[..used].fill(0.0);
+    h.sectors = window.sectors;
     for (cell, c) in cells.iter(window) {
         let m = (c as f64) * (c as f64) * cell.factor;
         // The sectors first..first + count, modulo n: one division, then a wrap at most once.
         cell.for_each_sector(window.sectors, |k| h.values[k] += m);
     }
-    h
 }
