@@ -10,6 +10,8 @@ pub struct Schedule {
     phase_num: u64,
     phase_den: u64,
     next: u64,
+    /// When sample `next` is due, µs (computed once per sample, not once per tick).
+    next_due_us: u64,
 }
 
 impl Schedule {
@@ -18,7 +20,9 @@ impl Schedule {
     }
 
     pub fn with_phase(rate_hz: f64, phase_num: u64, phase_den: u64) -> Self {
-        Self { rate_hz, phase_num, phase_den: phase_den.max(1), next: 0 }
+        let mut schedule = Self { rate_hz, phase_num, phase_den: phase_den.max(1), next: 0, next_due_us: 0 };
+        schedule.next_due_us = schedule.due_us(0);
+        schedule
     }
 
     fn due_us(&self, n: u64) -> u64 {
@@ -30,11 +34,12 @@ impl Schedule {
     /// more than once since the last call are taken as one: a sensor cannot sample faster than
     /// the simulation ticks.
     pub fn take_due(&mut self, now_us: u64) -> bool {
-        if self.due_us(self.next) > now_us {
+        if self.next_due_us > now_us {
             return false;
         }
-        while self.due_us(self.next) <= now_us {
+        while self.next_due_us <= now_us {
             self.next += 1;
+            self.next_due_us = self.due_us(self.next);
         }
         true
     }
