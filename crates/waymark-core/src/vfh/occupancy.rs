@@ -79,15 +79,8 @@ impl RowBits {
     }
 
     /// Calls `f(column)` for every set column of `row` among `columns`, ascending.
-    pub(super) fn for_each_in(&self, row: usize, columns: &Columns, mut f: impl FnMut(usize)) {
-        let words = &self.rows[row];
-        for word_index in columns.first..columns.end {
-            let mut word = words[word_index] & columns.mask[word_index];
-            while word != 0 {
-                f(word_index * 64 + word.trailing_zeros() as usize);
-                word &= word - 1;
-            }
-        }
+    pub(super) fn for_each_in(&self, row: usize, columns: &Columns, f: impl FnMut(usize)) {
+        columns.for_each_set(&self.rows[row], f);
     }
 }
 
@@ -119,6 +112,20 @@ impl Columns {
         }
         Self { mask, first: start / 64, end: (end - 1) / 64 + 1 }
     }
+
+    /// Calls `f(index)` for every bit of `words` set among these columns, ascending.
+    fn for_each_set(&self, words: &[u64; WORDS], mut f: impl FnMut(usize)) {
+        let range = self.first..self.end;
+        for (word_index, (&word, &mask)) in
+            words.iter().zip(&self.mask).enumerate().take(range.end).skip(range.start)
+        {
+            let mut word = word & mask;
+            while word != 0 {
+                f(word_index * 64 + word.trailing_zeros() as usize);
+                word &= word - 1;
+            }
+        }
+    }
 }
 
 fn put_bit(words: &mut [u64; WORDS], index: usize, on: bool) {
@@ -130,15 +137,8 @@ fn put_bit(words: &mut [u64; WORDS], index: usize, on: bool) {
 }
 
 /// Calls `f(index)` for every set bit of `words` in `start..end`, ascending.
-fn for_each_set(words: &[u64; WORDS], start: usize, end: usize, mut f: impl FnMut(usize)) {
-    let columns = Columns::new(start, end);
-    for word_index in columns.first..columns.end {
-        let mut word = words[word_index] & columns.mask[word_index];
-        while word != 0 {
-            f(word_index * 64 + word.trailing_zeros() as usize);
-            word &= word - 1;
-        }
-    }
+fn for_each_set(words: &[u64; WORDS], start: usize, end: usize, f: impl FnMut(usize)) {
+    Columns::new(start, end).for_each_set(words, f);
 }
 
 #[cfg(test)]
