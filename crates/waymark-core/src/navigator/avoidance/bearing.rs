@@ -19,10 +19,17 @@
 //! - A neighbour whose reading is within `SAME_RANGE_M` of r likely sees the same obstacle: if
 //!   exactly one side does, the interval is narrowed to the overlap with it (a post between two
 //!   axes); if both do (a wall across the cones), nothing is narrowed.
-//! - A shorter reading says nothing (the neighbour's nearest echo is something else).
+//! - A shorter reading alone says nothing (the neighbour's nearest echo is something else).
 //!
 //! The echo goes at the middle of what is left; an empty interval (readings that disagree)
-//! leaves it on the axis, as HIMM does.
+//! leaves it on the axis, as HIMM does. One pattern is read further: a neighbour shorter on one
+//! side and one longer on the other, with no support on the shorter side, is a surface
+//! slanting across the cones (a wall, a row of posts, seen at an angle). Its nearest point,
+//! where the echo came from, is at the edge of what is left toward the shorter side, and the
+//! echo goes there. At the middle it would lie in front of the surface by
+//! D·(1 − cos(α + δ)/cos α), for a surface at D whose normal is α from that edge and δ from it
+//! to the middle: 0.3 m for a wall 2 m off seen 60° from its normal, which closed passages
+//! along BARN's walls (`docs/avoidance.md`).
 
 use super::config::{RangeSensors, MAX_RANGE_SENSORS};
 use crate::vfh::grid::Range;
@@ -71,6 +78,8 @@ impl ConeOverlap {
         };
         let (mut lo, mut hi) = (-half, half);
         let (mut support_left, mut support_right) = (None, None);
+        let (mut shorter_left, mut shorter_right, mut longer_left, mut longer_right) =
+            (false, false, false, false);
         for j in (0..sensors.count.min(MAX_RANGE_SENSORS)).filter(|&j| j != i) {
             let delta = crate::angle::wrap_angle(sensors.angles_rad[j] - axis);
             let Some((stamp, r_j)) = self.latest[j] else { continue };
@@ -78,10 +87,19 @@ impl ConeOverlap {
             {
                 continue;
             }
+            if r_j < range_m - SAME_RANGE_M {
+                if delta > 0.0 {
+                    shorter_left = true;
+                } else {
+                    shorter_right = true;
+                }
+            }
             if r_j > range_m + SAME_RANGE_M {
                 if delta > 0.0 {
+                    longer_left = true;
                     hi = hi.min(delta - half);
                 } else {
+                    longer_right = true;
                     lo = lo.max(delta + half);
                 }
             } else if libm::fabs(r_j - range_m) <= SAME_RANGE_M {
@@ -98,9 +116,17 @@ impl ConeOverlap {
             _ => {}
         }
         if lo > hi {
-            0.0
-        } else {
-            0.5 * (lo + hi)
+            return 0.0;
+        }
+        // A surface across the cones at a slant: nearer on one side, farther on the other. Its
+        // nearest point, the one the echo came from, is at the cone's edge toward the nearer side.
+        match (
+            shorter_left && longer_right && support_left.is_none(),
+            shorter_right && longer_left && support_right.is_none(),
+        ) {
+            (true, false) => hi,
+            (false, true) => lo,
+            _ => 0.5 * (lo + hi),
         }
     }
 }
@@ -145,8 +171,27 @@ mod tests {
     fn one_side_clear_and_the_other_unknown_shifts_the_echo_away_from_the_clear_one() {
         // Right clear removes [−12.5°, −2.5°]: [−2.5°, 12.5°], middle 5°.
         assert!((bearing(None, Some(2.0), 1.0) - 5.0).abs() < 1e-9);
-        // A shorter reading on the left says nothing.
-        assert!((bearing(Some(0.5), Some(2.0), 1.0) - 5.0).abs() < 1e-9);
+        // A shorter reading on the left with nothing said on the right says nothing.
+        assert!((bearing(Some(0.5), None, 1.0) - 0.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn nearer_on_one_side_and_farther_on_the_other_puts_the_echo_at_the_nearer_edge() {
+        // Right clear leaves [−2.5°, 12.5°]; the left nearer: a surface slanting toward the
+        // left, whose nearest point in the cone is its left edge, 12.5°.
+        assert!((bearing(Some(0.5), Some(2.0), 1.0) - 12.5).abs() < 1e-9);
+        // Mirrored: [−12.5°, 2.5°], the right edge.
+        assert!((bearing(Some(2.0), Some(0.5), 1.0) + 12.5).abs() < 1e-9);
+        // Support on the nearer side (the same obstacle in the overlap) keeps the overlap rule.
+        assert!((bearing(Some(1.03), Some(2.0), 1.0) - 7.5).abs() < 1e-9);
+        // Why the edge: a wall 2 m off whose normal is 60° left of the cone's left edge. The
+        // echo's range is the edge's, 2 / cos 60° = 4 m; at the middle of [−2.5°, 12.5°] (7.5°
+        // right of the edge) that range lies 2 − 4·cos 67.5° = 0.47 m in front of the wall, at
+        // the edge on it.
+        let (d, alpha, delta) = (2.0f64, 60.0 * DEG, 7.5 * DEG);
+        let r = d / alpha.cos();
+        assert!((d - r * (alpha + delta).cos() - 0.469).abs() < 1e-3);
+        assert!((d - r * alpha.cos()).abs() < 1e-12);
     }
 
     #[test]
