@@ -24,6 +24,11 @@
 //! Scrolling: world cell (i, j) = (⌊x/cell⌋, ⌊y/cell⌋) is stored at (i mod n, j mod n); when
 //! the robot's cell moves, only the rows and columns that enter the grid are cleared, so what the
 //! grid holds survives the move.
+//!
+//! Scans: beside the cells the grid keeps one bit a cell for those that hold anything and for
+//! those at the tracked certainty (`vfh/occupancy.rs`), kept true by the one store
+//! function every write goes through; the window scans visit only the set bits, in world row
+//! and column order (the order of a scan of every cell).
 
 use super::occupancy::{Columns, RowBits};
 use crate::geometry::{Point, Pose};
