@@ -28,7 +28,8 @@
 //!   `PLAN_RETRY_US`, spins, back-ups), then gives up after `blocked_retry_us` without progress.
 //! - Held still by the protective stop for `HELD_BEFORE_AVOIDING_US` while tracking or settling
 //!   (an obstacle in the way the robot drives but off the route's corridor), avoidance is
-//!   entered as for a blocked corridor.
+//!   entered as for a corridor blocked an enlarged radius ahead of the robot's progress (so
+//!   that creeping is no passing of it).
 //! - Avoidance is left when the robot has passed the blocked point and the corridor ahead and
 //!   the way back are free, or near the route's end; the reference is then re-timed.
 //! - Whatever the mode, the twist goes through the protective field ([`protective`], applied
@@ -261,7 +262,11 @@ impl Avoider {
             let certain = self.certain(config);
             let held = self.held_since.is_some_and(|t| now.saturating_sub(t) >= HELD_BEFORE_AVOIDING_US);
             let blocked = certain.first_blocked(route, projection.s_m, corridor_end, radius);
-            let Some(blocked_s) = blocked.or(held.then_some(projection.s_m)) else {
+            // Held, the obstacle is somewhere in the sweep ahead: the robot has passed it only
+            // once it is an enlarged radius on (a robot that merely creeps does not leave at once
+            // and enter again at the next check).
+            let held_at = projection.s_m + radius;
+            let Some(blocked_s) = blocked.or(held.then_some(held_at)) else {
                 return Decision::Track;
             };
             self.blocked_s_m = blocked_s;

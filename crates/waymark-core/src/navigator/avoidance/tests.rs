@@ -182,3 +182,35 @@ fn boxed_in_the_robot_stops_retries_and_gives_up_when_the_retry_time_is_over() {
     // Given up, it stays so and commands nothing.
     assert_eq!(Avoider::acts_in(supervisor.mode()), false);
 }
+
+#[test]
+fn held_in_place_the_robot_enters_avoidance_and_does_not_leave_it_by_creeping() {
+    let c = config();
+    let route = Route::new(Pose::new(AT.x_m, AT.y_m, 0.0), &[SegmentSpec::Line { length_m: 6.0 }]).unwrap();
+    let mut a = Avoider::new(&c, AT);
+    let mut supervisor = Supervisor::new(false);
+    let mut log: Vec<(Stamp, Event)> = Vec::new();
+    let mut events = |t: Stamp, e: Event| log.push((t, e));
+    // Nothing in the grid blocks the corridor, but the protective stop has held the robot 1 s.
+    a.held_since = Some(0);
+    let at = |now: Stamp, x_m: f64| Situation { pose: Pose::new(x_m, AT.y_m, 0.0), ..situation(now, 0.0) };
+    a.decide(&c, &route, &at(HELD_BEFORE_AVOIDING_US, AT.x_m), &mut supervisor, &mut events);
+    assert!(matches!(supervisor.mode(), Mode::Avoiding(_)), "{:?}", supervisor.mode());
+    // Creeping a millimetre a check is no passing of what held it: still avoiding.
+    for k in 1..=20u64 {
+        let now = HELD_BEFORE_AVOIDING_US + k * CHECK_PERIOD_US;
+        a.decide(&c, &route, &at(now, AT.x_m + 0.001 * k as f64), &mut supervisor, &mut events);
+        assert!(matches!(supervisor.mode(), Mode::Avoiding(_)), "left at check {k}");
+    }
+    // An enlarged radius (0.4 m) on, with the corridor clear, it rejoins.
+    let later = HELD_BEFORE_AVOIDING_US + 30 * CHECK_PERIOD_US;
+    a.decide(
+        &c,
+        &route,
+        &at(later, AT.x_m + c.vfh.enlargement_radius_m() + 0.01),
+        &mut supervisor,
+        &mut events,
+    );
+    assert_eq!(supervisor.mode(), Mode::Tracking);
+    assert_eq!(log.iter().filter(|(_, e)| *e == Event::AvoidanceEntered).count(), 1);
+}
