@@ -64,7 +64,11 @@ impl Pose {
 
     /// `p` expressed in this pose's body frame: (forward, left), metres.
     pub fn to_body(self, p: Point) -> (f64, f64) {
-        let (s, c) = libm::sincos(self.heading_rad);
+        self.to_body_with(libm::sincos(self.heading_rad), p)
+    }
+
+    /// [`Self::to_body`] with the (sin, cos) of the heading given, for a caller that holds them.
+    pub fn to_body_with(self, (s, c): (f64, f64), p: Point) -> (f64, f64) {
         let dx = p.x_m - self.x_m;
         let dy = p.y_m - self.y_m;
         (c * dx + s * dy, -s * dx + c * dy)

@@ -111,9 +111,7 @@ impl Segment {
 
     /// `p` in the body frame of the start pose: [`Pose::to_body`] with the stored (sin, cos).
     fn start_to_body(&self, p: Point) -> (f64, f64) {
-        let (s, c) = self.start_sin_cos;
-        let (dx, dy) = (p.x_m - self.start.x_m, p.y_m - self.start.y_m);
-        (c * dx + s * dy, -s * dx + c * dy)
+        self.start.to_body_with(self.start_sin_cos, p)
     }
 
     /// `p` in the body frame of the segment's pose at `local_m`. On a line that pose has the
@@ -124,9 +122,7 @@ impl Segment {
         if self.curvature_1pm != 0.0 {
             return pose.to_body(p);
         }
-        let (s, c) = self.start_sin_cos;
-        let (dx, dy) = (p.x_m - pose.x_m, p.y_m - pose.y_m);
-        (c * dx + s * dy, -s * dx + c * dy)
+        pose.to_body_with(self.start_sin_cos, p)
     }
 
     /// Local arc length of the point of this segment nearest `p`, clamped to `[lo, hi]`.

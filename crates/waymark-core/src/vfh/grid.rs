@@ -192,8 +192,8 @@ impl HistogramGrid {
     }
 
     /// Calls `f(di, dj, certainty)` for every non-empty cell within `half` cells of `centre`
-    /// (a square window), row by row over the storage, in ascending storage column (the set
-    /// bits of the occupied cells: empty ones cost nothing).
+    /// (a square window), in world row then world column order (the set bits of the occupied
+    /// cells: empty ones cost nothing).
     pub fn for_each_in_window(&self, centre: (i32, i32), half: i32, f: impl FnMut(i32, i32, u8)) {
         self.scan_window(&self.occupied, centre, half, f);
     }

@@ -32,12 +32,7 @@ impl RowBits {
 
     /// Sets or clears the bit of (row, column).
     pub(super) fn put(&mut self, row: usize, column: usize, on: bool) {
-        let (word, bit) = (column / 64, column % 64);
-        if on {
-            self.rows[row][word] |= 1 << bit;
-        } else {
-            self.rows[row][word] &= !(1 << bit);
-        }
+        put_bit(&mut self.rows[row], column, on);
         self.mark_row(row);
     }
 
@@ -57,8 +52,7 @@ impl RowBits {
     pub(super) fn clear_column(&mut self, column: usize) {
         for row in 0..MAX_GRID_CELLS {
             if self.rows[row][column / 64] & (1 << (column % 64)) != 0 {
-                self.rows[row][column / 64] &= !(1 << (column % 64));
-                self.mark_row(row);
+                self.put(row, column, false);
             }
         }
     }
