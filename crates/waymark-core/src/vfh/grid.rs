@@ -3,8 +3,9 @@
 //! Inputs: range readings with the sensor's world pose (m, rad). Output: a square grid of
 //! `cells` × `cells` certainty values 0..=15 at `cell_m`, kept centred on the robot.
 //!
-//! Update per reading (HIMM): along the acoustic axis (every cell it crosses, by Amanatides &
-//! Woo's traversal), −1 on every cell before the echo and +3
+//! Update per reading (HIMM): along the acoustic axis (every cell it crosses: the cells
+//! Amanatides & Woo's traversal visits, found a column strip at a time, of which only the
+//! non-empty ones are read), −1 on every cell before the echo and +3
 //! on the cell at the measured range, clamped to 0..=15. +Inf (no echo) clears along the axis
 //! to `max_range_m`; −Inf (closer than `min_range_m`) adds +3 at `min_range_m` on the axis (the
 //! nearest place the sensor can vouch for). NaN never reaches the grid.
@@ -326,77 +327,93 @@ impl HistogramGrid {
         }
     }
 
-    /// Calls `f` once for every cell the ray from `from` along its heading crosses before
-    /// `length_m` (Amanatides & Woo's traversal: each cell once, in order, none skipped).
-    ///
-    /// Only the grid's cells matter: the ray is cut at the grid's diagonal, and it takes at most
-    /// two steps a cell of that length (so that no input, however far from the origin, makes it
-    /// loop where floating point stops advancing).
-    ///
-    /// `f` also gets the cell's storage index when the cell is inside the grid (kept as the ray
-    /// steps, so that no cell costs a division).
-    fn for_each_cell_on_ray(
+    /// Calls `f(grid, cell, storage index)` for every non-empty cell of the grid that the segment
+    /// from `from` along its heading, `length_m` long, crosses: the cells Amanatides & Woo's
+    /// traversal would visit, found a column strip at a time. The segment is clipped to the
+    /// grid's square first (nothing outside it is stored); in each strip of one cell index i it
+    /// crosses the cells j from where it enters the strip to where it leaves, and the strip's
+    /// non-empty cells among those are read off the occupied bits. Empty cells, most of what a
+    /// ray crosses, cost nothing. No input loops: there are at most `n` strips.
+    fn for_each_occupied_on_ray(
         &mut self,
         from: Pose,
         length_m: f64,
-        f: &mut impl FnMut(&mut Self, (i32, i32), Option<usize>),
+        f: &mut impl FnMut(&mut Self, (i32, i32), usize),
     ) {
-        let diagonal_m = self.n as f64 * self.cell_m * core::f64::consts::SQRT_2;
-        let length_m = length_m.min(diagonal_m);
-        if length_m.is_nan() || length_m <= 0.0 {
+        let finite = from.x_m.is_finite() && from.y_m.is_finite() && from.heading_rad.is_finite();
+        if !finite || length_m.is_nan() || length_m <= 0.0 {
             return;
         }
-        let mut steps_left = 2 * (length_m / self.cell_m) as u32 + 4;
         let (sin, cos) = libm::sincos(from.heading_rad);
-        let (mut i, mut j) = self.cell_of(from.position());
-        let cell = self.cell_m;
-        let axis = |origin: f64, index: i32, d: f64| -> (i32, f64, f64) {
-            if d > 0.0 {
-                (1, ((index + 1) as f64 * cell - origin) / d, cell / d)
-            } else if d < 0.0 {
-                (-1, (index as f64 * cell - origin) / d, -cell / d)
-            } else {
-                (0, f64::INFINITY, f64::INFINITY)
+        let (cell, h) = (self.cell_m, self.n / 2);
+        let per_cell = 1.0 / cell;
+        let low = |c: i32| (c - h) as f64 * cell;
+        let high = |c: i32| (c + h + 1) as f64 * cell;
+        // Liang & Barsky: the part of the segment inside the grid's square.
+        let (mut t0, mut t1) = (0.0f64, length_m);
+        for (origin, d, lo, hi) in [
+            (from.x_m, cos, low(self.centre.0), high(self.centre.0)),
+            (from.y_m, sin, low(self.centre.1), high(self.centre.1)),
+        ] {
+            if d == 0.0 {
+                if origin < lo || origin >= hi {
+                    return;
+                }
+                continue;
             }
-        };
-        let (step_i, mut next_x, delta_x) = axis(from.x_m, i, cos);
-        let (step_j, mut next_y, delta_y) = axis(from.y_m, j, sin);
-        let n = self.n;
-        let (mut si, mut sj) = (i.rem_euclid(n), j.rem_euclid(n));
-        let wrap = |s: i32| {
-            if s == n {
-                0
-            } else if s < 0 {
-                n - 1
-            } else {
-                s
+            let (a, b) = ((lo - origin) / d, (hi - origin) / d);
+            t0 = t0.max(a.min(b));
+            t1 = t1.min(a.max(b));
+        }
+        if t0 >= t1 {
+            return;
+        }
+        let (x0, x1) = (from.x_m + cos * t0, from.x_m + cos * t1);
+        let slope = if cos == 0.0 { 0.0 } else { sin / cos };
+        let y_at = |x: f64| from.y_m + (x - from.x_m) * slope;
+        let (j_low, j_high) = (self.centre.1 - h, self.centre.1 + h);
+        let (i_first, i_last) = (floor_to_i32(x0.min(x1) / cell), floor_to_i32(x0.max(x1) / cell));
+        let (i_first, i_last) = (i_first.max(self.centre.0 - h), i_last.min(self.centre.0 + h));
+        let (y0, y1) = (from.y_m + sin * t0, from.y_m + sin * t1);
+        let n = self.n as usize;
+        let mut row = i_first.rem_euclid(self.n) as usize;
+        let low_column = j_low.rem_euclid(self.n) as usize;
+        for i in i_first..=i_last {
+            let this_row = row;
+            row = if row + 1 == n { 0 } else { row + 1 };
+            if !self.occupied.row_any(this_row) {
+                continue;
             }
-        };
-        // The cell relative to the grid's centre, kept as the ray steps: inside when both are
-        // within half the side.
-        let h = n / 2;
-        let (mut di, mut dj) = (i - self.centre.0, j - self.centre.1);
-        loop {
-            let inside = di.abs() <= h && dj.abs() <= h;
-            f(self, (i, j), inside.then_some((si * n + sj) as usize));
-            // The nearer boundary (never NaN here: both are sums of finite steps or +∞).
-            let t = if next_x < next_y { next_x } else { next_y };
-            steps_left = steps_left.saturating_sub(1);
-            if t >= length_m || steps_left == 0 {
-                return;
-            }
-            if next_x < next_y {
-                next_x += delta_x;
-                i += step_i;
-                di += step_i;
-                si = wrap(si + step_i);
+            // The segment's ends within this strip, and the cells j between them.
+            let (ya, yb) = if cos == 0.0 {
+                (y0, y1)
             } else {
-                next_y += delta_y;
-                j += step_j;
-                dj += step_j;
-                sj = wrap(sj + step_j);
+                let strip = (i as f64 * cell, (i + 1) as f64 * cell);
+                let (xa, xb) = (x0.min(x1).max(strip.0), x0.max(x1).min(strip.1));
+                (y_at(xa), y_at(xb))
+            };
+            let j_from = floor_to_i32(ya.min(yb) * per_cell).max(j_low);
+            let j_to = floor_to_i32(ya.max(yb) * per_cell).min(j_high);
+            // The storage column of j_from, from that of j_low (0 ≤ j_from − j_low < n).
+            let offset = low_column + (j_from - j_low) as usize;
+            let mut column = if offset >= n { offset - n } else { offset };
+            for j in j_from..=j_to {
+                if self.occupied.get(this_row, column) {
+                    f(self, (i, j), this_row * n + column);
+                }
+                column = if column + 1 == n { 0 } else { column + 1 };
             }
         }
+    }
+
+    /// The occupied cells the strip traversal visits (tests).
+    #[cfg(test)]
+    pub(crate) fn occupied_on_ray(&mut self, from: Pose, length_m: f64) -> heapless::Vec<(i32, i32), 1024> {
+        let mut out = heapless::Vec::new();
+        self.for_each_occupied_on_ray(from, length_m, &mut |_, c, _| {
+            let _ = out.push(c);
+        });
+        out
     }
 
     /// The HIMM update of one reading from a sensor at `sensor` (position and acoustic axis).
@@ -435,13 +452,10 @@ impl HistogramGrid {
             for k in (-half..=half).filter(|&k| k != 0) {
                 let offset = half_beam_rad * k as f64 / half as f64;
                 let ray = Pose::new(sensor.x_m, sensor.y_m, sensor.heading_rad + offset);
-                self.for_each_cell_on_ray(ray, side_to, &mut |grid: &mut Self, cell, k| {
-                    // Most cells a ray crosses are empty: their certainty is read first.
-                    if let Some(k) = k {
-                        let value = grid.cells[k];
-                        if value > 0 && value < CONE_KEEPS_CERTAINTY && Some(cell) != hit_cell {
-                            grid.store(k, value - 1);
-                        }
+                self.for_each_occupied_on_ray(ray, side_to, &mut |grid: &mut Self, cell, k| {
+                    let value = grid.cells[k];
+                    if value < CONE_KEEPS_CERTAINTY && Some(cell) != hit_cell {
+                        grid.store(k, value - 1);
                     }
                 });
             }
@@ -452,15 +466,12 @@ impl HistogramGrid {
             Range::TooClose => (0.0, Some(min_range_m)),
         };
         let hit_cell = hit.map(|r| self.cell_of(echo_ray.transform_point(r, 0.0)));
-        let mut before = |grid: &mut Self, cell, k: Option<usize>| {
-            if let Some(k) = k {
-                let value = grid.cells[k];
-                if value > 0 && Some(cell) != hit_cell {
-                    grid.store(k, value - 1);
-                }
+        let mut before = |grid: &mut Self, cell, k: usize| {
+            if Some(cell) != hit_cell {
+                grid.store(k, grid.cells[k] - 1);
             }
         };
-        self.for_each_cell_on_ray(echo_ray, clear_to, &mut before);
+        self.for_each_occupied_on_ray(echo_ray, clear_to, &mut before);
         if let Some(cell) = hit_cell {
             self.add(cell, 3);
         }

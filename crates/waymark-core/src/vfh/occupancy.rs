@@ -42,6 +42,16 @@ impl RowBits {
         put_bit(&mut self.nonempty_rows, row, any);
     }
 
+    /// Whether `row` has any bit set.
+    pub(super) fn row_any(&self, row: usize) -> bool {
+        self.nonempty_rows[row / 64] & (1 << (row % 64)) != 0
+    }
+
+    /// Whether the bit of (row, column) is set.
+    pub(super) fn get(&self, row: usize, column: usize) -> bool {
+        self.rows[row][column / 64] & (1 << (column % 64)) != 0
+    }
+
     /// Clears a whole row.
     pub(super) fn clear_row(&mut self, row: usize) {
         self.rows[row] = [0; WORDS];

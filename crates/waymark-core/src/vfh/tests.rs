@@ -420,3 +420,75 @@ proptest::proptest! {
         proptest::prop_assert_eq!(all.len(), whole.len());
     }
 }
+
+/// The occupied cells a segment crosses, from geometry: every non-empty cell whose square the
+/// segment from `from` along its heading, `length_m` long, meets (the slab test of Kay & Kajiya).
+fn occupied_cells_met_by(grid: &HistogramGrid, from: Pose, length_m: f64) -> Vec<(i32, i32)> {
+    let (d_x, d_y) = (from.heading_rad.cos(), from.heading_rad.sin());
+    let c = grid.cell_m();
+    let mut met = Vec::new();
+    grid.for_each_at_least(1, |(i, j), _| {
+        let (mut t0, mut t1) = (0.0f64, length_m);
+        for (o, d, lo) in [(from.x_m, d_x, i as f64 * c), (from.y_m, d_y, j as f64 * c)] {
+            if d == 0.0 {
+                if o < lo || o > lo + c {
+                    t0 = f64::INFINITY;
+                }
+            } else {
+                let (a, b) = ((lo - o) / d, (lo + c - o) / d);
+                t0 = t0.max(a.min(b));
+                t1 = t1.min(a.max(b));
+            }
+        }
+        if t0 <= t1 {
+            met.push((i, j));
+        }
+    });
+    met.sort();
+    met
+}
+
+proptest::proptest! {
+    #[test]
+    fn a_ray_visits_exactly_the_non_empty_cells_its_segment_meets(
+        cells in proptest::collection::vec((-40i32..=40, -40i32..=40, 1u8..16), 0..400),
+        robot in (-3.0f64..3.0, -3.0f64..3.0),
+        from in (-4.5f64..4.5, -4.5f64..4.5, -3.2f64..3.2),
+        length_m in 0.0f64..13.0,
+    ) {
+        // A grid centred off the origin (its storage wraps), filled at random; rays from inside
+        // and outside it, long enough to leave it.
+        let mut grid = HistogramGrid::new(81, 0.1, Point::new(robot.0, robot.1));
+        let centre = grid.centre();
+        for (i, j, c) in cells {
+            grid.set((centre.0 + i, centre.1 + j), c);
+        }
+        let ray = Pose::new(from.0, from.1, from.2);
+        let mut visited: Vec<(i32, i32)> = grid.occupied_on_ray(ray, length_m).into_iter().collect();
+        let count = visited.len();
+        visited.sort();
+        visited.dedup();
+        proptest::prop_assert_eq!(visited.len(), count, "a cell visited twice");
+        proptest::prop_assert_eq!(visited, occupied_cells_met_by(&grid, ray, length_m));
+    }
+}
+
+#[test]
+fn a_ray_along_a_row_visits_the_cells_it_crosses_and_none_past_its_end() {
+    // From (0.05, 0.05) along +x, 0.33 m: it crosses cells (0,0) to (3,0) and ends inside (3,0).
+    let mut grid = HistogramGrid::new(21, 0.1, Point::new(0.0, 0.0));
+    for i in -2..=6 {
+        for j in -1..=1 {
+            grid.set((i, j), 1);
+        }
+    }
+    let cells: Vec<_> = grid.occupied_on_ray(Pose::new(0.05, 0.05, 0.0), 0.33).into_iter().collect();
+    assert_eq!(cells, [(0, 0), (1, 0), (2, 0), (3, 0)]);
+    // At 45° from the same point, 0.2 m (0.141 m along each axis, to (0.191, 0.191)): it passes
+    // exactly through the corner (0.1, 0.1) of four cells, which meets (0,0), (1,0), (0,1), (1,1).
+    let mut diagonal: Vec<_> =
+        grid.occupied_on_ray(Pose::new(0.05, 0.05, core::f64::consts::FRAC_PI_4), 0.2).into_iter().collect();
+    diagonal.sort();
+    assert!(diagonal.contains(&(0, 0)) && diagonal.contains(&(1, 1)), "{diagonal:?}");
+    assert!(diagonal.iter().all(|&(i, j)| (0..=1).contains(&i) && (0..=1).contains(&j)));
+}
