@@ -16,7 +16,8 @@ straight of 0.55 m or more has at least one magnet. Each factor is varied alone,
 - diameters: common {0, ±0.2, ±0.5, ±1} % (both wheels), differential {±0.4, ±1} % (right − left);
 - gyro bias {0.01, 0.05, 0.2} °/s; bias walk {0, 0.002, 0.005, 0.01, 0.02} °/s/√s;
 - length {5, 15, 50} m; Hall bar rate {50, 100, 200} Hz (200 Hz with a 5 ms step: the simulator
-  samples once a tick); bar {0, 0.2} m ahead of the axle.
+  samples once a tick); bar {0, 0.2} m ahead of the axle;
+- beyond the issue's list: gyro rate {25, 50, 100} Hz (slower than the encoders).
 """
 import math
 
@@ -57,7 +58,7 @@ diameter_error = [{d_left}, {d_right}]
 slip_std = {slip}
 
 [sensors.imu]
-rate_hz = 100
+rate_hz = {imu_hz}
 gyro_noise_std_dps = 0.05
 gyro_bias_dps = {bias}
 gyro_bias_walk_dps_per_sqrt_s = {walk}
@@ -68,7 +69,7 @@ mount_forward_m = {bar_ahead}
 """
 
 BASE = dict(cruise=0.5, spacing=1.0, slip=0.01, d_left=0.004, d_right=-0.004, bias=0.03, walk=0.002,
-            length=15.0, hall_hz=100, bar_ahead=0.0, dt=0.01)
+            length=15.0, hall_hz=100, bar_ahead=0.0, dt=0.01, imu_hz=100)
 
 
 def route(kind, length):
@@ -125,7 +126,7 @@ def write(kind, name, what, p):
         accel=max(0.15, cruise / 2),
         decel=max(0.2, cruise),
         magnets="\n".join(f'  {{ name = "M{i}", x_m = {mx:.6f}, y_m = {my:.6f} }},' for i, (mx, my) in enumerate(magnets)),
-        **{k: p[k] for k in ("d_left", "d_right", "slip", "bias", "walk", "hall_hz", "bar_ahead", "dt")},
+        **{k: p[k] for k in ("d_left", "d_right", "slip", "bias", "walk", "hall_hz", "bar_ahead", "dt", "imu_hz")},
     )
     with open(f"{name}.toml", "w") as f:
         f.write(text)
@@ -155,6 +156,10 @@ def variations():
     # The simulator samples once a tick: a 200 Hz bar needs a 5 ms step.
     yield "hall-200hz", dict(hall_hz=200, dt=0.005)
     yield "bar-ahead-0.2", dict(bar_ahead=0.2)
+    # A gyro slower than the 100 Hz encoders (not one of issue #8's factors: its samples come
+    # between the encoder intervals, each the mean over its own period).
+    for v in (25, 50):
+        yield f"gyro-{v}hz", dict(imu_hz=v)
 
 
 def main():

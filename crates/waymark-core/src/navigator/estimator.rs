@@ -100,6 +100,9 @@ struct GyroWindow {
     pending: heapless::Deque<(Stamp, f64), GYRO_PENDING>,
     /// The last sample taken into an interval.
     last_taken: Option<(Stamp, f64)>,
+    /// How long, s, the last sample's rate has been held for intervals with no sample of their
+    /// own (a gyro slower than the encoders), since it was taken.
+    held_for_s: f64,
 }
 
 impl GyroWindow {
@@ -124,6 +127,28 @@ impl GyroWindow {
             self.pending.pop_front();
         }
         (if n > 0 { sum / n as f64 } else { 0.0 }, n)
+    }
+
+    /// The rate, rad/s, that turns the robot through this interval of `dt_s` and what the
+    /// intervals before it, held at `held_radps`, missed: a sample is the mean rate over its own
+    /// period (a MEMS gyro's decimation filter averages over it), so the intervals of that
+    /// period that came before it, held at the previous sample's rate, are caught up on when it
+    /// comes. A gyro at the encoders' rate or faster holds nothing and is used as it reads.
+    /// Without this, a gyro slower than the encoders lags the heading by the time it holds times
+    /// the change of rate: entering a turn at 0.5 rad/s with a 25 Hz gyro and 100 Hz encoders,
+    /// 15 mrad for the whole turn (`docs/estimation.md`).
+    fn catching_up(&mut self, mean_radps: f64, samples: u32, held_radps: Option<f64>, dt_s: f64) -> f64 {
+        if samples == 0 {
+            self.held_for_s += dt_s;
+            return mean_radps;
+        }
+        let missed = held_radps.map_or(0.0, |held| (mean_radps - held) * self.held_for_s);
+        self.held_for_s = 0.0;
+        if dt_s > 0.0 && missed.is_finite() {
+            mean_radps + missed / dt_s
+        } else {
+            mean_radps
+        }
     }
 }
 
@@ -374,6 +399,7 @@ impl<'a> Estimator<'a> {
         self.last_encoders = Some(sample);
         self.speed_mps = 0.5 * (left_m + right_m) / dt_s;
         self.turn_rate_radps = (right_m - left_m) / (self.wheel_base_m * dt_s);
+        let held_before = self.gyro.last_taken.map(|(_, rate)| rate);
         let (mean_rate, samples) = self.gyro.take_until(stamp);
         let moved = left != last.left_ticks || right != last.right_ticks;
         let still = !moved && self.commanded_still;
@@ -389,8 +415,10 @@ impl<'a> Estimator<'a> {
             0 => held.map(|(_, rate)| rate),
             _ => Some(mean_rate),
         };
+        // Only a sample is checked against the encoders: a held rate is not a reading of this
+        // interval (a slower gyro holds its last one while the robot's rate changes).
         let verdict = match gyro_rate {
-            Some(rate) if !standing => {
+            Some(rate) if !standing && samples > 0 => {
                 let encoders_radps = self.scaled_turn_rate(left_m, right_m, dt_s);
                 let bias = self.ekf.gyro_bias_radps();
                 self.gyro_check.interval(&self.health, rate - bias, encoders_radps, stamp - last.stamp)
@@ -404,10 +432,13 @@ impl<'a> Estimator<'a> {
             self.ekf.rotate_heading(heading_correction_rad, var);
         }
         let heading = match gyro_rate {
-            Some(mean_rate_radps) if !standing && verdict == GyroVerdict::Use => {
-                HeadingSource::Gyro { mean_rate_radps }
+            Some(rate) if !standing && verdict == GyroVerdict::Use => HeadingSource::Gyro {
+                mean_rate_radps: self.gyro.catching_up(rate, samples, held_before, dt_s),
+            },
+            _ => {
+                self.gyro.held_for_s = 0.0;
+                HeadingSource::Encoders
             }
-            _ => HeadingSource::Encoders,
         };
         let before = self.ekf.pose();
         let process = ProcessNoise {

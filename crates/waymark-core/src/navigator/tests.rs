@@ -493,3 +493,35 @@ fn magnets_on_two_straights_give_no_heading_fix() {
     assert!(!log.any(|e| matches!(e, Event::HeadingFixed { .. })));
     assert!(log.any(|e| matches!(e, Event::HeadingFixSkipped { reason: HeadingFixSkip::NotStraight, .. })));
 }
+
+#[test]
+fn a_gyro_slower_than_the_encoders_turns_the_heading_through_what_its_samples_average() {
+    // A 25 Hz gyro (each sample the mean rate over its 40 ms) and 100 Hz encoders; the robot
+    // turns in place at 0.5 rad/s from t = 80 ms, a gyro sample's stamp. The intervals
+    // (80, 110] ms come before the sample of (80, 120] and hold the last rate (0): at 120 ms the
+    // heading must still be the whole turn, 0.5 rad/s · 40 ms = 20 mrad, not the 5 mrad of the
+    // last interval alone; at each later sample, 0.5 · (t − 0.08) s.
+    let (route, profile) = straight();
+    let config = config(EstimatorMode::EncoderImu);
+    let per_tick = config.travel_per_tick_m();
+    let mut nav = Navigator::new(config, &route, profile, &[]);
+    let mut log = Log::default();
+    let (rate, half_base) = (0.5, 0.5 * 0.47);
+    for k in 0..=40u64 {
+        let stamp = k * 10_000;
+        let t = stamp as f64 * 1e-6;
+        if k % 4 == 0 {
+            // The mean over (t − 40 ms, t]: the turn began at 80 ms.
+            let mean = if t > 0.0801 { rate } else { 0.0 };
+            nav.handle(Reading::Gyro { stamp, yaw_rate_radps: mean }, &mut log);
+        }
+        let turned_m = half_base * rate * (t - 0.08).max(0.0);
+        let ticks = (turned_m / per_tick).round() as i64;
+        nav.handle(Reading::Encoders { stamp, left_ticks: -ticks, right_ticks: ticks }, &mut log);
+        if k % 4 == 0 && k >= 12 {
+            let heading = nav.estimate().pose().heading_rad;
+            let truth = rate * (t - 0.08);
+            assert!((heading - truth).abs() < 2e-4, "at {t} s: heading {heading} against {truth}");
+        }
+    }
+}
