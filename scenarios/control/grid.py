@@ -6,6 +6,11 @@ Run from this folder: `python3 grid.py`. Each route: a line of 1.5-4 m, then one
 {0.3, 0.5, 0.8, 1.0} m/s, wheels allowed {1.0, 1.2, 1.5} m/s; magnets every 1 m on the straights;
 the paper-lab robot and sensors as in `generate.py`. Nothing here was tuned on: it is the check
 that the profile and the controller hold on routes nobody chose.
+
+It also writes `tight/`: 24 routes of the same kind with tight arcs (r in {0.25, 0.3, 0.4, 0.5} m,
+turns of ±45-180°) at cruise {0.5, 0.8, 1.0, 1.2} m/s, wheels {1.2, 1.5} m/s, seeded apart: the
+routes on which, before the profile kept half the turn rate back and the tracker was held to the
+profile's speed where the robot is, the robot swung up to 0.83 m across its route.
 """
 import random
 
@@ -26,6 +31,19 @@ def main():
         cruise = min(cruise, wheel)
         name = f"grid-{k:02d}"
         g.write_world(f"grid/{name}.toml", name, f"random route {k}", segs, cruise, wheel, extra_time_s=40)
+    random.seed(11)
+    for k in range(24):
+        segs = [("line", round(random.uniform(1.5, 4), 2))]
+        for _ in range(random.randint(1, 3)):
+            r = random.choice([0.25, 0.3, 0.4, 0.5])
+            turn = random.choice([-1, 1]) * random.choice([45, 90, 135, 180])
+            segs.append(("arc", r, float(turn)))
+            segs.append(("line", round(random.uniform(1.0, 3), 2)))
+        cruise = random.choice([0.5, 0.8, 1.0, 1.2])
+        wheel = random.choice([1.2, 1.5])
+        cruise = min(cruise, wheel)
+        name = f"tight-{k:02d}"
+        g.write_world(f"tight/{name}.toml", name, f"tight route {k}", segs, cruise, wheel, extra_time_s=40)
 
 
 if __name__ == "__main__":

@@ -12,9 +12,15 @@
 //!   distance is kept and the rate follows from it: 0.1 m/s² for the lab run).
 //! - Each segment has a speed limit (the paper's profile ignores curvature): a wheel of a robot on
 //!   an arc of radius r = 1/|κ| runs at v·(1 + b/(2r)), so v_lim = min(v_c, v_w/(1 + b|κ|/2),
-//!   ω_max/|κ|, √(a_lat/|κ|)), the last a lateral-acceleration limit v²/r ≤ a_lat (a load's,
-//!   and the tracker's: at 1 m/s on r = 0.8 m, 1.25 m/s², the wheels cannot swing apart fast
-//!   enough at the joints and the robot left its route by 0.24 m). On a line v_lim = v_c.
+//!   (1 − ρ)·ω_max/|κ|, √(a_lat/|κ|)), the last a lateral-acceleration limit v²/r ≤ a_lat (a
+//!   load's, and the tracker's: at 1 m/s on r = 0.8 m, 1.25 m/s², the wheels cannot swing apart
+//!   fast enough at the joints and the robot left its route by 0.24 m). On a line v_lim = v_c.
+//!   ρ = [`TURN_RATE_RESERVE`] (½) is the turn rate an arc leaves to the tracker: its corrections,
+//!   and the turn rate it must build up at a joint with the drive's finite wheel acceleration.
+//!   An arc that used the whole limit (r = 0.3 m at 0.63 m/s with 120 °/s) left the tracker
+//!   nothing: the robot saturated entering it, left it 16° off, and swung up to 0.8 m across its
+//!   route at 1 m/s afterwards. The reserve binds only on arcs tighter than a_lat/((1 − ρ)ω_max)²
+//!   (0.91 m for the paper's drive and a_lat = 1 m/s²), and only above their speed limit.
 //! - Speeds at the joints: v_0 = v_N = 0 and v_k ≤ min(v_lim of both neighbours); a forward pass
 //!   v_k ≤ √(v_{k−1}² + 2a·ℓ_{k−1}) and a backward pass v_k ≤ √(v_{k+1}² + 2β·ℓ_k) keep both
 //!   limits across joins. Within a segment the speed rises at a from v_k, holds its limit, and
@@ -26,6 +32,10 @@
 //! three pieces a segment, stored inline (no allocation).
 
 use crate::route::{Route, MAX_SEGMENTS};
+
+/// The share of the turn-rate limit an arc's speed leaves to the tracker's corrections (module
+/// docs).
+pub const TURN_RATE_RESERVE: f64 = 0.5;
 
 /// Why a profile cannot be built.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -281,7 +291,8 @@ fn segment_limit(spec: &ProfileSpec, curvature: f64) -> f64 {
     }
     let wheels = spec.max_wheel_speed_mps / (1.0 + 0.5 * spec.wheel_base_m * k);
     let lateral = libm::sqrt(spec.max_lateral_accel_mps2 / k);
-    spec.cruise_mps.min(wheels).min(spec.max_turn_rate_radps / k).min(lateral)
+    let turn = (1.0 - TURN_RATE_RESERVE) * spec.max_turn_rate_radps / k;
+    spec.cruise_mps.min(wheels).min(turn).min(lateral)
 }
 
 /// Speeds at the n + 1 joints: at rest at both ends, within both neighbours' limits, reachable

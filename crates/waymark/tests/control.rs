@@ -57,12 +57,13 @@ fn the_robot_stops_where_its_estimate_says_the_goal_is() {
     }
 }
 
-#[test]
-fn on_sixty_random_routes_every_run_arrives_close_to_its_route() {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/control/grid");
+/// Every world of `folder` over seeds 1-10: each run reaches the goal, and the cross-track max
+/// of every run stays within `max_m`.
+fn every_run_arrives_within(folder: &str, count: usize, max_m: f64) {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/control").join(folder);
     let mut worlds: Vec<PathBuf> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
     worlds.sort();
-    assert_eq!(worlds.len(), 60);
+    assert_eq!(worlds.len(), count);
     for path in worlds {
         let scenario = waymark::load_file(&path, &[]).unwrap_or_else(|e| panic!("{e}")).scenario;
         let runs: Vec<Summary> = (1..=10u64)
@@ -76,7 +77,20 @@ fn on_sixty_random_routes_every_run_arrives_close_to_its_route() {
         let name = path.file_name().unwrap().to_string_lossy();
         assert!(runs.iter().all(|s| s.reached_goal), "{name}: every run reaches the goal");
         let max = runs.iter().map(|s| s.cross_track.max_m).fold(0.0, f64::max);
-        // 45 mm is the worst seen (1 m/s into r = 0.5 m arcs); 50 mm leaves room for noise.
-        assert!(max <= 0.050, "{name}: cross-track max {max}");
+        assert!(max <= max_m, "{name}: cross-track max {max}");
     }
+}
+
+#[test]
+fn on_sixty_random_routes_every_run_arrives_close_to_its_route() {
+    // 27 mm is the worst seen (1 m/s on r = 0.5 m arcs; 45 mm before the turn-rate reserve);
+    // 35 mm leaves room for noise.
+    every_run_arrives_within("grid", 60, 0.035);
+}
+
+#[test]
+fn on_tight_arcs_at_speed_the_robot_keeps_to_its_route() {
+    // r = 0.25-0.5 m at up to 1.2 m/s: 27 mm is the worst seen; before the turn-rate reserve and
+    // the cap at the profile's speed where the robot is, 0.83 m (tight-19, seed 1).
+    every_run_arrives_within("tight", 24, 0.035);
 }

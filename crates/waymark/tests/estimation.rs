@@ -16,8 +16,8 @@ fn every_world_of_the_suite_loads() {
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
         .collect();
     worlds.sort();
-    // 3 routes × (the base and 34 factor values varied alone).
-    assert_eq!(worlds.len(), 105);
+    // 3 routes × (the base, 34 factor values varied alone, and the gyro at 25 and 50 Hz).
+    assert_eq!(worlds.len(), 111);
     for path in worlds {
         waymark::load_file(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
     }

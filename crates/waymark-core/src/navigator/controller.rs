@@ -25,6 +25,14 @@
 //!   curvature ([`cap_speed`]). Kanayama's v = v_r·cos e3 + k1·e1 would otherwise close a
 //!   lateral gap at k1 times its along-heading part: 0.75 m/s at a 0.2 m/s cruise. Settling is
 //!   capped so too (its approach, v = k1·d, can begin well off the goal after a detour).
+//! - **The route's speed where the robot is**, while tracking (not rejoining): |v| is capped at
+//!   (1 + [`CATCH_UP_ALLOWANCE`]) times the higher of v_r and the profile's speed at the robot's
+//!   own place on the route, ω scaled with it. A robot behind its reference gets v = v_r·cos e3 +
+//!   k1·e1 from the tracker, and k1·e1 took it into the next arc at the straight's speed: 1 m/s
+//!   into an r = 0.4 m U whose limit is 0.63 m/s, 0.25 m behind, the turn rate saturated and the
+//!   robot weaved ±0.4 m for the rest of the route. The profile's speed where the robot is brakes
+//!   it for the arc ahead as the reference was braked; the allowance still closes a lag on a
+//!   straight.
 //! - **Limits**: v and ω are scaled together so that |ω| ≤ ω_max and no wheel exceeds its speed
 //!   ([`DiffDrive::limit_keeping_curvature`]).
 
@@ -122,6 +130,13 @@ fn approach(gains: &TrackerGains, pose: Pose, goal: Point) -> Twist {
     let v = gains.k1_per_s * distance * libm::cos(error) * if backwards { -1.0 } else { 1.0 };
     Twist { v_mps: v, omega_radps: gains.k3_per_s * error }
 }
+
+/// Tracking, the robot may drive this much faster than the profile's speed where it is (or the
+/// reference's, if higher), a ratio: enough to close a lag, never enough to enter an arc at the
+/// straight's speed (module docs).
+pub const CATCH_UP_ALLOWANCE: f64 = 0.1;
+/// The robot's place on the route is sought this far either side of the reference's, m.
+pub const ROUTE_SPEED_WINDOW_M: f64 = 1.0;
 
 /// A magnet fix that would make the tracker ask this much above the cruise speed (k1·Δ over
 /// v_c) re-times the reference instead (`navigator` module docs).

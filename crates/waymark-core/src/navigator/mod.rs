@@ -115,7 +115,7 @@ pub use estimator::Counters;
 pub use supervisor::{Manoeuvre, Mode, Slowdowns};
 
 use crate::events::{EventSink, SlowReason, StopReason};
-use crate::geometry::Point;
+use crate::geometry::{Point, Pose};
 use crate::kinematics::{Twist, WheelSpeeds};
 use crate::profile::SpeedProfile;
 use crate::reference::{reference_at, ReferenceState};
@@ -345,6 +345,10 @@ impl<'a> Navigator<'a> {
         let (tracked, error) =
             controller::track_reference(&self.config.controller, self.route, pose, &reference, rate);
         let twist = match (self.supervisor.mode(), decision) {
+            // The rejoin has its own cap, and slows the reference by it (below).
+            (Mode::Tracking, _) if self.rejoin.s_m().is_none() => {
+                self.within_route_speed(pose, &reference, tracked, rate)
+            }
             (Mode::Tracking, _) => tracked,
             (Mode::Settling, _) => self.settle(now, events),
             (Mode::Avoiding(_), Decision::Steer(twist)) => twist,
@@ -369,6 +373,15 @@ impl<'a> Navigator<'a> {
         let wheels = self.config.drive.wheels_from_twist(twist);
         self.last_wheel_command_mps = libm::fmax(libm::fabs(wheels.left_mps), libm::fabs(wheels.right_mps));
         ControlStep { wheels, twist, reference, error, mode: self.supervisor.mode() }
+    }
+
+    /// The tracker's twist capped at the profile's speed where the robot is (`controller` module
+    /// docs, "The route's speed where the robot is").
+    fn within_route_speed(&self, pose: Pose, reference: &ReferenceState, tracked: Twist, rate: f64) -> Twist {
+        let window = controller::ROUTE_SPEED_WINDOW_M;
+        let here = self.route.project(pose.position(), reference.s_m - window, reference.s_m + window);
+        let allowed = (reference.v_mps * rate).max(self.profile.speed_at(here.s_m) * rate);
+        controller::cap_speed(tracked, (1.0 + controller::CATCH_UP_ALLOWANCE) * allowed)
     }
 
     /// Settling on the goal: the controller's twist, or the stop rule raised with the supervisor.

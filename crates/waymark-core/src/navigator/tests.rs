@@ -525,3 +525,27 @@ fn a_gyro_slower_than_the_encoders_turns_the_heading_through_what_its_samples_av
         }
     }
 }
+
+#[test]
+fn a_robot_behind_its_reference_is_held_to_the_profile_speed_where_it_is() {
+    // The wheels turn at half the cruise speed, 0.1 m/s, for 3 s while the reference runs on
+    // (0.15 m/s² to 0.2 m/s in 1.333 s): 0.5·0.15·1.333² + 0.2·(3 − 1.333) = 0.467 m against the
+    // robot's 0.30 m. The tracker alone asks v_r + k1·e1 = 0.2 + 0.167 m/s; where the robot is the
+    // profile's speed is the cruise, so the cap is it and 10 % to catch up on: 0.22 m/s.
+    let (route, profile) = straight();
+    let mut nav = Navigator::new(config(EstimatorMode::Encoder), &route, profile, &[]);
+    let mut log = Log::default();
+    let per_count = core::f64::consts::PI * 0.15 / 4096.0;
+    let mut last = None;
+    for k in 0..=300u64 {
+        let stamp = k * 10_000;
+        let ticks = (0.1 * stamp as f64 * 1e-6 / per_count).floor() as i64;
+        nav.handle(Reading::Encoders { stamp, left_ticks: ticks, right_ticks: ticks }, &mut log);
+        last = Some(nav.control(stamp, &mut log));
+    }
+    let step = last.unwrap();
+    assert_eq!(step.mode, Mode::Tracking);
+    assert!((step.error.along_m - 0.1667).abs() < 0.005, "the reference is ahead: {}", step.error.along_m);
+    let cap = (1.0 + controller::CATCH_UP_ALLOWANCE) * 0.2;
+    assert!((step.twist.v_mps - cap).abs() < 1e-9, "v {} against the cap {cap}", step.twist.v_mps);
+}

@@ -104,7 +104,8 @@ fn on_an_arc_the_outer_wheel_is_held_to_its_limit() {
 
 #[test]
 fn the_turn_rate_limit_bounds_tight_arcs() {
-    // r = 0.2 m: wheels allow 1/(1 + 1.175) = 0.4598 m/s, 120 °/s allows 0.2·2.0944 = 0.4189.
+    // r = 0.2 m: wheels allow 1/(1 + 1.175) = 0.4598 m/s, 120 °/s less the tracker's reserve
+    // allows 0.2·2.0944·(1 − 0.5) = 0.2094.
     let specs = [
         SegmentSpec::Line { length_m: 2.0 },
         SegmentSpec::Arc { radius_m: 0.2, turn_rad: PI },
@@ -113,22 +114,23 @@ fn the_turn_rate_limit_bounds_tight_arcs() {
     let route = Route::new(Pose::new(0.0, 0.0, 0.0), &specs).unwrap();
     let p = SpeedProfile::new(&route, &spec(0.8, 0.5, 0.8)).unwrap();
     let v = p.speed_at(2.0 + 0.1 * PI);
-    assert!((v - 0.2 * 120f64.to_radians()).abs() < 1e-9, "v {v}");
+    assert!((v - 0.2 * 120f64.to_radians() * (1.0 - TURN_RATE_RESERVE)).abs() < 1e-9, "v {v}");
+    assert!((TURN_RATE_RESERVE - 0.5).abs() < 1e-12, "the comment's figures");
 }
 
 #[test]
 fn the_lateral_acceleration_limit_bounds_fast_arcs() {
-    // r = 0.8 m with wheels of 1.5 m/s: the wheels allow 1.5/1.29375 = 1.159 m/s, a_lat = 1 m/s²
-    // allows √0.8 = 0.894 m/s.
+    // r = 0.8 m with wheels of 1.5 m/s: the wheels allow 1.5/1.29375 = 1.159 m/s, the turn rate
+    // (120 °/s, half kept back) 0.8·2.0944/2 = 0.838 m/s, a_lat = 0.5 m/s² √0.4 = 0.632 m/s.
     let specs = [
         SegmentSpec::Line { length_m: 3.0 },
         SegmentSpec::Arc { radius_m: 0.8, turn_rad: PI / 2.0 },
         SegmentSpec::Line { length_m: 3.0 },
     ];
     let route = Route::new(Pose::new(0.0, 0.0, 0.0), &specs).unwrap();
-    let s = ProfileSpec { max_wheel_speed_mps: 1.5, max_lateral_accel_mps2: 1.0, ..spec(1.0, 0.5, 1.0) };
+    let s = ProfileSpec { max_wheel_speed_mps: 1.5, max_lateral_accel_mps2: 0.5, ..spec(1.0, 0.5, 1.0) };
     let p = SpeedProfile::new(&route, &s).unwrap();
-    assert!((p.speed_at(3.0 + 0.2 * PI) - libm::sqrt(0.8)).abs() < 1e-9);
+    assert!((p.speed_at(3.0 + 0.2 * PI) - libm::sqrt(0.4)).abs() < 1e-9);
     assert!((p.speed_at(1.0) - 1.0).abs() < 1e-9, "full speed on the line");
 }
 
