@@ -98,10 +98,12 @@ def walk(segments, spacing):
                 s += spacing
             x, y = x + length * math.cos(h), y + length * math.sin(h)
         else:
+            # The centre lies on the side the arc turns to (left for a positive turn).
             r, turn = seg[1], math.radians(seg[2])
-            cx, cy = x - r * math.sin(h), y + r * math.cos(h)
+            side = 1.0 if turn >= 0 else -1.0
+            cx, cy = x - side * r * math.sin(h), y + side * r * math.cos(h)
             h += turn
-            x, y = cx + r * math.sin(h), cy - r * math.cos(h)
+            x, y = cx + side * r * math.sin(h), cy - side * r * math.cos(h)
     return x, y, magnets
 
 
