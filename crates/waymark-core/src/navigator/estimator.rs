@@ -19,6 +19,7 @@
 //! - Hall patterns feed the crossing detector and the magnet fixes (the `magnets` module).
 
 use super::config::{EstimatorConfig, NavigatorConfig};
+use super::gyro_timeline::{GyroTimeline, Taken};
 use super::health::{Fault, GyroCheck, GyroVerdict, HallWatch, HealthConfig};
 use crate::ekf::{Ekf, HeadingSource, ProcessNoise};
 use crate::events::{DropReason, Event, EventSink, Sensor};
@@ -86,72 +87,6 @@ impl WatchFrames {
 /// stale limit is at most 0.25 s).
 pub const MAX_POSE_EXTRAPOLATION_S: f64 = 0.25;
 
-/// Gyro samples waiting for the encoder interval their stamps fall in.
-pub const GYRO_PENDING: usize = 32;
-
-/// The gyro samples since the last encoder interval, by stamp: a sample belongs to the interval
-/// its stamp falls in, whatever order the two sensors' readings arrive in (encoders read late
-/// leave the later gyro samples to the next interval).
-#[derive(Clone, Debug, Default)]
-struct GyroWindow {
-    /// Samples beyond the buffer's room, oldest first, folded together.
-    early_sum_radps: f64,
-    early_samples: u32,
-    pending: heapless::Deque<(Stamp, f64), GYRO_PENDING>,
-    /// The last sample taken into an interval.
-    last_taken: Option<(Stamp, f64)>,
-    /// How long, s, the last sample's rate has been held for intervals with no sample of their
-    /// own (a gyro slower than the encoders), since it was taken.
-    held_for_s: f64,
-}
-
-impl GyroWindow {
-    fn push(&mut self, stamp: Stamp, rate: f64) {
-        if let Err(sample) = self.pending.push_back((stamp, rate)) {
-            if let Some((_, oldest)) = self.pending.pop_front() {
-                self.early_sum_radps += oldest;
-                self.early_samples += 1;
-            }
-            let _ = self.pending.push_back(sample);
-        }
-    }
-
-    /// The mean rate and count of the samples stamped at or before `until`, taken out.
-    fn take_until(&mut self, until: Stamp) -> (f64, u32) {
-        let (mut sum, mut n) = (self.early_sum_radps, self.early_samples);
-        (self.early_sum_radps, self.early_samples) = (0.0, 0);
-        while let Some(&(stamp, rate)) = self.pending.front().filter(|(stamp, _)| *stamp <= until) {
-            sum += rate;
-            n += 1;
-            self.last_taken = Some((stamp, rate));
-            self.pending.pop_front();
-        }
-        (if n > 0 { sum / n as f64 } else { 0.0 }, n)
-    }
-
-    /// The rate, rad/s, that turns the robot through this interval of `dt_s` and what the
-    /// intervals before it, held at `held_radps`, missed: a sample is the mean rate over its own
-    /// period (a MEMS gyro's decimation filter averages over it), so the intervals of that
-    /// period that came before it, held at the previous sample's rate, are caught up on when it
-    /// comes. A gyro at the encoders' rate or faster holds nothing and is used as it reads.
-    /// Without this, a gyro slower than the encoders lags the heading by the time it holds times
-    /// the change of rate: entering a turn at 0.5 rad/s with a 25 Hz gyro and 100 Hz encoders,
-    /// 15 mrad for the whole turn (`docs/estimation.md`).
-    fn catching_up(&mut self, mean_radps: f64, samples: u32, held_radps: Option<f64>, dt_s: f64) -> f64 {
-        if samples == 0 {
-            self.held_for_s += dt_s;
-            return mean_radps;
-        }
-        let missed = held_radps.map_or(0.0, |held| (mean_radps - held) * self.held_for_s);
-        self.held_for_s = 0.0;
-        if dt_s > 0.0 && missed.is_finite() {
-            mean_radps + missed / dt_s
-        } else {
-            mean_radps
-        }
-    }
-}
-
 #[derive(Clone, Copy, Debug)]
 struct EncoderSample {
     stamp: Stamp,
@@ -175,7 +110,7 @@ pub struct Estimator<'a> {
     travel_per_count_m: f64,
     last_encoders: Option<EncoderSample>,
     last_gyro: Option<Stamp>,
-    gyro: GyroWindow,
+    gyro: GyroTimeline,
     commanded_still: bool,
     still_intervals: u32,
     still_samples: u32,
@@ -229,7 +164,7 @@ impl<'a> Estimator<'a> {
             travel_per_count_m,
             last_encoders: None,
             last_gyro: None,
-            gyro: GyroWindow::default(),
+            gyro: GyroTimeline::default(),
             commanded_still: false,
             still_intervals: 0,
             still_samples: 0,
@@ -374,7 +309,8 @@ impl<'a> Estimator<'a> {
         let sample = EncoderSample { stamp, left_ticks: left, right_ticks: right };
         let Some(last) = self.last_encoders else {
             self.last_encoders = Some(sample);
-            self.gyro.take_until(stamp);
+            self.gyro.take_until(stamp, stamp);
+            self.gyro.restart(stamp);
             return;
         };
         if stamp <= last.stamp {
@@ -399,8 +335,7 @@ impl<'a> Estimator<'a> {
         self.last_encoders = Some(sample);
         self.speed_mps = 0.5 * (left_m + right_m) / dt_s;
         self.turn_rate_radps = (right_m - left_m) / (self.wheel_base_m * dt_s);
-        let held_before = self.gyro.last_taken.map(|(_, rate)| rate);
-        let (mean_rate, samples) = self.gyro.take_until(stamp);
+        let Taken { mean_radps: mean_rate, samples } = self.gyro.take_until(last.stamp, stamp);
         let moved = left != last.left_ticks || right != last.right_ticks;
         let still = !moved && self.commanded_still;
         self.still_intervals = if still { self.still_intervals.saturating_add(1) } else { 0 };
@@ -410,7 +345,7 @@ impl<'a> Estimator<'a> {
         }
         // No sample in the interval (a slower or late gyro): the last one holds while fresh.
         let held =
-            self.gyro.last_taken.filter(|(at, _)| stamp.saturating_sub(*at) <= self.gyro_stale_after_us);
+            self.gyro.last_taken().filter(|(at, _)| stamp.saturating_sub(*at) <= self.gyro_stale_after_us);
         let gyro_rate = match samples {
             0 => held.map(|(_, rate)| rate),
             _ => Some(mean_rate),
@@ -432,11 +367,11 @@ impl<'a> Estimator<'a> {
             self.ekf.rotate_heading(heading_correction_rad, var);
         }
         let heading = match gyro_rate {
-            Some(rate) if !standing && verdict == GyroVerdict::Use => HeadingSource::Gyro {
-                mean_rate_radps: self.gyro.catching_up(rate, samples, held_before, dt_s),
-            },
+            Some(rate) if !standing && verdict == GyroVerdict::Use => {
+                HeadingSource::Gyro { mean_rate_radps: self.gyro.commit(stamp, rate, dt_s) }
+            }
             _ => {
-                self.gyro.held_for_s = 0.0;
+                self.gyro.restart(stamp);
                 HeadingSource::Encoders
             }
         };

@@ -101,6 +101,7 @@ pub mod clock;
 mod config;
 pub mod controller;
 pub mod estimator;
+pub mod gyro_timeline;
 pub mod health;
 mod magnets;
 pub mod recovery;

@@ -549,3 +549,45 @@ fn a_robot_behind_its_reference_is_held_to_the_profile_speed_where_it_is() {
     let cap = (1.0 + controller::CATCH_UP_ALLOWANCE) * 0.2;
     assert!((step.twist.v_mps - cap).abs() < 1e-9, "v {} against the cap {cap}", step.twist.v_mps);
 }
+
+#[test]
+fn a_late_gyro_is_extrapolated_across_its_delay_and_corrected_as_its_samples_come() {
+    // A 100 Hz gyro whose samples reach the navigator 30 ms after their stamps; the robot turns
+    // in place, its rate rising at 1 rad/s² from t = 50 ms to 0.5 rad/s and holding. The heading
+    // at each encoder reading is the samples' turn up to t − 30 ms and their last rate over the
+    // last 30 ms: short of the truth by at most ½·1 rad/s²·(30 ms)² + a sample's own lag,
+    // 1 rad/s²·5 ms·30 ms (0.6 mrad); while the rate holds, by nothing. Taking each sample as the
+    // rate of the interval it arrives in instead lags by 30 ms times the rate: 15 mrad.
+    let (route, profile) = straight();
+    let config = config(EstimatorMode::EncoderImu);
+    let per_tick = config.travel_per_tick_m();
+    let mut nav = Navigator::new(config, &route, profile, &[]);
+    let mut log = Log::default();
+    let (accel, top, half_base, delay) = (1.0, 0.5, 0.5 * 0.47, 3u64);
+    // The turn by time t, rad, and the mean rate over the 10 ms before t.
+    let turned = |t: f64| {
+        let ramp = ((t - 0.05).max(0.0)).min(top / accel);
+        0.5 * accel * ramp * ramp + top * (t - 0.05 - top / accel).max(0.0)
+    };
+    let mean_before = |t: f64| (turned(t) - turned(t - 0.01)) / 0.01;
+    for k in 0..=80u64 {
+        let stamp = k * 10_000;
+        let t = stamp as f64 * 1e-6;
+        if k >= delay {
+            let sampled = (k - delay) * 10_000;
+            let rate = mean_before(sampled as f64 * 1e-6);
+            nav.handle(Reading::Gyro { stamp: sampled, yaw_rate_radps: rate }, &mut log);
+        }
+        let ticks = (half_base * turned(t) / per_tick).round() as i64;
+        nav.handle(Reading::Encoders { stamp, left_ticks: -ticks, right_ticks: ticks }, &mut log);
+        if k >= 4 {
+            let heading = nav.estimate().pose().heading_rad;
+            let tolerance = if t > 0.05 + top / accel + 0.04 { 2e-5 } else { 6.5e-4 };
+            assert!(
+                (heading - turned(t)).abs() < tolerance,
+                "at {t} s: heading {heading} against {}",
+                turned(t)
+            );
+        }
+    }
+}
