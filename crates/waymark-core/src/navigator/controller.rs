@@ -27,7 +27,7 @@
 //!   capped so too (its approach, v = k1·d, can begin well off the goal after a detour).
 //! - **The route's speed where the robot is**, while tracking (not rejoining): |v| is capped at
 //!   (1 + [`CATCH_UP_ALLOWANCE`]) times the higher of v_r and the profile's speed at the robot's
-//!   own place on the route, ω scaled with it. A robot behind its reference gets v = v_r·cos e3 +
+//!   own place on the route (the reference's arc length less e1), ω scaled with it. A robot behind its reference gets v = v_r·cos e3 +
 //!   k1·e1 from the tracker, and k1·e1 took it into the next arc at the straight's speed: 1 m/s
 //!   into an r = 0.4 m U whose limit is 0.63 m/s, 0.25 m behind, the turn rate saturated and the
 //!   robot weaved ±0.4 m for the rest of the route. The profile's speed where the robot is brakes
@@ -135,8 +135,6 @@ fn approach(gains: &TrackerGains, pose: Pose, goal: Point) -> Twist {
 /// reference's, if higher), a ratio: enough to close a lag, never enough to enter an arc at the
 /// straight's speed (module docs).
 pub const CATCH_UP_ALLOWANCE: f64 = 0.1;
-/// The robot's place on the route is sought this far either side of the reference's, m.
-pub const ROUTE_SPEED_WINDOW_M: f64 = 1.0;
 
 /// A magnet fix that would make the tracker ask this much above the cruise speed (k1·Δ over
 /// v_c) re-times the reference instead (`navigator` module docs).

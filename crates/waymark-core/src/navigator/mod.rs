@@ -116,7 +116,7 @@ pub use estimator::Counters;
 pub use supervisor::{Manoeuvre, Mode, Slowdowns};
 
 use crate::events::{EventSink, SlowReason, StopReason};
-use crate::geometry::{Point, Pose};
+use crate::geometry::Point;
 use crate::kinematics::{Twist, WheelSpeeds};
 use crate::profile::SpeedProfile;
 use crate::reference::{reference_at, ReferenceState};
@@ -348,7 +348,7 @@ impl<'a> Navigator<'a> {
         let twist = match (self.supervisor.mode(), decision) {
             // The rejoin has its own cap, and slows the reference by it (below).
             (Mode::Tracking, _) if self.rejoin.s_m().is_none() => {
-                self.within_route_speed(pose, &reference, tracked, rate)
+                self.within_route_speed(&reference, &error, tracked, rate)
             }
             (Mode::Tracking, _) => tracked,
             (Mode::Settling, _) => self.settle(now, events),
@@ -378,10 +378,17 @@ impl<'a> Navigator<'a> {
 
     /// The tracker's twist capped at the profile's speed where the robot is (`controller` module
     /// docs, "The route's speed where the robot is").
-    fn within_route_speed(&self, pose: Pose, reference: &ReferenceState, tracked: Twist, rate: f64) -> Twist {
-        let window = controller::ROUTE_SPEED_WINDOW_M;
-        let here = self.route.project(pose.position(), reference.s_m - window, reference.s_m + window);
-        let allowed = (reference.v_mps * rate).max(self.profile.speed_at(here.s_m) * rate);
+    /// The robot's place is the reference's less the along-track error (the reference ahead by
+    /// e1), which the tracker has computed already.
+    fn within_route_speed(
+        &self,
+        reference: &ReferenceState,
+        error: &TrackingError,
+        tracked: Twist,
+        rate: f64,
+    ) -> Twist {
+        let here_s_m = (reference.s_m - error.along_m).clamp(0.0, self.route.length_m());
+        let allowed = (reference.v_mps * rate).max(self.profile.speed_at(here_s_m) * rate);
         controller::cap_speed(tracked, (1.0 + controller::CATCH_UP_ALLOWANCE) * allowed)
     }
 
