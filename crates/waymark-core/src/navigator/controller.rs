@@ -27,10 +27,11 @@
 //!   capped so too (its approach, v = k1·d, can begin well off the goal after a detour).
 //! - **The route's speed where the robot is**, while tracking (not rejoining): |v| is capped at
 //!   (1 + [`CATCH_UP_ALLOWANCE`]) times the higher of v_r and the profile's speed at the robot's
-//!   own place on the route (the reference's arc length less e1), ω scaled with it. A robot behind its reference gets v = v_r·cos e3 +
-//!   k1·e1 from the tracker, and k1·e1 took it into the next arc at the straight's speed: 1 m/s
-//!   into an r = 0.4 m U whose limit is 0.63 m/s, 0.25 m behind, the turn rate saturated and the
-//!   robot weaved ±0.4 m for the rest of the route. The profile's speed where the robot is brakes
+//!   own place on the route (the reference's arc length less e1), ω scaled with it. A robot
+//!   behind its reference gets v = v_r·cos e3 + k1·e1 from the tracker, and k1·e1 took it into
+//!   the next arc at the straight's speed: 1 m/s into an r = 0.4 m U whose limit is 0.63 m/s,
+//!   0.25 m behind, the turn rate saturated and the robot weaved ±0.4 m for the rest of the
+//!   route. The profile's speed where the robot is brakes
 //!   it for the arc ahead as the reference was braked; the allowance still closes a lag on a
 //!   straight.
 //! - **Limits**: v and ω are scaled together so that |ω| ≤ ω_max and no wheel exceeds its speed

@@ -377,9 +377,8 @@ impl<'a> Navigator<'a> {
     }
 
     /// The tracker's twist capped at the profile's speed where the robot is (`controller` module
-    /// docs, "The route's speed where the robot is").
-    /// The robot's place is the reference's less the along-track error (the reference ahead by
-    /// e1), which the tracker has computed already.
+    /// docs, "The route's speed where the robot is"). The robot's place is the reference's less
+    /// the along-track error (the reference ahead by e1), which the tracker has computed already.
     fn within_route_speed(
         &self,
         reference: &ReferenceState,
