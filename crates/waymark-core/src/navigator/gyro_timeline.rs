@@ -34,7 +34,8 @@ pub const GYRO_PENDING: usize = 32;
 /// What an encoder interval took from the gyro.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Taken {
-    /// The mean rate of the samples stamped in the interval, rad/s (0 with none).
+    /// The mean rate of the samples taken at the interval (stamped at or before its end: a late
+    /// one may belong to an earlier interval), rad/s (0 with none).
     pub mean_radps: f64,
     /// How many there were.
     pub samples: u32,
