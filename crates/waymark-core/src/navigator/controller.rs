@@ -31,9 +31,8 @@
 //!   behind its reference gets v = v_r·cos e3 + k1·e1 from the tracker, and k1·e1 took it into
 //!   the next arc at the straight's speed: 1 m/s into an r = 0.4 m U whose limit is 0.63 m/s,
 //!   0.25 m behind, the turn rate saturated and the robot weaved ±0.4 m for the rest of the
-//!   route. The profile's speed where the robot is brakes
-//!   it for the arc ahead as the reference was braked; the allowance still closes a lag on a
-//!   straight.
+//!   route. The profile's speed where the robot is brakes it for the arc ahead as the reference
+//!   was braked; the allowance still closes a lag on a straight.
 //! - **Limits**: v and ω are scaled together so that |ω| ≤ ω_max and no wheel exceeds its speed
 //!   ([`DiffDrive::limit_keeping_curvature`]).
 
