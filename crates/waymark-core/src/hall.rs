@@ -10,6 +10,18 @@
 //! - Bit i lies at p_i = (i − (n−1)/2)·pitch to the left of the bar centre (bit 0 rightmost).
 //!   The offset of one pattern is the centroid of its set bits, which interpolates below the
 //!   pitch when two or three neighbours fire; a crossing's offset is the mean over its patterns.
+//! - **The chord fit** (the crossing's offset where two or more sensors fired): the field is a
+//!   disc of radius r round the magnet, so sensor i fires along a chord of length
+//!   c_i = 2·√(r² − (p_i − a)²) of the bar's track, a the magnet's offset. Then
+//!   (c_i/2)² + p_i² = (r² − a²) + 2·p_i·a is linear in the two unknowns (r² − a², a), and a
+//!   weighted least-squares fit over the fired sensors gives a without knowing r. c_i is
+//!   measured as v·(last − first firing) + v·T (each end quantised to one step v·T of the bar's
+//!   period T), with var(c_i) = (v·T)²/6 and so var((c_i/2)²) = (c_i/2)²·(v·T)²/6. The
+//!   centroid's mean over the crossing reads a magnet within a few millimetres of a sensor pair's
+//!   middle as centred (a dead zone: about 0.4·a up to 3 mm for the paper's 10 mm pitch and a
+//!   12 mm field), which made every fix say less than the error it saw; the chord fit has no
+//!   such bias (a Monte Carlo of the bar: bias under 0.1 mm, σ 0.4-0.9 mm at 2 mm a sample,
+//!   1.1-2.0 mm at 5 mm). With one sensor fired the centroid stays.
 //! - A crossing starts with the first non-empty pattern and ends with the first empty one; the
 //!   bar's centre line passed over the magnet halfway between the first and the last non-empty
 //!   pattern (the field is symmetric along the track).
@@ -23,6 +35,10 @@
 
 use crate::geometry::{Point, Pose};
 use crate::Stamp;
+
+/// Fewest good patterns a crossing needs for its chord fit: a chord seen in one or two samples
+/// says little of its length (a spurious pattern alone is a crossing of one).
+pub const MIN_CHORD_PATTERNS: u32 = 3;
 
 /// Most sensors a bar may have (a pattern is a `u32`).
 pub const MAX_BAR_SENSORS: u8 = 32;
@@ -111,9 +127,83 @@ pub struct Crossing {
     pub patterns: u32,
     /// Patterns during the crossing that gave no offset (split or unknown bits).
     pub garbled: u32,
+    /// When each sensor fired during the crossing, from its good patterns.
+    pub spans: SensorSpans,
+}
+
+/// The first and last stamp at which each sensor fired during a crossing, µs after the
+/// crossing's first pattern.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SensorSpans {
+    /// Bit i set once sensor i has fired.
+    pub fired: u32,
+    /// First firing of each sensor, µs after the crossing's first stamp.
+    pub first_us: [u32; MAX_BAR_SENSORS as usize],
+    /// Last firing of each sensor, µs after the crossing's first stamp.
+    pub last_us: [u32; MAX_BAR_SENSORS as usize],
+}
+
+impl SensorSpans {
+    fn record(&mut self, since_first_us: u32, pattern: u32) {
+        let mut bits = pattern;
+        while bits != 0 {
+            let i = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            if self.fired & (1 << i) == 0 {
+                self.first_us[i] = since_first_us;
+            }
+            self.first_us[i] = self.first_us[i].min(since_first_us);
+            self.last_us[i] = self.last_us[i].max(since_first_us);
+            self.fired |= 1 << i;
+        }
+    }
+}
+
+/// A crossing's lateral offset fitted from its sensors' chords, with its variance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ChordFit {
+    /// Lateral offset of the magnet, m, left positive.
+    pub offset_m: f64,
+    /// Its variance from the chords' quantisation, m².
+    pub variance_m2: f64,
 }
 
 impl Crossing {
+    /// The lateral offset from the chords each sensor's field crossing cut (module docs), for a
+    /// crossing driven at `speed_mps` by a bar sampled every `period_s`; `None` with fewer than
+    /// two sensors fired, fewer than [`MIN_CHORD_PATTERNS`] good patterns, or no motion.
+    pub fn chord_fit(&self, bar: &BarGeometry, speed_mps: f64, period_s: f64) -> Option<ChordFit> {
+        let step_m = libm::fabs(speed_mps) * period_s;
+        let good_patterns = self.patterns.saturating_sub(self.garbled);
+        let moving = step_m.is_finite() && step_m > 0.0;
+        if !moving || self.spans.fired.count_ones() < 2 || good_patterns < MIN_CHORD_PATTERNS {
+            return None;
+        }
+        let (mut s0, mut s1, mut s2, mut t0, mut t1) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for i in 0..bar.count.min(MAX_BAR_SENSORS) {
+            if self.spans.fired & (1 << i) == 0 {
+                continue;
+            }
+            let k = usize::from(i);
+            let fired_s = f64::from(self.spans.last_us[k].saturating_sub(self.spans.first_us[k])) * 1e-6;
+            let chord_m = libm::fabs(speed_mps) * fired_s + step_m;
+            let p = bar.sensor_offset_m(i);
+            // (c/2)² + p² = (r² − a²) + 2·p·a; each chord end is quantised to a step.
+            let y = 0.25 * chord_m * chord_m + p * p;
+            let weight = 1.0 / (0.25 * chord_m * chord_m * step_m * step_m / 6.0);
+            s0 += weight;
+            s1 += weight * 2.0 * p;
+            s2 += weight * 4.0 * p * p;
+            t0 += weight * y;
+            t1 += weight * 2.0 * p * y;
+        }
+        let det = s0 * s2 - s1 * s1;
+        if det.is_nan() || det <= 0.0 {
+            return None;
+        }
+        Some(ChordFit { offset_m: (s0 * t1 - s1 * t0) / det, variance_m2: s0 / det })
+    }
+
     /// When the bar's centre line passed over the magnet.
     pub fn mid_stamp(&self) -> Stamp {
         self.first_stamp + self.last_stamp.saturating_sub(self.first_stamp) / 2
@@ -121,6 +211,9 @@ impl Crossing {
 }
 
 /// What one pattern did to the crossing detector.
+// `Exited` carries the crossing's sensor spans (about 270 bytes) by value: there is no heap in
+// this crate, and one copy per bar pattern is cheap next to the filter update it feeds.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum CrossingStep {
     /// No magnet under the bar, and none before.
@@ -170,13 +263,18 @@ impl CrossingDetector {
                     offset_m: 0.0,
                     patterns: 0,
                     garbled: 0,
+                    spans: SensorSpans::default(),
                 });
                 // A pattern stamped before the crossing's last one (out of order) never moves
                 // its end back: the crossing's stamps stay in order.
                 crossing.last_stamp = crossing.last_stamp.max(stamp);
                 crossing.patterns = crossing.patterns.saturating_add(1);
                 match offset {
-                    Ok(d) => self.offset_sum_m += d,
+                    Ok(d) => {
+                        self.offset_sum_m += d;
+                        let since_first_us = stamp.saturating_sub(crossing.first_stamp);
+                        crossing.spans.record(u32::try_from(since_first_us).unwrap_or(u32::MAX), pattern);
+                    }
                     Err(_) => crossing.garbled = crossing.garbled.saturating_add(1),
                 }
                 if entered {

@@ -60,20 +60,25 @@ fn a_one_percent_common_wheel_error_is_learnt_from_the_magnets() {
     }
 }
 
-/// The straight base world with a second of heavy slip (σ 0.5 over 2 mm: about 20 mm of travel
-/// on each wheel, and a degree of heading) from 5 s: every later crossing lands outside the
-/// gate unless the estimator recovers.
-fn kidnapped(relocalise_after: &str, widen: bool) -> waymark::RunOutput {
+/// The straight base world with heavy slip (σ 0.5 over 2 mm: about 20 mm of travel on each
+/// wheel a second) from 5 s to `burst_end_s`. With `trust_gyro` the gyro's spike limit is out
+/// of reach, so its samples are used throughout: it follows the heading the slip turned, and the
+/// slip goes into the along-track position, which no noise model covers.
+fn kidnapped(relocalise_after: &str, widen: bool, burst_end_s: f64, trust_gyro: bool) -> waymark::RunOutput {
     let base = std::fs::read_to_string(suite().join("straight-base.toml")).expect("the world");
-    let text =
-        format!("{base}\n[[faults]]\nkind = \"slip_burst\"\nstart_s = 5.0\nend_s = 6.0\nslip_std = 0.5\n");
-    let o = [
+    let text = format!(
+        "{base}\n[[faults]]\nkind = \"slip_burst\"\nstart_s = 5.0\nend_s = {burst_end_s:.1}\nslip_std = 0.5\n"
+    );
+    let mut o = vec![
         waymark::Override {
             key: "estimator.relocalise_after_rejections".into(),
             value: relocalise_after.into(),
         },
         waymark::Override { key: "estimator.widen_on_rejection".into(), value: widen.to_string() },
     ];
+    if trust_gyro {
+        o.push(waymark::Override { key: "health.gyro_spike_dps".into(), value: "1000".into() });
+    }
     let prepared = waymark::load_str(&text, "kidnapped", &o).unwrap_or_else(|e| panic!("{e}"));
     waymark::run(&prepared, RunOptions { events: true, ..RunOptions::default() })
 }
@@ -81,13 +86,14 @@ fn kidnapped(relocalise_after: &str, widen: bool) -> waymark::RunOutput {
 #[test]
 fn recovery_re_acquires_the_magnets_after_forced_rejections() {
     use waymark::event_line::EventBody;
-    // Without recovery the filter never comes back: the goal is missed by decimetres.
-    let lost = kidnapped("0", false);
+    // Five seconds of slip with the gyro trusted: without recovery the filter never comes
+    // back, and the goal is missed by decimetres.
+    let lost = kidnapped("0", false, 10.0, true);
     assert!(!lost.summary.reached_goal);
     assert!(lost.summary.magnets.accepted <= 4, "{:?}", lost.summary.magnets);
     // With the reset alone (2 rejections): lost at the second isolated rejection, reset at
     // once, slowed, and every crossing after accepted; the goal within the 10 mm.
-    let out = kidnapped("2", false);
+    let out = kidnapped("2", false, 10.0, true);
     let names: Vec<(f64, &str)> = out
         .events
         .iter()
@@ -117,15 +123,25 @@ fn recovery_re_acquires_the_magnets_after_forced_rejections() {
 }
 
 #[test]
-fn widening_takes_the_crossings_a_slip_burst_put_outside_the_gate() {
+fn widening_takes_the_crossings_a_fast_walking_bias_put_outside_the_gate() {
     use waymark::event_line::EventBody;
-    // The same burst with the defaults: the first crossing outside the gate widens the filter
-    // and is accepted; no crossing is rejected, the estimator is never lost, and the goal is
-    // within the 10 mm.
-    let out = kidnapped("2", true);
-    let rejected = out.events.iter().filter(|e| matches!(e.event, EventBody::MagnetRejected { .. })).count();
+    // A gyro bias walking at 0.02 °/s/√s, 7× the filter's model (`straight-walk-0.02`, seed 1):
+    // without widening some crossings fall outside the gate; with the defaults each widens the
+    // filter and is accepted: no crossing is rejected, the estimator is never lost, and the
+    // goal is within the 10 mm.
+    let run = |widen: bool| {
+        let o = [waymark::Override { key: "estimator.widen_on_rejection".into(), value: widen.to_string() }];
+        let prepared = waymark::load_file(&suite().join("straight-walk-0.02.toml"), &o)
+            .unwrap_or_else(|e| panic!("{e}"));
+        waymark::run(&prepared, RunOptions { events: true, ..RunOptions::default() })
+    };
+    let rejected = |out: &waymark::RunOutput| {
+        out.events.iter().filter(|e| matches!(e.event, EventBody::MagnetRejected { .. })).count()
+    };
+    assert!(rejected(&run(false)) > 0, "without widening some crossing is outside the gate");
+    let out = run(true);
     let lost = out.events.iter().any(|e| matches!(e.event, EventBody::LocalisationLost { .. }));
-    assert_eq!(rejected, 0);
+    assert_eq!(rejected(&out), 0);
     assert!(!lost);
     let m = out.summary.magnets;
     assert_eq!(m.accepted, m.detected, "{m:?}");

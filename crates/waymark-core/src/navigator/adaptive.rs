@@ -4,8 +4,9 @@
 //! Inputs: normalised innovations squared r = ν²/S, one component at a time (1 degree of
 //! freedom each; a crossing the gate rejected counts too, as the strongest evidence, when it is
 //! unambiguous). Outputs: two variance scales λ ≥ 1, each with the rule below:
-//! - **heading**, on the gyro-bias walk (σ_bw·√λ): fed by the heading fixes and by the lateral
-//!   component of the magnet fixes, which a heading error drives;
+//! - **heading**, on the gyro-bias walk (σ_bw·√λ): fed by the lateral component of the magnet
+//!   fixes, which a heading error drives (not by the heading fixes, which reuse those offsets:
+//!   `magnets`);
 //! - **travel**, on the wheels' travel noise (σ_w·√λ): fed by the along-track component of the
 //!   magnet fixes, which slip and wheel size drive.
 //!
@@ -42,7 +43,7 @@ pub struct AdaptiveNoise {
 
 impl Default for AdaptiveNoise {
     fn default() -> Self {
-        Self { enabled: true, gain: 0.1, max_innovation_ratio: 9.0, max_scale: 100.0 }
+        Self { enabled: true, gain: 1.0, max_innovation_ratio: 9.0, max_scale: 100.0 }
     }
 }
 
@@ -99,7 +100,7 @@ mod tests {
 
     #[test]
     fn persistent_excess_grows_the_scale_geometrically_up_to_its_cap() {
-        let settings = AdaptiveNoise::default();
+        let settings = AdaptiveNoise { gain: 0.1, ..AdaptiveNoise::default() };
         let mut s = NoiseScale::default();
         s.observe(&settings, 3.0);
         // exp(0.1·2) by hand.

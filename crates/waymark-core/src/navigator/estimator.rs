@@ -352,19 +352,22 @@ impl<'a> Estimator<'a> {
         };
         // Only a sample is checked against the encoders: a held rate is not a reading of this
         // interval (a slower gyro holds its last one while the robot's rate changes).
-        let verdict = match gyro_rate {
+        let (verdict, disagreement_radps) = match gyro_rate {
             Some(rate) if !standing && samples > 0 => {
                 let encoders_radps = self.scaled_turn_rate(left_m, right_m, dt_s);
-                let bias = self.ekf.gyro_bias_radps();
-                self.gyro_check.interval(&self.health, rate - bias, encoders_radps, stamp - last.stamp)
+                let gyro_radps = rate - self.ekf.gyro_bias_radps();
+                let verdict =
+                    self.gyro_check.interval(&self.health, gyro_radps, encoders_radps, stamp - last.stamp);
+                (verdict, gyro_radps - encoders_radps)
             }
-            _ => GyroVerdict::Use,
+            _ => (GyroVerdict::Use, 0.0),
         };
         self.gyro_spiking = verdict == GyroVerdict::Spike;
         if let GyroVerdict::FlaggedNow { heading_correction_rad } = verdict {
             // What the faulty gyro put in over the window is taken back, with its uncertainty.
             let var = heading_correction_rad * heading_correction_rad;
             self.ekf.rotate_heading(heading_correction_rad, var);
+            self.crossing.on_path_unknown();
         }
         let heading = match gyro_rate {
             Some(rate) if !standing && verdict == GyroVerdict::Use => {
@@ -375,6 +378,9 @@ impl<'a> Estimator<'a> {
                 HeadingSource::Encoders
             }
         };
+        if moved && matches!(heading, HeadingSource::Encoders) {
+            self.crossing.on_path_unknown();
+        }
         let before = self.ekf.pose();
         let process = ProcessNoise {
             gyro_bias_walk_radps_per_sqrt_s: self.process.gyro_bias_walk_radps_per_sqrt_s
@@ -384,6 +390,14 @@ impl<'a> Estimator<'a> {
             ..self.process
         };
         self.ekf.predict(&process, self.wheel_base_m, left_m, right_m, heading, dt_s);
+        if verdict == GyroVerdict::Spike {
+            // The encoders' heading stands in for a gyro that disagrees with them by a spike's
+            // worth: one of the two is wrong by that much (slip, or the spike), so the interval
+            // carries the disagreement as heading variance, not the encoders' modelled noise
+            // alone (else a slip burst's heading error is explained by the wheel scales).
+            let turn_rad = disagreement_radps * dt_s;
+            self.ekf.rotate_heading(0.0, turn_rad * turn_rad);
+        }
         self.crossing.on_motion(before, self.ekf.pose());
         if self.config.mode.uses_hall() {
             self.watch_magnets(stamp, before, events);

@@ -23,11 +23,11 @@
 
 use super::estimator::Estimator;
 use crate::angle::{angle_diff, wrap_angle};
-use crate::ekf::{Scored, UpdateRejection};
+use crate::ekf::Scored;
 use crate::events::{Event, EventSink, HeadingFixSkip, MagnetRejection};
 use crate::geometry::Pose;
 
-use crate::hall::{bar_measurement, heading_from_pair, Crossing, CrossingStep};
+use crate::hall::{bar_measurement, heading_from_pair, ChordFit, Crossing, CrossingStep};
 use crate::Stamp;
 use nalgebra::{Matrix1, Matrix2, Vector1, Vector2};
 
@@ -64,12 +64,50 @@ pub(super) struct CrossingTrack {
     last_pose: Option<Pose>,
     previous: Option<AcceptedFix>,
     travel_since_m: f64,
+    /// The path since the last fix, dead-reckoned from the predictions alone in that fix's
+    /// heading frame: the shape of the drive, which a heading error does not change.
+    path_since: RelativePath,
+}
+
+/// A drive's shape in the frame of its start: the displacement and the turn, m and rad.
+#[derive(Clone, Copy, Debug, Default)]
+struct RelativePath {
+    forward_m: f64,
+    left_m: f64,
+    turn_rad: f64,
+    /// Some prediction on it was taken back (a gyro found faulty) or made from the encoders'
+    /// heading: its shape is not known.
+    unknown: bool,
+}
+
+impl RelativePath {
+    /// The heading at the path's end less its chord's, rad; `None` for a path of no length or
+    /// of unknown shape.
+    fn end_heading_off_chord(&self) -> Option<f64> {
+        let chord_m = libm::hypot(self.forward_m, self.left_m);
+        (chord_m > 0.0 && !self.unknown)
+            .then(|| wrap_angle(self.turn_rad - libm::atan2(self.left_m, self.forward_m)))
+    }
 }
 
 impl CrossingTrack {
-    /// Accumulates the travel since the last fix (for the "one straight" test).
+    /// The path since the last fix no longer tells the drive's shape: a faulty gyro's turn was
+    /// taken back from the estimate, or an interval's heading came from the encoders (slip).
+    pub(super) fn on_path_unknown(&mut self) {
+        self.path_since.unknown = true;
+    }
+
+    /// Accumulates the travel and the path since the last fix (for the "one straight" test and
+    /// the heading fix).
     pub(super) fn on_motion(&mut self, before: Pose, after: Pose) {
-        self.travel_since_m += before.position().distance_to(after.position());
+        let step_m = before.position().distance_to(after.position());
+        let turn_rad = angle_diff(after.heading_rad, before.heading_rad);
+        let path = &mut self.path_since;
+        let (sin, cos) = libm::sincos(path.turn_rad + 0.5 * turn_rad);
+        path.forward_m += step_m * cos;
+        path.left_m += step_m * sin;
+        path.turn_rad += turn_rad;
+        self.travel_since_m += step_m;
     }
 }
 
@@ -112,10 +150,21 @@ impl Estimator<'_> {
     }
 
     fn fix(&mut self, stamp: Stamp, crossing: Crossing, events: &mut impl EventSink) {
-        let offset_m = crossing.offset_m;
         // The pattern that ended the crossing came one bar period after its last one.
         let period_s = crate::seconds_between(crossing.last_stamp, stamp);
-        let noise = self.crossing_noise(&crossing, period_s);
+        let mut noise = self.crossing_noise(&crossing, period_s);
+        let mut offset_m = crossing.offset_m;
+        // The chord fit where it says more than one pitch's quantisation (a step of about half
+        // the pitch or less) and agrees with the centroid within half a pitch (the centroid's
+        // error is bounded by it; a spurious or missing firing moves a chord, not the centroid).
+        let pitch_m = self.bar.pitch_m;
+        let agrees = |fit: &ChordFit| {
+            fit.variance_m2 < sq(pitch_m) / 12.0 && libm::fabs(fit.offset_m - offset_m) <= 0.5 * pitch_m
+        };
+        if let Some(fit) = crossing.chord_fit(&self.bar, self.speed_mps(), period_s).filter(agrees) {
+            offset_m = fit.offset_m;
+            noise[(1, 1)] = noise[(1, 1)].max(fit.variance_m2 + sq(self.config.hall_lateral_std_floor_m));
+        }
         let rejected = |reason| Association { outcome: Err(reason), isolated: None, at: None };
         let association = match (self.crossing.first_pose.take(), self.crossing.last_pose.take()) {
             _ if !offset_m.is_finite() => rejected(MagnetRejection::Garbled),
@@ -219,7 +268,8 @@ impl Estimator<'_> {
 
     /// R of a crossing (module docs): along-track (v·T)²/24 + floor², lateral
     /// pitch²/(12·n) + floor², with v the speed, T the bar's sample period and n the patterns
-    /// that gave an offset.
+    /// that gave an offset; the lateral term is the chord fit's variance + floor² where the
+    /// crossing has one ([`Crossing::chord_fit`]).
     fn crossing_noise(&self, crossing: &Crossing, period_s: f64) -> Matrix2<f64> {
         let e = &self.config;
         let step_m = libm::fabs(self.speed_mps()) * period_s;
@@ -306,6 +356,7 @@ impl Estimator<'_> {
         events: &mut impl EventSink,
     ) {
         let travel = core::mem::take(&mut self.crossing.travel_since_m);
+        let path = core::mem::take(&mut self.crossing.path_since);
         let heading_rad = self.ekf.pose().heading_rad;
         let heading_var = self.ekf.covariance()[(2, 2)];
         let fix = AcceptedFix { magnet, offset_m, offset_var_m2, heading_rad, heading_var };
@@ -313,7 +364,7 @@ impl Estimator<'_> {
         let Some(from) = previous.filter(|p| p.magnet != magnet) else {
             return;
         };
-        self.pair_heading_fix(stamp, from, fix, travel, events);
+        self.pair_heading_fix(stamp, from, fix, (travel, path), events);
         if let Some(this) = self.crossing.previous.as_mut() {
             this.heading_var = self.ekf.covariance()[(2, 2)];
         }
@@ -325,7 +376,7 @@ impl Estimator<'_> {
         stamp: Stamp,
         from: AcceptedFix,
         to: AcceptedFix,
-        travel: f64,
+        (travel, path): (f64, RelativePath),
         events: &mut impl EventSink,
     ) {
         let (magnet, offset_m, offset_var_m2, heading_rad) =
@@ -345,25 +396,24 @@ impl Estimator<'_> {
         let Some(chord) = heading_from_pair(a, from.offset_m, b, offset_m) else {
             return events.emit(stamp, skip(HeadingFixSkip::Inconsistent));
         };
-        // On a path of constant curvature the chord's heading is the mean of its ends': the
-        // heading at B is the chord's plus half the turn between, which is the filter's own
-        // estimate, with the uncertainty the drive between added (a quarter of its growth).
+        // The heading at B is the chord's plus the angle between the drive's chord and its end,
+        // which the predictions alone give (the drive's shape: a heading error rotates it, it
+        // does not change it); on a path of constant curvature that is half the turn. The
+        // uncertainty the drive between added counts a quarter of its growth.
         let estimated_turn = angle_diff(heading_rad, from.heading_rad);
-        let heading = wrap_angle(chord + 0.5 * estimated_turn);
+        let off_chord = path.end_heading_off_chord().unwrap_or(0.5 * estimated_turn);
+        let heading = wrap_angle(chord + off_chord);
         let turn_var = (self.ekf.covariance()[(2, 2)] - from.heading_var).max(0.0);
         let var = (from.offset_var_m2 + offset_var_m2) / sq(length)
             + sq(e.heading_fix_std_floor_rad)
             + 0.25 * turn_var;
         let innovation = Vector1::new(wrap_angle(heading - self.ekf.pose().heading_rad));
         let h = crate::ekf::component_jacobian(2);
+        // A heading fix does not feed the adaptive heading scale: it reuses the offsets of two
+        // position fixes that already did, and its σ, from their variances, ignores that the
+        // two offsets' errors are alike (the robot passes both at nearly the same offset), so
+        // its ratio sits below 1 and would pull the scale down whatever the bias does.
         let update = self.ekf.update(&innovation, &h, &Matrix1::new(var), e.heading_gate_chi2);
-        let ratio = match update {
-            Ok(outcome) => outcome.mahalanobis2,
-            Err(UpdateRejection::OutsideGate { mahalanobis2 }) => mahalanobis2,
-            Err(_) => f64::NAN,
-        };
-        let adaptive = e.adaptive;
-        self.heading_noise.observe(&adaptive, ratio);
         match update {
             Ok(_) => {
                 self.counters.heading_fixes += 1;
@@ -386,4 +436,49 @@ fn midpoint(a: Pose, b: Pose) -> Pose {
 
 fn sq(x: f64) -> f64 {
     x * x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Drives `track` along arcs of radius `radius_m`, each turning its angle (rad, left
+    /// positive), in steps of 1 mm.
+    fn drive(track: &mut CrossingTrack, radius_m: f64, turns_rad: &[f64]) {
+        let mut pose = Pose::new(0.0, 0.0, 0.0);
+        for &turn in turns_rad {
+            let steps = (radius_m * turn.abs() / 0.001).round() as usize;
+            let step_turn = turn / steps as f64;
+            for _ in 0..steps {
+                let (s, c) = libm::sincos(pose.heading_rad + 0.5 * step_turn);
+                let chord = 2.0 * radius_m * libm::sin(0.5 * step_turn.abs());
+                let next =
+                    Pose::new(pose.x_m + chord * c, pose.y_m + chord * s, pose.heading_rad + step_turn);
+                track.on_motion(pose, next);
+                pose = next;
+            }
+        }
+    }
+
+    #[test]
+    fn the_heading_at_a_drives_end_against_its_chord_by_hand() {
+        // One arc turning φ: the chord's bearing is φ/2, so the end heading is φ/2 off it (the
+        // "half the turn" of a constant curvature).
+        let phi = 0.02;
+        let mut arc = CrossingTrack::default();
+        drive(&mut arc, 25.0, &[phi]);
+        let off = arc.path_since.end_heading_off_chord().expect("a path");
+        assert!((off - 0.5 * phi).abs() < 1e-6, "{off}");
+        // An S of two equal arcs, +φ then −φ: the end heading is the start's, and the chord's
+        // bearing is atan(2R(1 − cos φ)/(2R sin φ)) = φ/2, so the end is φ/2 to the right of its
+        // chord, where "half the turn" (0) says on it.
+        let mut s_curve = CrossingTrack::default();
+        drive(&mut s_curve, 25.0, &[phi, -phi]);
+        let off = s_curve.path_since.end_heading_off_chord().expect("a path");
+        assert!((off + 0.5 * phi).abs() < 1e-6, "{off}");
+        // A path of unknown shape, or of no length, says nothing.
+        s_curve.on_path_unknown();
+        assert_eq!(s_curve.path_since.end_heading_off_chord(), None);
+        assert_eq!(CrossingTrack::default().path_since.end_heading_off_chord(), None);
+    }
 }
