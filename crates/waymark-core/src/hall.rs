@@ -150,11 +150,12 @@ impl SensorSpans {
             let i = bits.trailing_zeros() as usize;
             bits &= bits - 1;
             if self.fired & (1 << i) == 0 {
-                self.first_us[i] = since_first_us;
+                (self.first_us[i], self.last_us[i]) = (since_first_us, since_first_us);
+                self.fired |= 1 << i;
+            } else {
+                self.first_us[i] = self.first_us[i].min(since_first_us);
+                self.last_us[i] = self.last_us[i].max(since_first_us);
             }
-            self.first_us[i] = self.first_us[i].min(since_first_us);
-            self.last_us[i] = self.last_us[i].max(since_first_us);
-            self.fired |= 1 << i;
         }
     }
 }

@@ -31,6 +31,11 @@ use crate::hall::{bar_measurement, heading_from_pair, ChordFit, Crossing, Crossi
 use crate::Stamp;
 use nalgebra::{Matrix1, Matrix2, Vector1, Vector2};
 
+/// A crossing's chord fit is used only where it agrees with the centroid within this many
+/// pitches (the centroid's error is bounded by half a pitch; a spurious or missing firing moves
+/// a chord, not the centroid).
+pub const CHORD_FIT_AGREEMENT_PITCHES: f64 = 0.5;
+
 /// A widened filter puts an isolated crossing's d² at this fraction of the gate.
 const WIDENED_TARGET: f64 = 0.5;
 
@@ -154,12 +159,12 @@ impl Estimator<'_> {
         let period_s = crate::seconds_between(crossing.last_stamp, stamp);
         let mut noise = self.crossing_noise(&crossing, period_s);
         let mut offset_m = crossing.offset_m;
-        // The chord fit where it says more than one pitch's quantisation (a step of about half
-        // the pitch or less) and agrees with the centroid within half a pitch (the centroid's
-        // error is bounded by it; a spurious or missing firing moves a chord, not the centroid).
+        // The chord fit where it says more than one pitch's quantisation, pitch²/12 (a step of
+        // about half the pitch or less), and agrees with the centroid.
         let pitch_m = self.bar.pitch_m;
         let agrees = |fit: &ChordFit| {
-            fit.variance_m2 < sq(pitch_m) / 12.0 && libm::fabs(fit.offset_m - offset_m) <= 0.5 * pitch_m
+            fit.variance_m2 < sq(pitch_m) / 12.0
+                && libm::fabs(fit.offset_m - offset_m) <= CHORD_FIT_AGREEMENT_PITCHES * pitch_m
         };
         if let Some(fit) = crossing.chord_fit(&self.bar, self.speed_mps(), period_s).filter(agrees) {
             offset_m = fit.offset_m;
