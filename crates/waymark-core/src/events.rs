@@ -63,6 +63,14 @@ pub enum MagnetRejection {
     Garbled,
     /// The crossing could not be placed in time (no estimate recorded at its start).
     NoPoseAtCrossing,
+    /// The crossing was far longer than the magnets' ([`crate::hall::CrossingExtent`]): a
+    /// merged or stray field.
+    TooLong {
+        /// Its travel from first to last pattern, m.
+        travel_m: f64,
+        /// The magnets' learnt extent, m.
+        extent_m: f64,
+    },
 }
 
 /// Why a heading fix from two crossings was not made.

@@ -24,7 +24,8 @@
 //!   1.1-2.0 mm at 5 mm). With one sensor fired the centroid stays.
 //! - A crossing starts with the first non-empty pattern and ends with the first empty one; the
 //!   bar's centre line passed over the magnet halfway between the first and the last non-empty
-//!   pattern (the field is symmetric along the track).
+//!   pattern (the field is symmetric along the track). A crossing far longer than the magnets'
+//!   learnt extent is a merged or stray field ([`CrossingExtent`]).
 //! - Measurement (ERRATA Eq. 5/6, used as a measurement with its own covariance, not an
 //!   overwrite): with the bar centre B = (x + f cos θ, y + f sin θ) and the magnet M, the magnet
 //!   in the bar's frame is along = cos θ (M−B)_x + sin θ (M−B)_y, lateral = −sin θ (M−B)_x +
@@ -35,6 +36,9 @@
 
 use crate::geometry::{Point, Pose};
 use crate::Stamp;
+
+mod extent;
+pub use extent::{CrossingExtent, EXTENT_MIN_CROSSINGS, EXTENT_TOLERANCE};
 
 /// Fewest good patterns a crossing needs for its chord fit: a chord seen in one or two samples
 /// says little of its length (a spurious pattern alone is a crossing of one).

@@ -30,6 +30,7 @@ pub enum RejectReason {
     Ambiguous,
     Garbled,
     NoPoseAtCrossing,
+    TooLong,
 }
 
 /// The events, tagged by `event`.
@@ -57,6 +58,11 @@ pub enum EventBody {
         /// `ambiguous`: the other magnet inside the gate.
         #[serde(skip_serializing_if = "Option::is_none")]
         second: Option<String>,
+        /// `too_long`: the crossing's travel from first to last pattern, and the magnets'.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        travel_m: Option<f64>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        extent_m: Option<f64>,
     },
     HeadingFixed {
         from: Option<String>,
@@ -230,6 +236,7 @@ impl EventNamer<'_> {
 
     fn rejected(&self, offset_m: f64, reason: MagnetRejection) -> EventBody {
         let offset_m = metres(offset_m);
+        let mut lengths = (None, None);
         let (reason, nearest, mahalanobis2, second) = match reason {
             MagnetRejection::OutsideGate { nearest, mahalanobis2 } => (
                 RejectReason::OutsideGate,
@@ -242,8 +249,13 @@ impl EventNamer<'_> {
             }
             MagnetRejection::Garbled => (RejectReason::Garbled, None, None, None),
             MagnetRejection::NoPoseAtCrossing => (RejectReason::NoPoseAtCrossing, None, None, None),
+            MagnetRejection::TooLong { travel_m, extent_m } => {
+                lengths = (metres(travel_m), metres(extent_m));
+                (RejectReason::TooLong, None, None, None)
+            }
         };
-        EventBody::MagnetRejected { reason, offset_m, nearest, mahalanobis2, second }
+        let (travel_m, extent_m) = lengths;
+        EventBody::MagnetRejected { reason, offset_m, nearest, mahalanobis2, second, travel_m, extent_m }
     }
 }
 

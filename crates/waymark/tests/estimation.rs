@@ -125,14 +125,17 @@ fn recovery_re_acquires_the_magnets_after_forced_rejections() {
 #[test]
 fn widening_takes_the_crossings_a_fast_walking_bias_put_outside_the_gate() {
     use waymark::event_line::EventBody;
-    // A gyro bias walking at 0.02 °/s/√s, 7× the filter's model (`straight-walk-0.02`, seed 1):
+    // A gyro bias walking at 0.02 °/s/√s, 7× the filter's model (`u-walk-0.02`, seed 7):
     // without widening some crossings fall outside the gate; with the defaults each widens the
     // filter and is accepted: no crossing is rejected, the estimator is never lost, and the
     // goal is within the 10 mm.
     let run = |widen: bool| {
-        let o = [waymark::Override { key: "estimator.widen_on_rejection".into(), value: widen.to_string() }];
-        let prepared = waymark::load_file(&suite().join("straight-walk-0.02.toml"), &o)
-            .unwrap_or_else(|e| panic!("{e}"));
+        let o = [
+            waymark::Override { key: "seed".into(), value: "7".into() },
+            waymark::Override { key: "estimator.widen_on_rejection".into(), value: widen.to_string() },
+        ];
+        let prepared =
+            waymark::load_file(&suite().join("u-walk-0.02.toml"), &o).unwrap_or_else(|e| panic!("{e}"));
         waymark::run(&prepared, RunOptions { events: true, ..RunOptions::default() })
     };
     let rejected = |out: &waymark::RunOutput| {

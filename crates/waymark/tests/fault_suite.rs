@@ -63,3 +63,42 @@ fn every_fault_world_ends_without_contact_and_reports_its_fault() {
         }
     }
 }
+
+#[test]
+fn a_steel_plate_merged_with_a_magnet_is_rejected_as_too_long_and_costs_nothing_else() {
+    use waymark::event_line::{EventBody, RejectReason};
+    // `spurious-pattern-lab`: sensors 5-6 read a field from 10.0 s to 10.3 s while magnet C
+    // passes under the bar at 0.2 m/s. The merged crossing runs from the plate's first pattern
+    // to its last, 0.29 s: 58 mm by hand, against the 22 mm of a magnet's (the longest chord of
+    // a 12 mm field over sensors 5 mm off its centre: 2·√(12² − 5²) = 21.8 mm, less a step).
+    let world = suite().into_iter().find(|w| w.ends_with("spurious-pattern-lab.toml")).unwrap();
+    for seed in 1..=3u64 {
+        let o = [Override { key: "seed".into(), value: seed.to_string() }];
+        let prepared = load_file(&world, &o).unwrap_or_else(|e| panic!("{e}"));
+        let out = run(&prepared, RunOptions { events: true, ..RunOptions::default() });
+        let rejected: Vec<(RejectReason, Option<f64>, Option<f64>)> = out
+            .events
+            .iter()
+            .filter_map(|e| match e.event {
+                EventBody::MagnetRejected { reason, travel_m, extent_m, .. } => {
+                    Some((reason, travel_m, extent_m))
+                }
+                _ => None,
+            })
+            .collect();
+        assert_eq!(rejected.len(), 1, "seed {seed}: {rejected:?}");
+        let (reason, travel_m, extent_m) = rejected[0];
+        assert_eq!(reason, RejectReason::TooLong);
+        let (travel_m, extent_m) = (travel_m.unwrap(), extent_m.unwrap());
+        assert!((travel_m - 0.058).abs() <= 0.004, "seed {seed}: travel {travel_m}");
+        assert!((extent_m - 0.021).abs() <= 0.003, "seed {seed}: extent {extent_m}");
+        // Every other magnet is accepted, and the goal is reached within the 10 mm.
+        let s = out.summary;
+        assert_eq!(s.magnets.accepted, 7, "seed {seed}: {:?}", s.magnets);
+        assert!(
+            s.reached_goal && s.final_position_error_m <= 0.010,
+            "seed {seed}: {}",
+            s.final_position_error_m
+        );
+    }
+}

@@ -178,6 +178,13 @@ fn the_adaptive_noise_and_the_recovery_keys_outside_their_ranges() {
     check(mode, &with("adaptive_max_scale = 0.5"), "estimator.adaptive_max_scale", "0.5", "[1, 10000]");
     check(
         mode,
+        &with("adaptive_initial_heading_scale = 0.9"),
+        "estimator.adaptive_initial_heading_scale",
+        "0.9",
+        "[1, 10000]",
+    );
+    check(
+        mode,
         &with("adaptive_max_innovation_ratio = 1000.0"),
         "estimator.adaptive_max_innovation_ratio",
         "1000.0",

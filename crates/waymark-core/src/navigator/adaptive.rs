@@ -23,6 +23,13 @@
 //!   comes back down as slowly.
 //! - r is clipped at r_max so that one wild fix cannot multiply λ by more than
 //!   exp(κ·(r_max − 1)).
+//! - The heading scale starts at λ₀ (`initial_heading_scale`, 30: a bias walk √30 ≈ 5.5 times
+//!   the configured one, a poor MEMS part's), a prior on the intensity as the initial
+//!   covariance is one on the state. The first fixes cannot show a fast walk: its heading error
+//!   grows as t^(3/2) and a lateral fix reads only what has built up, so a scale starting at 1
+//!   would be over-confident for the first third of such a run. On a nominal gyro the fixes
+//!   bring λ down to 1 within a few magnets (κ = 1: by e^(−1) per fix with r ≈ 0). Without the
+//!   Hall bar (`encoder+imu`) no fix will, and the scale starts at 1.
 //!
 //! Why these two: the bias walk is the intensity a gyro's data sheet leaves most open (it varies
 //! with temperature and from part to part, by an order of magnitude), and the wheels' slip
@@ -39,11 +46,19 @@ pub struct AdaptiveNoise {
     pub max_innovation_ratio: f64,
     /// λ_max: the most a variance is scaled by.
     pub max_scale: f64,
+    /// λ₀: the heading scale a run starts from (module docs), in [1, λ_max].
+    pub initial_heading_scale: f64,
 }
 
 impl Default for AdaptiveNoise {
     fn default() -> Self {
-        Self { enabled: true, gain: 1.0, max_innovation_ratio: 9.0, max_scale: 100.0 }
+        Self {
+            enabled: true,
+            gain: 1.0,
+            max_innovation_ratio: 9.0,
+            max_scale: 100.0,
+            initial_heading_scale: 30.0,
+        }
     }
 }
 
@@ -60,6 +75,15 @@ impl Default for NoiseScale {
 }
 
 impl NoiseScale {
+    /// A scale starting at `initial` (clamped to [1, λ_max]; 1 when adapting is off or
+    /// `initial` is not finite).
+    pub fn starting_at(settings: &AdaptiveNoise, initial: f64) -> Self {
+        if !settings.enabled || !initial.is_finite() {
+            return Self::default();
+        }
+        Self { scale: initial.clamp(1.0, settings.max_scale.max(1.0)) }
+    }
+
     /// λ, the variance scale now.
     pub fn scale(&self) -> f64 {
         self.scale
@@ -118,6 +142,26 @@ mod tests {
         // And back down as fixes agree: exp(−0.1) each.
         s.observe(&settings, 0.0);
         assert!((s.scale() - 100.0 * (-0.1f64).exp()).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_heading_scale_starts_at_its_prior_within_the_bounds_and_falls_on_quiet_fixes() {
+        let settings = AdaptiveNoise::default();
+        let mut s = NoiseScale::starting_at(&settings, settings.initial_heading_scale);
+        assert_eq!(s.scale(), 30.0);
+        // Three fixes with r = 0: 30·e^(−3) by hand, then the floor.
+        for _ in 0..3 {
+            s.observe(&settings, 0.0);
+        }
+        assert!((s.scale() - 30.0 * (-3.0f64).exp()).abs() < 1e-9);
+        s.observe(&settings, 0.0);
+        assert_eq!(s.scale(), 1.0);
+        // Clamped to [1, λ_max]; 1 when adapting is off or the prior is not finite.
+        assert_eq!(NoiseScale::starting_at(&settings, 1e6).scale(), 100.0);
+        assert_eq!(NoiseScale::starting_at(&settings, 0.2).scale(), 1.0);
+        assert_eq!(NoiseScale::starting_at(&settings, f64::NAN).scale(), 1.0);
+        let off = AdaptiveNoise { enabled: false, ..settings };
+        assert_eq!(NoiseScale::starting_at(&off, 30.0).scale(), 1.0);
     }
 
     #[test]

@@ -176,7 +176,11 @@ impl<'a> Estimator<'a> {
             gyro_check: GyroCheck::default(),
             gyro_spiking: false,
             hall_watch: HallWatch::default(),
-            heading_noise: super::adaptive::NoiseScale::default(),
+            // The prior on the walk is for the fixes to bring down: without a bar, none will.
+            heading_noise: super::adaptive::NoiseScale::starting_at(
+                &config.estimator.adaptive,
+                if e.mode.uses_hall() { e.adaptive.initial_heading_scale } else { 1.0 },
+            ),
             travel_noise: super::adaptive::NoiseScale::default(),
             recovery: super::recovery::Recovery::default(),
         }
@@ -390,11 +394,15 @@ impl<'a> Estimator<'a> {
             ..self.process
         };
         self.ekf.predict(&process, self.wheel_base_m, left_m, right_m, heading, dt_s);
-        if verdict == GyroVerdict::Spike {
+        let drive_turn_limit_radps = 2.0 * self.max_wheel_speed_mps / self.wheel_base_m;
+        let gyro_possible = gyro_rate.is_some_and(|rate| libm::fabs(rate) <= drive_turn_limit_radps);
+        if verdict == GyroVerdict::Spike && gyro_possible {
             // The encoders' heading stands in for a gyro that disagrees with them by a spike's
             // worth: one of the two is wrong by that much (slip, or the spike), so the interval
             // carries the disagreement as heading variance, not the encoders' modelled noise
-            // alone (else a slip burst's heading error is explained by the wheel scales).
+            // alone (else a slip burst's heading error is explained by the wheel scales). A
+            // rate the drive cannot turn at (both wheels at their limit, opposite) is the gyro's
+            // fault alone, and the encoders' noise stands.
             let turn_rad = disagreement_radps * dt_s;
             self.ekf.rotate_heading(0.0, turn_rad * turn_rad);
         }

@@ -27,7 +27,7 @@ use crate::ekf::Scored;
 use crate::events::{Event, EventSink, HeadingFixSkip, MagnetRejection};
 use crate::geometry::Pose;
 
-use crate::hall::{bar_measurement, heading_from_pair, ChordFit, Crossing, CrossingStep};
+use crate::hall::{bar_measurement, heading_from_pair, ChordFit, Crossing, CrossingExtent, CrossingStep};
 use crate::Stamp;
 use nalgebra::{Matrix1, Matrix2, Vector1, Vector2};
 
@@ -72,6 +72,8 @@ pub(super) struct CrossingTrack {
     /// The path since the last fix, dead-reckoned from the predictions alone in that fix's
     /// heading frame: the shape of the drive, which a heading error does not change.
     path_since: RelativePath,
+    /// The accepted crossings' extent along the track.
+    extent: CrossingExtent,
 }
 
 /// A drive's shape in the frame of its start: the displacement and the turn, m and rad.
@@ -171,8 +173,19 @@ impl Estimator<'_> {
             noise[(1, 1)] = noise[(1, 1)].max(fit.variance_m2 + sq(self.config.hall_lateral_std_floor_m));
         }
         let rejected = |reason| Association { outcome: Err(reason), isolated: None, at: None };
-        let association = match (self.crossing.first_pose.take(), self.crossing.last_pose.take()) {
+        let (first, last) = (self.crossing.first_pose.take(), self.crossing.last_pose.take());
+        let travel_m = match (first, last) {
+            (Some(first), Some(last)) => first.position().distance_to(last.position()),
+            _ => f64::NAN,
+        };
+        let step_m = libm::fabs(self.speed_mps()) * period_s;
+        let extent = self.crossing.extent;
+        let association = match (first, last) {
             _ if !offset_m.is_finite() => rejected(MagnetRejection::Garbled),
+            (Some(_), Some(_)) if !extent.plausible(travel_m, step_m) => {
+                let extent_m = extent.mean_m().unwrap_or(f64::NAN);
+                rejected(MagnetRejection::TooLong { travel_m, extent_m })
+            }
             (Some(first), Some(last)) => self.associate(midpoint(first, last), offset_m, &noise),
             _ => rejected(MagnetRejection::NoPoseAtCrossing),
         };
@@ -194,6 +207,7 @@ impl Estimator<'_> {
                 self.recovery.accepted();
                 let mahalanobis2 = self.ekf.apply(&candidate.scored, [true; crate::ekf::N]).mahalanobis2;
                 self.counters.magnets_accepted += 1;
+                self.crossing.extent.learn(travel_m);
                 let magnet = candidate.magnet;
                 events.emit(stamp, Event::MagnetAccepted { magnet, offset_m, mahalanobis2 });
                 self.heading_fix(stamp, magnet, offset_m, noise[(1, 1)], events);

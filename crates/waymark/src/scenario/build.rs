@@ -146,6 +146,7 @@ fn navigator_config(s: &Scenario, mode: EstimatorMode) -> NavigatorConfig {
                 gain: e.adaptive_gain,
                 max_innovation_ratio: e.adaptive_max_innovation_ratio,
                 max_scale: e.adaptive_max_scale,
+                initial_heading_scale: e.adaptive_initial_heading_scale,
             },
             recovery: RecoveryConfig {
                 widen_on_rejection: e.widen_on_rejection,

@@ -82,6 +82,7 @@ impl Default for EstimatorSpec {
             adaptive_gain: e.adaptive.gain,
             adaptive_max_innovation_ratio: e.adaptive.max_innovation_ratio,
             adaptive_max_scale: e.adaptive.max_scale,
+            adaptive_initial_heading_scale: e.adaptive.initial_heading_scale,
             widen_on_rejection: e.recovery.widen_on_rejection,
             relocalise_after_rejections: e.recovery.relocalise_after_rejections,
             relocalise_radius_m: e.recovery.relocalise_radius_m,

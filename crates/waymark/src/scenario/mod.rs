@@ -252,6 +252,7 @@ pub struct EstimatorSpec {
     pub adaptive_gain: f64,
     pub adaptive_max_innovation_ratio: f64,
     pub adaptive_max_scale: f64,
+    pub adaptive_initial_heading_scale: f64,
     /// The recovery (`core::navigator::recovery`).
     pub widen_on_rejection: bool,
     pub relocalise_after_rejections: u16,

@@ -212,6 +212,11 @@ fn estimator(s: &Scenario) -> Check {
     if !(e.adaptive_max_scale >= 1.0 && e.adaptive_max_scale <= 1e4) {
         return fail("estimator.adaptive_max_scale", "a variance scale in [1, 10000]");
     }
+    // The run starts from min(λ₀, λ_max) (`core::navigator::adaptive`).
+    let initial = e.adaptive_initial_heading_scale;
+    if !(1.0..=1e4).contains(&initial) {
+        return fail("estimator.adaptive_initial_heading_scale", "a variance scale in [1, 10000]");
+    }
     if e.degraded_speed_ratio > 1.0 {
         return fail("estimator.degraded_speed_ratio", "a ratio in (0, 1]");
     }

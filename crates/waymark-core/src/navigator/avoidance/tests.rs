@@ -180,7 +180,7 @@ fn boxed_in_the_robot_stops_retries_and_gives_up_when_the_retry_time_is_over() {
     assert!(!log.iter().any(|(_, e)| matches!(e, Event::Replanned { .. })), "no plan leads out");
     assert_eq!(supervisor.mode(), Mode::GaveUp(StopReason::Blocked));
     // Given up, it stays so and commands nothing.
-    assert_eq!(Avoider::acts_in(supervisor.mode()), false);
+    assert!(!Avoider::acts_in(supervisor.mode()));
 }
 
 #[test]

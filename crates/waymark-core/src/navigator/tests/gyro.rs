@@ -1,4 +1,5 @@
-//! The navigator's gyro at its own rate, late, and spiking: the estimator's heading from it.
+//! The navigator's gyro at its own rate, late, and spiking: the estimator's heading from it, and
+//! the prior on its bias walk.
 
 use super::*;
 
@@ -115,4 +116,44 @@ fn a_spiking_interval_carries_the_gyros_disagreement_with_the_encoders_as_headin
             }
         },
     );
+}
+
+#[test]
+fn a_spike_beyond_what_the_drive_can_turn_is_the_gyros_fault_and_adds_no_variance() {
+    // As above, but the spike reads 10 rad/s more: 10.5 rad/s, beyond the 2·1 m/s / 0.47 m
+    // = 4.26 rad/s of both wheels at their limit, opposite. No slip turns the robot that fast,
+    // so the encoders are right: the interval's heading variance grows by its ordinary noise
+    // alone (under 1e-8 rad²), not by (10 rad/s · 10 ms)² = 1e-2 rad².
+    let gyro = |k: u64| {
+        let spike = if k == 30 { 10.0 } else { 0.0 };
+        Some(Reading::Gyro { stamp: k * 10_000, yaw_rate_radps: 0.5 + spike })
+    };
+    let mut before = f64::NAN;
+    let mut spiked = false;
+    turn_in_place(
+        40,
+        |t| 0.5 * t,
+        gyro,
+        |k, _, estimate| {
+            let var = estimate.covariance()[(2, 2)];
+            match k {
+                29 => before = var,
+                30 => {
+                    spiked = true;
+                    assert!(var - before < 1e-6, "grown by {}", var - before);
+                }
+                _ => {}
+            }
+        },
+    );
+    assert!(spiked);
+}
+
+#[test]
+fn the_prior_on_the_bias_walk_is_only_where_magnet_fixes_can_bring_it_down() {
+    let (route, profile) = straight();
+    for (mode, expected) in [(EstimatorMode::EncoderImuHall, 30.0), (EstimatorMode::EncoderImu, 1.0)] {
+        let nav = Navigator::new(config(mode), &route, profile, &[]);
+        assert_eq!(nav.estimator.noise_scales(), (expected, 1.0), "{mode:?}");
+    }
 }
