@@ -18,6 +18,12 @@ straight of 0.55 m or more has at least one magnet. Each factor is varied alone,
 - length {5, 15, 50} m; Hall bar rate {50, 100, 200} Hz (200 Hz with a 5 ms step: the simulator
   samples once a tick); bar {0, 0.2} m ahead of the axle;
 - beyond the issue's list: gyro rate {25, 50, 100} Hz (slower than the encoders).
+
+Every world's Hall bar samples on its own clock at a phase drawn per seed
+(`random_clock_phase`). On the simulation's ticks, a robot keeping its speed over evenly spaced
+magnets crosses every one at the same sampling phase, and so do all the seeds: the bar's
+quantisation error is then one draw for the whole suite (the worst of ten phases for the 50 Hz
+bar, `docs/estimation.md`).
 """
 import math
 
@@ -66,6 +72,7 @@ gyro_bias_walk_dps_per_sqrt_s = {walk}
 [sensors.hall_bar]
 rate_hz = {hall_hz}
 mount_forward_m = {bar_ahead}
+random_clock_phase = true   # the bar's clock phase drawn per seed: the seeds sample it
 """
 
 BASE = dict(cruise=0.5, spacing=1.0, slip=0.01, d_left=0.004, d_right=-0.004, bias=0.03, walk=0.002,

@@ -13,6 +13,7 @@ pub mod faults;
 pub mod hall_bar;
 pub mod imu;
 pub mod noise;
+pub mod placement;
 pub mod robot;
 pub mod schedule;
 pub mod sonar;

@@ -19,6 +19,8 @@ pub enum Source {
     SonarFaults = 6,
     Hall = 7,
     Faults = 8,
+    Placement = 9,
+    HallClock = 10,
 }
 
 /// One independent stream of random numbers.

@@ -34,14 +34,22 @@ impl Schedule {
     /// more than once since the last call are taken as one: a sensor cannot sample faster than
     /// the simulation ticks.
     pub fn take_due(&mut self, now_us: u64) -> bool {
+        self.take_due_at(now_us).is_some()
+    }
+
+    /// As [`Self::take_due`], with when the sample taken was due, µs: the latest due time at or
+    /// before `now_us`.
+    pub fn take_due_at(&mut self, now_us: u64) -> Option<u64> {
         if self.next_due_us > now_us {
-            return false;
+            return None;
         }
+        let mut due = self.next_due_us;
         while self.next_due_us <= now_us {
+            due = self.next_due_us;
             self.next += 1;
             self.next_due_us = self.due_us(self.next);
         }
-        true
+        Some(due)
     }
 
     pub fn period_s(&self) -> f64 {
@@ -52,6 +60,18 @@ impl Schedule {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_phase_puts_the_samples_between_the_ticks_and_says_when() {
+        // 100 Hz a quarter period late: due at 2.5, 12.5, 22.5 ms; on 10 ms ticks each is taken
+        // at the tick after it, and said to be due when it was.
+        let mut s = Schedule::with_phase(100.0, 1, 4);
+        assert_eq!(s.take_due_at(0), None);
+        assert_eq!(s.take_due_at(10_000), Some(2_500));
+        assert_eq!(s.take_due_at(20_000), Some(12_500));
+        // Two due since the last call: one sample, the later.
+        assert_eq!(s.take_due_at(40_000), Some(32_500));
+    }
 
     #[test]
     fn hundred_hz_on_a_hundred_hz_tick_samples_every_tick() {

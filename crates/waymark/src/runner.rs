@@ -167,11 +167,14 @@ pub fn run_into(
 ) -> (Summary, Option<HistogramSnapshot>) {
     let s = &prepared.scenario;
     let seed = s.seed;
-    let start = prepared.route.start_pose();
+    // The navigator starts from the route's start; the true robot where it was placed.
+    let start = prepared.placement.start(prepared.route.start_pose(), seed);
     let mut robot = TrueRobot::new(prepared.motors, start, seed);
     let mut encoders = Encoders::new(s.sensors.encoders.ticks_per_rev, s.sensors.encoders.rate_hz);
     let mut gyro = Gyro::new(prepared.gyro, seed);
-    let mut hall = HallBar::new(prepared.hall, prepared.magnets.clone(), start);
+    let mut hall = HallBar::new(prepared.hall, prepared.magnets.clone(), start, seed);
+    // The truth at the previous tick, for the sensors that sample between ticks.
+    let mut previous = (0, start);
     let mut sonars = Sonars::new(prepared.sonar.clone(), seed);
     let use_sonars = prepared.navigator.avoidance.enabled;
     let mut sonar_buffer: Vec<SonarSample> = Vec::with_capacity(16);
@@ -218,6 +221,7 @@ pub fn run_into(
             break;
         }
         let truth = robot.pose();
+        let (before_us, before) = std::mem::replace(&mut previous, (now, truth));
         deliveries.start_tick(now);
         if !faults.is_empty() {
             robot.set_slip_override(faults.slip_std(now));
@@ -247,7 +251,7 @@ pub fn run_into(
                 offer(Channel::Encoders, reading, &mut faults);
             }
         }
-        if let Some(h) = hall.sample(now, truth) {
+        if let Some(h) = hall.sample(before_us, before, now, truth) {
             let pattern = if faults.is_empty() { h.pattern } else { faults.hall(now, h.pattern) };
             offer(Channel::HallBar, Reading::HallBar { stamp: h.stamp_us, pattern }, &mut faults);
         }

@@ -72,11 +72,10 @@ fn a_run_whose_noise_the_filter_knows_has_its_nees_inside_the_band() {
     // (issue #8's measure): the filter's noise model is that hardware's (slip, gyro, bias walk
     // at or a little above the truth). Issue #8's band for the base worlds: mean position NEES
     // in [1, 3] (2 expected) and heading NEES in [0.3, 2] (1 expected); wider than a χ² band of
-    // independent samples, as a run's ticks are correlated. The position band's floor is
-    // lowered to 0.9, a documented tolerance (`docs/estimation.md`, "What is left"): the
-    // along-track R is the bar's quantisation averaged over the sampling phase, (v·T)²/24, and
-    // the simulated crossings, at one phase for every magnet of a run, err by less (0.59 mm
-    // against 1.14 mm). Measured: 0.98 and 0.34.
+    // independent samples, as a run's ticks are correlated. The bar's clock phase is drawn per
+    // seed (the suite's `random_clock_phase`): the along-track R is the quantisation averaged
+    // over that phase. Measured: 1.06 and 0.40 (seeds 21-40: 1.23 and 0.46; 41-60: 1.07 and
+    // 0.39).
     let path =
         std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/estimation/l-base.toml");
     let (mut position, mut heading) = (0.0, 0.0);
@@ -87,7 +86,7 @@ fn a_run_whose_noise_the_filter_knows_has_its_nees_inside_the_band() {
         position += c.nees_position_mean.expect("moving ticks") / 20.0;
         heading += c.nees_heading_mean.expect("moving ticks") / 20.0;
     }
-    assert!((0.9..=3.0).contains(&position), "position NEES {position}");
+    assert!((1.0..=3.0).contains(&position), "position NEES {position}");
     assert!((0.3..=2.0).contains(&heading), "heading NEES {heading}");
 }
 
@@ -97,8 +96,8 @@ fn a_gyro_walking_ten_times_the_model_is_not_over_confident_thanks_to_the_walk_p
     // fixes cannot show the walk (the heading error it leaves grows as t^(3/2)), so a heading
     // scale starting at 1 leaves the filter over-confident for the first third of the run; the
     // prior λ₀ = 30 (`adaptive`) covers it until the fixes have spoken. Issue #8's bound on
-    // every world: heading NEES ≤ 2 (1 expected). Measured over seeds 1-10: 1.55 with the
-    // prior, 4.41 without.
+    // every world: heading NEES ≤ 2 (1 expected). Measured over seeds 1-10: 1.66 with the
+    // prior, 6.20 without.
     let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../scenarios/estimation/u-walk-0.02.toml");
     let heading_nees = |initial: &str| {

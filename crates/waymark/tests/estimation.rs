@@ -125,13 +125,13 @@ fn recovery_re_acquires_the_magnets_after_forced_rejections() {
 #[test]
 fn widening_takes_the_crossings_a_fast_walking_bias_put_outside_the_gate() {
     use waymark::event_line::EventBody;
-    // A gyro bias walking at 0.02 °/s/√s, 7× the filter's model (`u-walk-0.02`, seed 7):
+    // A gyro bias walking at 0.02 °/s/√s, 7× the filter's model (`u-walk-0.02`, seed 12):
     // without widening some crossings fall outside the gate; with the defaults each widens the
     // filter and is accepted: no crossing is rejected, the estimator is never lost, and the
     // goal is within the 10 mm.
     let run = |widen: bool| {
         let o = [
-            waymark::Override { key: "seed".into(), value: "7".into() },
+            waymark::Override { key: "seed".into(), value: "12".into() },
             waymark::Override { key: "estimator.widen_on_rejection".into(), value: widen.to_string() },
         ];
         let prepared =

@@ -28,7 +28,7 @@
 //!   covariance is one on the state. The first fixes cannot show a fast walk: its heading error
 //!   grows as t^(3/2) and a lateral fix reads only what has built up, so a scale starting at 1
 //!   would be over-confident for the first third of such a run. On a nominal gyro the fixes
-//!   bring λ down to 1 within a few magnets (κ = 1: by e^(−1) per fix with r ≈ 0). Without the
+//!   bring λ down to 1 within nine magnets (κ = 0.4: by e^(−0.4) per fix with r ≈ 0). Without the
 //!   Hall bar (`encoder+imu`) no fix will, and the scale starts at 1.
 //!
 //! Why these two: the bias walk is the intensity a gyro's data sheet leaves most open (it varies
@@ -54,7 +54,7 @@ impl Default for AdaptiveNoise {
     fn default() -> Self {
         Self {
             enabled: true,
-            gain: 1.0,
+            gain: 0.4,
             max_innovation_ratio: 9.0,
             max_scale: 100.0,
             initial_heading_scale: 30.0,
@@ -149,11 +149,16 @@ mod tests {
         let settings = AdaptiveNoise::default();
         let mut s = NoiseScale::starting_at(&settings, settings.initial_heading_scale);
         assert_eq!(s.scale(), 30.0);
-        // Three fixes with r = 0: 30·e^(−3) by hand, then the floor.
+        // Five fixes with r = 0: 30·e^(−2) by hand (κ = 0.4); the ninth reaches the floor
+        // (30·e^(−3.6) = 0.82).
+        for _ in 0..5 {
+            s.observe(&settings, 0.0);
+        }
+        assert!((s.scale() - 30.0 * (-2.0f64).exp()).abs() < 1e-9);
         for _ in 0..3 {
             s.observe(&settings, 0.0);
         }
-        assert!((s.scale() - 30.0 * (-3.0f64).exp()).abs() < 1e-9);
+        assert!(s.scale() > 1.0);
         s.observe(&settings, 0.0);
         assert_eq!(s.scale(), 1.0);
         // Clamped to [1, λ_max]; 1 when adapting is off or the prior is not finite.

@@ -222,6 +222,8 @@ fn hardware(s: &Scenario) -> Check {
         ("robot.max_wheel_accel_mps2", r.max_wheel_accel_mps2, 100.0, "10 g"),
         ("robot.motor_time_constant_s", r.motor_time_constant_s, 10.0, "a motor"),
         ("robot.radius_m", r.radius_m, 10.0, "a vehicle"),
+        ("robot.start_position_std_m", r.start_position_std_m, 0.5, "a robot placed on its route"),
+        ("robot.start_heading_std_deg", r.start_heading_std_deg, 10.0, "a robot placed on its route"),
         ("sensors.encoders.slip_std", s.sensors.encoders.slip_std, 0.5, "a wheel that still grips"),
         (
             "sensors.encoders.diameter_error[0]",

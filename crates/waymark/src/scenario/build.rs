@@ -110,6 +110,8 @@ pub struct Prepared {
     pub motors: MotorModel,
     pub gyro: GyroModel,
     pub hall: HallBarModel,
+    /// Where the robot truly starts, about the route's start (the simulator's side only).
+    pub placement: waymark_sim::placement::Placement,
     pub sonar: SonarModel,
     pub world: World,
     /// The excess detour's D_σ(s) for this route, these obstacles and radius + safety distance
@@ -350,6 +352,11 @@ impl Prepared {
             pitch_m: h.pitch_m,
             mount_forward_m: h.mount_forward_m,
             field_radius_m: h.field_radius_m,
+            random_clock_phase: h.random_clock_phase,
+        };
+        let placement = waymark_sim::placement::Placement {
+            position_std_m: s.robot.start_position_std_m,
+            heading_std_rad: deg_to_rad(s.robot.start_heading_std_deg),
         };
         let magnets = s.map.magnets.iter().map(|m| Point::new(m.x_m, m.y_m)).collect();
         let dt_us = (s.dt_s * 1e6).round() as u64;
@@ -371,6 +378,7 @@ impl Prepared {
             motors,
             gyro,
             hall,
+            placement,
             sonar,
             world,
             dt_us,

@@ -80,6 +80,13 @@ pub struct RobotSpec {
     pub motor_time_constant_s: f64,
     #[serde(default = "defaults::radius_m")]
     pub radius_m: f64,
+    /// Where the robot truly starts: σ of its position along and across the start heading, and
+    /// of its heading, drawn per seed (a robot placed by hand; `waymark_sim::placement`). The
+    /// navigator starts from the route's start and does not see them.
+    #[serde(default)]
+    pub start_position_std_m: f64,
+    #[serde(default)]
+    pub start_heading_std_deg: f64,
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
@@ -218,6 +225,9 @@ pub struct HallBarSpec {
     pub mount_forward_m: f64,
     #[serde(default = "defaults::field_radius_m")]
     pub field_radius_m: f64,
+    /// The bar's clock at a phase drawn per seed instead of on the ticks (`waymark_sim::hall_bar`).
+    #[serde(default)]
+    pub random_clock_phase: bool,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]

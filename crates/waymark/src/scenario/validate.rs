@@ -78,7 +78,9 @@ fn robot(s: &Scenario) -> Check {
     positive("robot.max_turn_rate_dps", r.max_turn_rate_dps)?;
     positive("robot.max_wheel_accel_mps2", r.max_wheel_accel_mps2)?;
     positive("robot.motor_time_constant_s", r.motor_time_constant_s)?;
-    positive("robot.radius_m", r.radius_m)
+    positive("robot.radius_m", r.radius_m)?;
+    non_negative("robot.start_position_std_m", r.start_position_std_m)?;
+    non_negative("robot.start_heading_std_deg", r.start_heading_std_deg)
 }
 
 fn route(s: &Scenario) -> Check {
