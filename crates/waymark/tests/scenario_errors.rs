@@ -54,6 +54,14 @@ fn non_positive_sizes_rates_gains() {
         "> 0",
     );
     check("pitch_m = 0.010", "pitch_m = -0.01", "sensors.hall_bar.pitch_m", "-0.01", "> 0");
+    let placed = |line: &str| format!("radius_m = 0.30                 #\n{line}\n#");
+    check(
+        "radius_m = 0.30                 #",
+        &placed("start_position_std_m = -0.01"),
+        "robot.start_position_std_m",
+        "-0.01",
+        "≥ 0",
+    );
 }
 
 #[test]
