@@ -162,9 +162,7 @@ impl Estimator<'_> {
         let mut noise = self.crossing_noise(&crossing, period_s);
         let mut offset_m = crossing.offset_m;
         // The chord fit where it says more than one pitch's quantisation, pitch²/12 (a step of
-        // about half the pitch or less), and agrees with the centroid, with its own R; while the
-        // gyro is found implausible the heading is the encoders' and the filter's consistency
-        // in doubt, and R is kept at least at the centroid's.
+        // about half the pitch or less), and agrees with the centroid.
         let pitch_m = self.bar.pitch_m;
         let agrees = |fit: &ChordFit| {
             fit.variance_m2 < sq(pitch_m) / 12.0
@@ -172,8 +170,7 @@ impl Estimator<'_> {
         };
         if let Some(fit) = crossing.chord_fit(&self.bar, self.speed_mps(), period_s).filter(agrees) {
             offset_m = fit.offset_m;
-            let fit_var = fit.variance_m2 + sq(self.config.hall_lateral_std_floor_m);
-            noise[(1, 1)] = if self.gyro_implausible() { noise[(1, 1)].max(fit_var) } else { fit_var };
+            noise[(1, 1)] = noise[(1, 1)].max(fit.variance_m2 + sq(self.config.hall_lateral_std_floor_m));
         }
         let rejected = |reason| Association { outcome: Err(reason), isolated: None, at: None };
         let (first, last) = (self.crossing.first_pose.take(), self.crossing.last_pose.take());
