@@ -86,67 +86,42 @@ fn a_late_gyro_is_extrapolated_across_its_delay_and_corrected_as_its_samples_com
     });
 }
 
-#[test]
-fn a_spiking_interval_carries_the_gyros_disagreement_with_the_encoders_as_heading_variance() {
-    // Turning in place at 0.5 rad/s by the encoders, the gyro agreeing, except on the interval
-    // that ends at 300 ms, where it reads 1 rad/s more (57 °/s, beyond the 30 °/s spike limit).
-    // That interval's heading comes from the encoders, and one of the two is wrong by
-    // 1 rad/s · 10 ms = 10 mrad: its heading variance grows by (10 mrad)² = 1e-4 rad², on top
-    // of an interval's ordinary growth (under 1e-8 rad² here). The encoders' ticks make their
-    // rate jitter by a few per cent.
+/// The heading variance after each of 40 encoder intervals turning in place at 0.5 rad/s by
+/// the encoders, the gyro agreeing except on the interval that ends at 300 ms (k = 30), where it
+/// reads `spike_radps` more.
+fn heading_variance_with_a_spike(spike_radps: f64) -> Vec<f64> {
     let gyro = |k: u64| {
-        let spike = if k == 30 { 1.0 } else { 0.0 };
+        let spike = if k == 30 { spike_radps } else { 0.0 };
         Some(Reading::Gyro { stamp: k * 10_000, yaw_rate_radps: 0.5 + spike })
     };
-    let mut before = f64::NAN;
-    turn_in_place(
-        40,
-        |t| 0.5 * t,
-        gyro,
-        |k, _, estimate| {
-            let var = estimate.covariance()[(2, 2)];
-            match k {
-                29 => before = var,
-                30 => {
-                    let grown = var - before;
-                    assert!((0.9e-4..1.1e-4).contains(&grown), "grown by {grown}");
-                }
-                31..=40 => assert!(var - before < 1.1e-4, "the next intervals add their own growth only"),
-                _ => {}
-            }
-        },
-    );
+    let mut variances = Vec::new();
+    turn_in_place(40, |t| 0.5 * t, gyro, |_, _, estimate| variances.push(estimate.covariance()[(2, 2)]));
+    variances
+}
+
+#[test]
+fn a_spiking_interval_carries_the_gyros_disagreement_with_the_encoders_as_heading_variance() {
+    // The spike reads 1 rad/s more (57 °/s, beyond the 30 °/s spike limit). That interval's
+    // heading comes from the encoders, and one of the two is wrong by 1 rad/s · 10 ms = 10 mrad:
+    // its heading variance grows by (10 mrad)² = 1e-4 rad², on top of an interval's ordinary
+    // growth (under 1e-8 rad² here). The encoders' ticks make their rate jitter by a few per
+    // cent.
+    let var = heading_variance_with_a_spike(1.0);
+    let grown = var[30] - var[29];
+    assert!((0.9e-4..1.1e-4).contains(&grown), "grown by {grown}");
+    for later in &var[31..=40] {
+        assert!(later - var[29] < 1.1e-4, "the next intervals add their own growth only");
+    }
 }
 
 #[test]
 fn a_spike_beyond_what_the_drive_can_turn_is_the_gyros_fault_and_adds_no_variance() {
-    // As above, but the spike reads 10 rad/s more: 10.5 rad/s, beyond the 2·1 m/s / 0.47 m
-    // = 4.26 rad/s of both wheels at their limit, opposite. No slip turns the robot that fast,
-    // so the encoders are right: the interval's heading variance grows by its ordinary noise
-    // alone (under 1e-8 rad²), not by (10 rad/s · 10 ms)² = 1e-2 rad².
-    let gyro = |k: u64| {
-        let spike = if k == 30 { 10.0 } else { 0.0 };
-        Some(Reading::Gyro { stamp: k * 10_000, yaw_rate_radps: 0.5 + spike })
-    };
-    let mut before = f64::NAN;
-    let mut spiked = false;
-    turn_in_place(
-        40,
-        |t| 0.5 * t,
-        gyro,
-        |k, _, estimate| {
-            let var = estimate.covariance()[(2, 2)];
-            match k {
-                29 => before = var,
-                30 => {
-                    spiked = true;
-                    assert!(var - before < 1e-6, "grown by {}", var - before);
-                }
-                _ => {}
-            }
-        },
-    );
-    assert!(spiked);
+    // The spike reads 10 rad/s more: 10.5 rad/s, beyond the 2·1 m/s / 0.47 m = 4.26 rad/s of
+    // both wheels at their limit, opposite. No slip turns the robot that fast, so the encoders
+    // are right: the interval's heading variance grows by its ordinary noise alone (under
+    // 1e-8 rad²), not by (10 rad/s · 10 ms)² = 1e-2 rad².
+    let var = heading_variance_with_a_spike(10.0);
+    assert!(var[30] - var[29] < 1e-6, "grown by {}", var[30] - var[29]);
 }
 
 #[test]
