@@ -214,3 +214,56 @@ fn held_in_place_the_robot_enters_avoidance_and_does_not_leave_it_by_creeping() 
     assert_eq!(supervisor.mode(), Mode::Tracking);
     assert_eq!(log.iter().filter(|(_, e)| *e == Event::AvoidanceEntered).count(), 1);
 }
+
+#[test]
+fn a_direction_the_protective_stop_holds_the_robot_from_is_not_taken_until_the_robot_has_moved() {
+    let c = config();
+    let mut a = Avoider::new(&c, AT);
+    let pose = Pose::new(AT.x_m, AT.y_m, 0.0);
+    let sector = core::f64::consts::TAU / a.vfh.sectors() as f64;
+    // Not held: any direction may be taken.
+    assert!(!a.held_toward(0, pose, 0.3));
+    // Held, but not yet for `HELD_BEFORE_AVOIDING_US`: still taken.
+    a.held_since = Some(0);
+    assert!(!a.held_toward(HELD_BEFORE_AVOIDING_US - 1, pose, 0.3));
+    // Held that long: that direction is not, nor those within two sectors of it.
+    let now = HELD_BEFORE_AVOIDING_US;
+    assert!(a.held_toward(now, pose, 0.3));
+    // Standing, the stop holds no command any more; the direction stays held all the same.
+    a.held_since = None;
+    assert!(a.held_toward(now + 1, pose, 0.3 + 2.0 * sector - 1e-9));
+    assert!(a.held_toward(now + 1, pose, 0.3 - 2.0 * sector + 1e-9));
+    assert!(!a.held_toward(now + 1, pose, 0.3 + 2.0 * sector + 1e-6));
+    // Within a cell (0.1 m) of where it was held it stays so; beyond, it is released for good.
+    let moved = |d: f64| Pose::new(AT.x_m + d, AT.y_m, 0.0);
+    assert!(a.held_toward(now + 2, moved(0.099), 0.3));
+    assert!(!a.held_toward(now + 3, moved(0.101), 0.3));
+    assert!(!a.held_toward(now + 4, pose, 0.3));
+}
+
+#[test]
+fn held_from_the_direction_it_steers_toward_the_robot_plans_instead_of_standing() {
+    let c = config();
+    let route = Route::new(Pose::new(AT.x_m, AT.y_m, 0.0), &[SegmentSpec::Line { length_m: 6.0 }]).unwrap();
+    let mut a = Avoider::new(&c, AT);
+    let robot = a.vfh.grid().cell_of(AT);
+    // A wall of certain cells across the route 1 m ahead, 0.7 m wide: open on either side.
+    for j in -3..=3 {
+        a.vfh.grid_mut().set((robot.0 + 10, robot.1 + j), 15);
+    }
+    let mut supervisor = Supervisor::new(false);
+    let mut log: Vec<(Stamp, Event)> = Vec::new();
+    let mut events = |t: Stamp, e: Event| log.push((t, e));
+    let decision = a.decide(&c, &route, &situation(0, 0.2), &mut supervisor, &mut events);
+    assert_eq!(supervisor.mode(), Mode::Avoiding(Manoeuvre::Steering));
+    assert!(matches!(decision, Decision::Steer(t) if t.v_mps > 0.0), "{decision:?}");
+    // The protective stop has held that command for 1 s (as at an opening's edge, where the
+    // histogram's enlargement lets a direction through that the swept footprint does not): the
+    // robot stands no longer, it plans round.
+    a.held_since = Some(0);
+    let now = HELD_BEFORE_AVOIDING_US;
+    let decision = a.decide(&c, &route, &situation(now, 0.0), &mut supervisor, &mut events);
+    assert_eq!(supervisor.mode(), Mode::Avoiding(Manoeuvre::FollowingPlan));
+    assert!(log.iter().any(|(t, e)| *t == now && matches!(e, Event::Replanned { .. })), "{log:?}");
+    assert!(matches!(decision, Decision::Steer(_)), "{decision:?}");
+}
