@@ -139,6 +139,10 @@ pub enum Event {
         offset_m: f64,
         /// Mahalanobis distance² of the fix (2 degrees of freedom).
         mahalanobis2: f64,
+        /// σ of the fix's along-track measurement noise (√R), m.
+        along_std_m: f64,
+        /// σ of the fix's lateral measurement noise (√R), m.
+        lateral_std_m: f64,
     },
     /// A crossing was not used.
     MagnetRejected {

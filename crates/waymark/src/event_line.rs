@@ -45,6 +45,8 @@ pub enum EventBody {
         magnet: Option<String>,
         offset_m: Option<f64>,
         mahalanobis2: Option<f64>,
+        along_std_m: Option<f64>,
+        lateral_std_m: Option<f64>,
     },
     MagnetRejected {
         reason: RejectReason,
@@ -187,11 +189,15 @@ impl EventNamer<'_> {
     fn body(&self, event: Event) -> EventBody {
         match event {
             Event::ReadingDropped { sensor, reason } => EventBody::ReadingDropped { sensor, reason },
-            Event::MagnetAccepted { magnet, offset_m, mahalanobis2 } => EventBody::MagnetAccepted {
-                magnet: self.magnet(magnet),
-                offset_m: metres(offset_m),
-                mahalanobis2: significant(mahalanobis2, 3),
-            },
+            Event::MagnetAccepted { magnet, offset_m, mahalanobis2, along_std_m, lateral_std_m } => {
+                EventBody::MagnetAccepted {
+                    magnet: self.magnet(magnet),
+                    offset_m: metres(offset_m),
+                    mahalanobis2: significant(mahalanobis2, 3),
+                    along_std_m: significant(along_std_m, 3),
+                    lateral_std_m: significant(lateral_std_m, 3),
+                }
+            }
             Event::MagnetRejected { offset_m, reason } => self.rejected(offset_m, reason),
             Event::HeadingFixed { from, to, heading_rad } => EventBody::HeadingFixed {
                 from: self.magnet(from),

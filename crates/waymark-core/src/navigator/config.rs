@@ -81,9 +81,9 @@ pub struct EstimatorConfig {
     /// A floor under a crossing's along-track σ, whose physics part is the bar's sampling,
     /// v·T/√24 (`magnets`): field asymmetry and stamp jitter, m.
     pub hall_along_std_floor_m: f64,
-    /// A floor under a crossing's lateral σ, whose physics part is the pitch's quantisation
-    /// averaged over the crossing's patterns, pitch/√(12·n) (`magnets`): mounting and field
-    /// spread, m.
+    /// A floor under a crossing's lateral σ, whose physics part is the chord fit's σ, or the
+    /// pitch's quantisation averaged over the crossing's patterns, pitch/√(12·n), where there
+    /// is no fit (`magnets`): mounting, field spread and the map's survey, m.
     pub hall_lateral_std_floor_m: f64,
     /// A floor added to the heading fix's std, rad.
     pub heading_fix_std_floor_rad: f64,
@@ -120,8 +120,8 @@ impl Default for EstimatorConfig {
             initial_gyro_bias_std_radps: 0.05f64.to_radians(),
             initial_wheel_scale_std: 0.01,
             wheel_scale_walk_per_sqrt_m: 1e-4,
-            hall_along_std_floor_m: 0.0005,
-            hall_lateral_std_floor_m: 0.0005,
+            hall_along_std_floor_m: 0.0002,
+            hall_lateral_std_floor_m: 0.0002,
             heading_fix_std_floor_rad: 0.2f64.to_radians(),
             // χ² 99.9 % quantiles for 2 and 1 degrees of freedom.
             magnet_gate_chi2: 13.8,

@@ -10,6 +10,14 @@
 //! crossing's pose, corrects the current state: the few centimetres driven since the crossing
 //! are a rigid shift to first order (the small-lag approximation of a delayed measurement).
 //!
+//! R of a fix (diagonal, m²): along-track (v·T)²/24 + floor², the bar's sampling at speed v and
+//! period T; lateral the chord fit's variance + floor² where the crossing has a fit that agrees
+//! with the centroid, else the centroid's pitch²/(12·n) over its n patterns + floor². While the
+//! gyro is found implausible the lateral R is at least the centroid's (the heading is the
+//! encoders', the filter's consistency in doubt). Measured against the truth, the fit's
+//! variance is what the offsets' errors show (`docs/estimation.md`); the floors stand for what
+//! the model leaves out (field asymmetry, mounting, the map's survey).
+//!
 //! Heading fix (ERRATA Eqs. 3/4): after two consecutive accepted crossings A, B with no
 //! rejected one and no detour between (the navigator calls [`Estimator::detoured`] while it
 //! avoids), where A and B lie on one straight segment of the route (a fact of map and route,
@@ -162,7 +170,9 @@ impl Estimator<'_> {
         let mut noise = self.crossing_noise(&crossing, period_s);
         let mut offset_m = crossing.offset_m;
         // The chord fit where it says more than one pitch's quantisation, pitch²/12 (a step of
-        // about half the pitch or less), and agrees with the centroid.
+        // about half the pitch or less), and agrees with the centroid, with its own R; while the
+        // gyro is found implausible the heading is the encoders' and the filter's consistency
+        // in doubt, and R is kept at least at the centroid's.
         let pitch_m = self.bar.pitch_m;
         let agrees = |fit: &ChordFit| {
             fit.variance_m2 < sq(pitch_m) / 12.0
@@ -170,7 +180,8 @@ impl Estimator<'_> {
         };
         if let Some(fit) = crossing.chord_fit(&self.bar, self.speed_mps(), period_s).filter(agrees) {
             offset_m = fit.offset_m;
-            noise[(1, 1)] = noise[(1, 1)].max(fit.variance_m2 + sq(self.config.hall_lateral_std_floor_m));
+            let fit_var = fit.variance_m2 + sq(self.config.hall_lateral_std_floor_m);
+            noise[(1, 1)] = if self.gyro_implausible() { noise[(1, 1)].max(fit_var) } else { fit_var };
         }
         let rejected = |reason| Association { outcome: Err(reason), isolated: None, at: None };
         let (first, last) = (self.crossing.first_pose.take(), self.crossing.last_pose.take());
@@ -209,7 +220,10 @@ impl Estimator<'_> {
                 self.counters.magnets_accepted += 1;
                 self.crossing.extent.learn(travel_m);
                 let magnet = candidate.magnet;
-                events.emit(stamp, Event::MagnetAccepted { magnet, offset_m, mahalanobis2 });
+                let (along_std_m, lateral_std_m) = (libm::sqrt(noise[(0, 0)]), libm::sqrt(noise[(1, 1)]));
+                let accepted =
+                    Event::MagnetAccepted { magnet, offset_m, mahalanobis2, along_std_m, lateral_std_m };
+                events.emit(stamp, accepted);
                 self.heading_fix(stamp, magnet, offset_m, noise[(1, 1)], events);
             }
             Err(reason) => {

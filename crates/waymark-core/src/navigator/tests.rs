@@ -161,8 +161,8 @@ fn a_crossing_of_a_mapped_magnet_corrects_the_position() {
     assert_eq!(nav.counters().magnets_accepted, 1);
     let y = nav.estimate().pose().y_m;
     // K = P/(P + R) on the lateral axis, with P = 25e-6 and R from the physics of one pattern:
-    // pitch²/12 + floor² = 1e-4/12 + (0.5 mm)²: y moves by −0.01·K.
-    let r = 1e-4 / 12.0 + 0.25e-6;
+    // pitch²/12 + floor² = 1e-4/12 + (0.2 mm)²: y moves by −0.01·K.
+    let r = 1e-4 / 12.0 + 0.04e-6;
     assert!((y - (-0.01 * 25e-6 / (25e-6 + r))).abs() < 1e-9, "y {y}");
 }
 

@@ -107,7 +107,13 @@ mod tests {
     fn crossings_are_kept_with_their_verdict() {
         let accepted = EventLine {
             t_s: 2.5,
-            event: EventBody::MagnetAccepted { magnet: Some("A".into()), offset_m: None, mahalanobis2: None },
+            event: EventBody::MagnetAccepted {
+                magnet: Some("A".into()),
+                offset_m: None,
+                mahalanobis2: None,
+                along_std_m: None,
+                lateral_std_m: None,
+            },
         };
         let timeline = Timeline::of(&[], &[accepted]);
         assert_eq!(timeline.crossings, vec![Crossing { t_s: 2.5, accepted: true, magnet: Some("A".into()) }]);
