@@ -26,10 +26,6 @@
 //!   end, then steers again. No plan:
 //!   the robot stops in front of the obstacle and retries ([`recovery`]: a plan every
 //!   `PLAN_RETRY_US`, spins, back-ups), then gives up after `blocked_retry_us` without progress.
-//! - Held still by the protective stop for `HELD_BEFORE_AVOIDING_US` while steering toward
-//!   VFH+'s direction (the histogram's enlargement and the protective field's sweep disagree at
-//!   an opening's edge), that direction counts as not admissible until the robot has moved
-//!   `HELD_RELEASE_M`: the robot plans, or waits and retries, as when no direction is free.
 //! - Held still by the protective stop for `HELD_BEFORE_AVOIDING_US` while tracking or settling
 //!   (an obstacle in the way the robot drives but off the route's corridor), avoidance is
 //!   entered as for a corridor blocked an enlarged radius ahead of the robot's progress (so
@@ -72,11 +68,6 @@ const CHECK_PERIOD_US: u64 = 50_000;
 /// Held still by the protective stop this long while tracking or settling (an obstacle off the
 /// corridor, in the way the robot is driving), the robot starts avoiding, µs.
 const HELD_BEFORE_AVOIDING_US: u64 = 1_000_000;
-/// A direction the protective stop held the robot from stays not admissible until the robot
-/// is this far from where it was held (a grid cell: its view of the opening has changed), m.
-const HELD_RELEASE_M: f64 = 0.1;
-/// VFH+'s directions within this many sectors of a held one count as that one.
-const HELD_DIRECTION_SECTORS: f64 = 2.0;
 /// A command faster than this that the protective stop brings below it holds the robot, m/s.
 pub(super) const HELD_MPS: f64 = 0.01;
 /// Waiting this long with no way and no plan, the robot starts a recovery manoeuvre, µs.
@@ -151,8 +142,6 @@ pub(super) struct Avoider {
     recovery: Recovery,
     /// Since when the protective stop has held the robot still against its command.
     held_since: Option<Stamp>,
-    /// The direction the protective stop held the robot from while steering, and where.
-    held_direction: Option<(f64, Point)>,
     overlap: ConeOverlap,
 }
 
@@ -171,7 +160,6 @@ impl Avoider {
             target_s_m: 0.0,
             recovery: Recovery::default(),
             held_since: None,
-            held_direction: None,
             overlap: ConeOverlap::default(),
         }
     }
@@ -487,53 +475,33 @@ impl Avoider {
         let waiting = supervisor.mode() == Mode::Stopped(StopReason::Blocked);
         let target = route.pose_at(self.target_s_m).position();
         let target_rad = pose.position().bearing_to(target);
-        let chosen =
-            match choice::choose(&mut self.vfh, pose, at.speed_mps, target_rad, config.max_detour_rad) {
-                Steering::Direction { sector } => Some(self.vfh.sector_heading(sector)),
-                Steering::NoFreeDirection => None,
-            };
-        if let Some(heading_rad) = chosen.filter(|&heading| !self.held_toward(now, pose, heading)) {
-            if waiting {
-                supervisor.apply(now, Cause::WayFound, events);
+        match choice::choose(&mut self.vfh, pose, at.speed_mps, target_rad, config.max_detour_rad) {
+            Steering::Direction { sector } => {
+                if waiting {
+                    supervisor.apply(now, Cause::WayFound, events);
+                }
+                Decision::Steer(self.drive_toward(config, at, self.vfh.sector_heading(sector)))
             }
-            return Decision::Steer(self.drive_toward(config, at, heading_rad));
-        }
-        let period = if waiting { PLAN_RETRY_US } else { 0 };
-        if self.refresh_plan(config, route, pose, now, period) {
-            let length_m = self.planner.path().length_m;
-            supervisor.apply(now, Cause::PlanFound { length_m }, events);
-            self.following_from = pose.position();
-            return self.follow_plan(config, route, at, supervisor, events);
-        }
-        if !waiting {
-            supervisor.apply(now, Cause::NoWayThrough, events);
-        } else if now.saturating_sub(supervisor.entered_us()) >= WAIT_BEFORE_RECOVERY_US {
-            let reach = config.vfh.enlargement_radius_m() + recovery::BACK_UP_M;
-            let rear_clear = self.certain(config).rear_clear(pose, reach);
-            if let Some(manoeuvre) = self.recovery.next(pose, now, target_rad, rear_clear) {
-                supervisor.apply(now, Cause::Recovery(manoeuvre), events);
+            Steering::NoFreeDirection => {
+                let period = if waiting { PLAN_RETRY_US } else { 0 };
+                if self.refresh_plan(config, route, pose, now, period) {
+                    let length_m = self.planner.path().length_m;
+                    supervisor.apply(now, Cause::PlanFound { length_m }, events);
+                    self.following_from = pose.position();
+                    return self.follow_plan(config, route, at, supervisor, events);
+                }
+                if !waiting {
+                    supervisor.apply(now, Cause::NoWayThrough, events);
+                } else if now.saturating_sub(supervisor.entered_us()) >= WAIT_BEFORE_RECOVERY_US {
+                    let reach = config.vfh.enlargement_radius_m() + recovery::BACK_UP_M;
+                    let rear_clear = self.certain(config).rear_clear(pose, reach);
+                    if let Some(manoeuvre) = self.recovery.next(pose, now, target_rad, rear_clear) {
+                        supervisor.apply(now, Cause::Recovery(manoeuvre), events);
+                    }
+                }
+                Decision::Stop
             }
         }
-        Decision::Stop
-    }
-
-    /// Whether VFH+'s direction `heading_rad` is one the protective stop has held the robot
-    /// from (module docs): held `HELD_BEFORE_AVOIDING_US` now, or earlier within
-    /// `HELD_RELEASE_M` of here.
-    fn held_toward(&mut self, now: Stamp, pose: Pose, heading_rad: f64) -> bool {
-        let here = pose.position();
-        if self.held_since.is_some_and(|t| now.saturating_sub(t) >= HELD_BEFORE_AVOIDING_US) {
-            self.held_direction = Some((heading_rad, here));
-        }
-        let Some((held_rad, at)) = self.held_direction else {
-            return false;
-        };
-        if here.distance_to(at) > HELD_RELEASE_M {
-            self.held_direction = None;
-            return false;
-        }
-        let sector_rad = core::f64::consts::TAU / self.vfh.sectors() as f64;
-        libm::fabs(wrap_angle(heading_rad - held_rad)) <= HELD_DIRECTION_SECTORS * sector_rad
     }
 }
 
