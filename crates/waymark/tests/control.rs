@@ -43,6 +43,19 @@ fn at_one_metre_a_second_the_tracker_holds_r_1_m_arcs() {
         assert!(max <= 0.040, "{world}: cross-track max {max}");
         let missed: u32 = runs.iter().map(|s| s.magnets.crossed - s.magnets.accepted).sum();
         assert_eq!(missed, 0, "{world}: every magnet crossed is accepted");
+        // The gyro is healthy: no fix may move the wheel scales so far that the gyro check
+        // finds it implausible (with the chord fit's own lateral R at 1 m/s, seed 14 of
+        // `u-turn-v1.0-w1.5` did, and ended 39 mm off the route).
+        let flagged: Vec<u64> = runs
+            .iter()
+            .filter(|s| {
+                s.faults_detected
+                    .iter()
+                    .any(|f| f.kind == waymark_core::navigator::health::Fault::GyroImplausible)
+            })
+            .map(|s| s.seed)
+            .collect();
+        assert!(flagged.is_empty(), "{world}: a healthy gyro found implausible on seeds {flagged:?}");
     }
 }
 

@@ -12,9 +12,10 @@
 //!
 //! R of a fix (diagonal, m²): along-track (v·T)²/24 + floor², the bar's sampling at speed v and
 //! period T; lateral the chord fit's variance + floor² where the crossing has a fit that agrees
-//! with the centroid, else the centroid's pitch²/(12·n) over its n patterns + floor². While the
-//! gyro is found implausible the lateral R is at least the centroid's (the heading is the
-//! encoders', the filter's consistency in doubt). Measured against the truth, the fit's
+//! with the centroid, else the centroid's pitch²/(12·n) over its n patterns + floor². Where the
+//! bar steps more than [`FIT_OWN_R_MAX_STEP_PITCHES`] a sample, and while the gyro is found
+//! implausible (the heading is the encoders', the filter's consistency in doubt), the lateral R
+//! is at least the centroid's. Measured against the truth, the fit's
 //! variance is what the offsets' errors show (`docs/estimation.md`); the floors stand for what
 //! the model leaves out (field asymmetry, mounting, the map's survey).
 //!
@@ -39,6 +40,9 @@ use crate::hall::{bar_measurement, heading_from_pair, ChordFit, Crossing, Crossi
 use crate::Stamp;
 use nalgebra::{Matrix1, Matrix2, Vector1, Vector2};
 
+/// A crossing's chord fit has its own R only where the bar steps at most this many pitches a
+/// sample (its chords then span several samples, and their quantisation is small against them).
+const FIT_OWN_R_MAX_STEP_PITCHES: f64 = 0.75;
 /// A crossing's chord fit is used only where it agrees with the centroid within this many
 /// pitches (the centroid's error is bounded by half a pitch; a spurious or missing firing moves
 /// a chord, not the centroid).
@@ -170,9 +174,10 @@ impl Estimator<'_> {
         let mut noise = self.crossing_noise(&crossing, period_s);
         let mut offset_m = crossing.offset_m;
         // The chord fit where it says more than one pitch's quantisation, pitch²/12 (a step of
-        // about half the pitch or less), and agrees with the centroid, with its own R; while the
-        // gyro is found implausible the heading is the encoders' and the filter's consistency
-        // in doubt, and R is kept at least at the centroid's.
+        // about half the pitch or less), and agrees with the centroid, with its own R where its
+        // chords span several samples (a step of at most half a pitch); with coarser steps, and
+        // while the gyro is found implausible (the heading is the encoders', the filter's
+        // consistency in doubt), R is kept at least at the centroid's.
         let pitch_m = self.bar.pitch_m;
         let agrees = |fit: &ChordFit| {
             fit.variance_m2 < sq(pitch_m) / 12.0
@@ -181,7 +186,9 @@ impl Estimator<'_> {
         if let Some(fit) = crossing.chord_fit(&self.bar, self.speed_mps(), period_s).filter(agrees) {
             offset_m = fit.offset_m;
             let fit_var = fit.variance_m2 + sq(self.config.hall_lateral_std_floor_m);
-            noise[(1, 1)] = if self.gyro_implausible() { noise[(1, 1)].max(fit_var) } else { fit_var };
+            let fine_steps = libm::fabs(self.speed_mps()) * period_s <= FIT_OWN_R_MAX_STEP_PITCHES * pitch_m;
+            let own_r = fine_steps && !self.gyro_implausible();
+            noise[(1, 1)] = if own_r { fit_var } else { noise[(1, 1)].max(fit_var) };
         }
         let rejected = |reason| Association { outcome: Err(reason), isolated: None, at: None };
         let (first, last) = (self.crossing.first_pose.take(), self.crossing.last_pose.take());
