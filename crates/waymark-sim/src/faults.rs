@@ -200,7 +200,10 @@ impl FaultPlan {
                     }
                     FaultKind::SonarCrosstalk { sensor, from } if sensor == i => {
                         if let Some(heard) = last_range.get(from as usize).copied().flatten() {
-                            range = if heard.is_finite() && !(range <= heard) { heard } else { range };
+                            // The other sensor's echo is heard when it is the nearer (or this one
+                            // has none).
+                            let nearer = range.is_nan() || range > heard;
+                            range = if heard.is_finite() && nearer { heard } else { range };
                         }
                     }
                     _ => {}

@@ -53,8 +53,8 @@ mod tests {
         masked[10] = true;
         // Target 90° (sector 18), bound 30°: sectors 12..=24 stay as they were; 10 stays closed.
         let out = within_detour(&masked, core::f64::consts::FRAC_PI_2, 30f64.to_radians() + 1e-9);
-        for k in 0..72 {
-            assert_eq!(out[k], !(12..=24).contains(&k), "sector {k}");
+        for (k, closed) in out.iter().enumerate().take(72) {
+            assert_eq!(*closed, !(12..=24).contains(&k), "sector {k}");
         }
         // Across the seam: target 0, bound 10°: 70, 71, 0, 1, 2 open.
         let out = within_detour(&[false; 72], 0.0, 10f64.to_radians() + 1e-9);
