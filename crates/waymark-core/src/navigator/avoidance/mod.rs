@@ -30,8 +30,9 @@
 //!   (an obstacle in the way the robot drives but off the route's corridor), avoidance is
 //!   entered as for a corridor blocked an enlarged radius ahead of the robot's progress (so
 //!   that creeping is no passing of it).
-//! - Avoidance is left when the robot has passed the blocked point and the corridor ahead and
-//!   the way back are free, or near the route's end; the reference is then re-timed.
+//! - Avoidance is left when the robot has passed the blocked point, the corridor ahead and the
+//!   way back are free and no fresh reading is −Inf (something within a sensor's minimum range
+//!   that the grid may not hold), or near the route's end; the reference is then re-timed.
 //! - Whatever the mode, the twist goes through the protective field ([`protective`], applied
 //!   in `guard.rs`) before the drive's limits.
 //! - The robot's progress along the route is its projection within
@@ -310,7 +311,10 @@ impl Avoider {
             if let Some(s) = certain.first_blocked(route, projection.s_m, corridor_end, radius) {
                 self.blocked_s_m = self.blocked_s_m.max(s);
                 self.target_s_m = self.free_target(config, route);
-            } else if passed && certain.segment_clear(at.pose.position(), rejoin_at, radius) {
+            } else if passed
+                && certain.segment_clear(at.pose.position(), rejoin_at, radius)
+                && !self.health.fresh_echoes(now, config.stale_after_us).any(|e| e.too_close)
+            {
                 supervisor.apply(now, Cause::PathClear, events);
                 return Decision::Track;
             }

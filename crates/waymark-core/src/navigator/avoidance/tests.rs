@@ -214,3 +214,33 @@ fn held_in_place_the_robot_enters_avoidance_and_does_not_leave_it_by_creeping() 
     assert_eq!(supervisor.mode(), Mode::Tracking);
     assert_eq!(log.iter().filter(|(_, e)| *e == Event::AvoidanceEntered).count(), 1);
 }
+
+#[test]
+fn a_fresh_reading_too_close_to_range_keeps_the_robot_avoiding_until_it_goes_stale() {
+    let c = config();
+    let route = Route::new(Pose::new(AT.x_m, AT.y_m, 0.0), &[SegmentSpec::Line { length_m: 6.0 }]).unwrap();
+    let mut events = |_: Stamp, _: Event| {};
+    // As in the test above: held 1 s, avoiding, then an enlarged radius on with the corridor
+    // clear, where it would rejoin. Sensor 10 (67.5° left) read −Inf just before: something
+    // within its minimum range beside the robot, which the grid does not hold.
+    let passed_x_m = AT.x_m + c.vfh.enlargement_radius_m() + 0.01;
+    let pose = Pose::new(passed_x_m, AT.y_m, 0.0);
+    let at = |now: Stamp| Situation { pose, ..situation(now, 0.0) };
+    let check = HELD_BEFORE_AVOIDING_US + 30 * CHECK_PERIOD_US;
+    let mut mode_after = |reading_at: Option<Stamp>, now: Stamp| {
+        let mut a = Avoider::new(&c, AT);
+        let mut supervisor = Supervisor::new(false);
+        a.held_since = Some(0);
+        a.decide(&c, &route, &situation(HELD_BEFORE_AVOIDING_US, 0.0), &mut supervisor, &mut events);
+        if let Some(t) = reading_at {
+            a.on_range(&c, pose, t, 10, f64::NEG_INFINITY, &mut events);
+        }
+        a.decide(&c, &route, &at(now), &mut supervisor, &mut events);
+        supervisor.mode()
+    };
+    assert_eq!(mode_after(None, check), Mode::Tracking, "with no reading it rejoins");
+    assert!(matches!(mode_after(Some(check - 10_000), check), Mode::Avoiding(_)), "held in avoidance");
+    // The same reading older than `stale_after_us` no longer holds it.
+    let stale = check - c.stale_after_us - 10_000;
+    assert_eq!(mode_after(Some(stale), check), Mode::Tracking);
+}
