@@ -103,3 +103,39 @@ fn every_suite_world_is_collision_free_and_every_passable_one_reaches_its_goal()
     }
     assert!(failures.is_empty(), "{failures:#?}");
 }
+
+/// `clutter-31-s-curve` at a route cruise of 1.0 m/s (the suite's worlds run at 0.2): seeds 13
+/// and 18 touched the post at (4.30, 1.34) in the build before the −Inf hold, creeping in at
+/// the squeeze speed a few centimetres at a time as the −Inf of the sensor 37.5°-52.5° right,
+/// braked for, came to be explained and was not again (`docs/avoidance.md`).
+#[test]
+fn at_five_times_the_suites_cruise_a_creep_into_a_post_beside_the_robot_is_held() {
+    let path = root().join("scenarios/suite/clutter-31-s-curve.toml");
+    let outputs: Vec<RunOutput> = [13u64, 18]
+        .par_iter()
+        .map(|seed| {
+            let overrides: Vec<waymark::Override> = [
+                ("seed", seed.to_string()),
+                ("route.cruise_speed_mps", "1.0".into()),
+                ("route.accel_mps2", "0.5".into()),
+                ("route.decel_distance_m", "1.0".into()),
+            ]
+            .into_iter()
+            .map(|(key, value)| waymark::Override { key: key.into(), value })
+            .collect();
+            let scenario = waymark::load_file(&path, &overrides).unwrap_or_else(|e| panic!("{e}")).scenario;
+            let options = RunOptions {
+                trajectory: false,
+                events: true,
+                histograms_at_us: None,
+                log: false,
+                frames_every_us: None,
+            };
+            run(&Prepared::new(scenario).unwrap(), options)
+        })
+        .collect();
+    for out in &outputs {
+        let s = &out.summary;
+        assert!(!s.collided && s.min_clearance_m.is_some_and(|c| c > 0.0), "{s:?}");
+    }
+}

@@ -2,7 +2,10 @@
 //! field itself): the free distance along the arcs the robot will sweep, from the grid's
 //! certain cells (squares: checked with the swept radius widened by half their diagonal), the
 //! near echoes remembered for `ECHO_MEMORY_US`, the latest raw readings, and
-//! each −Inf reading's cone when nothing remembered explains it; the squeeze rule; and, when a
+//! each −Inf reading's cone when nothing remembered explains it (and, for a sensor within
+//! `STICKY_RAD` of the heading, once braked for, for up to `STICKY_US` while it keeps reading
+//! −Inf, however it comes to be explained: an explanation that flickers as the robot turns a
+//! little would let it creep in a few centimetres at a time); the squeeze rule; and, when a
 //! −Inf beside the robot that nothing explains has held it still for
 //! `HELD_BEFORE_TURNING_AWAY_US`, a turn on the spot away from it (safe for a round footprint:
 //! the cone then looks elsewhere, the obstacle is ranged from further off or left behind, and
@@ -23,6 +26,10 @@ pub(super) const HELD_BEFORE_TURNING_AWAY_US: u64 = 500_000;
 const PROTECTIVE_REACH_MAX_M: f64 = 3.0;
 /// A sensor within this of the heading looks along the travel: its −Inf is always braked for.
 const AHEAD_RAD: f64 = 0.5;
+/// A −Inf of a sensor within this of the heading, once braked for, stays so while it lasts.
+const STICKY_RAD: f64 = 1.05;
+/// …for this long at most, µs.
+pub(super) const STICKY_US: u64 = 1_000_000;
 /// Turn rates and speeds this close count as one arc, rad/s and m/s.
 const SAME_TURN_RADPS: f64 = 0.05;
 const SAME_SPEED_MPS: f64 = 0.02;
@@ -47,7 +54,22 @@ impl Avoider {
         at: &Situation,
         twist: Twist,
     ) -> Twist {
-        let (limited, unexplained_side) = self.protective_limit(config, at, twist);
+        let (limited, unexplained_side, braked) = self.protective_limit(config, at, twist);
+        // A −Inf once braked for stays so for up to `STICKY_US` while its sensor keeps reading
+        // −Inf: an explanation that comes and goes as the robot turns a little must not let it
+        // creep in.
+        let still_too_close = self
+            .health
+            .fresh_echoes_of(at.now, config.stale_after_us)
+            .filter(|(_, e)| e.too_close)
+            .fold(0u32, |mask, (i, _)| mask | 1 << i);
+        for (i, until) in self.braked_too_close_until.iter_mut().enumerate() {
+            if still_too_close & (1 << i) == 0 {
+                *until = 0;
+            } else if braked & (1 << i) != 0 && *until <= at.now {
+                *until = at.now + STICKY_US;
+            }
+        }
         let held = libm::fabs(twist.v_mps) > HELD_MPS && libm::fabs(limited.v_mps) <= HELD_MPS;
         self.held_since = if held { self.held_since.or(Some(at.now)) } else { None };
         let held_long =
@@ -59,14 +81,14 @@ impl Avoider {
         }
     }
 
-    /// The limited twist, and the side (the sign of its bearing) of a −Inf beside the robot that
-    /// nothing explains, if any.
+    /// The limited twist, the side (the sign of its bearing) of a −Inf beside the robot that
+    /// nothing explains, if any, and the sensors (bit i) whose −Inf was braked for.
     fn protective_limit(
         &self,
         config: &AvoidanceConfig,
         at: &Situation,
         twist: Twist,
-    ) -> (Twist, Option<f64>) {
+    ) -> (Twist, Option<f64>, u32) {
         let (pose, now) = (at.pose, at.now);
         let field = Self::field(config);
         let sweep = if libm::fabs(at.speed_mps) > libm::fabs(twist.v_mps) {
@@ -123,13 +145,17 @@ impl Avoider {
         }
         let sensors = &config.sensors;
         let mut unexplained_side = None;
-        for echo in self.health.fresh_echoes(now, config.stale_after_us) {
+        let mut braked = 0u32;
+        for (i, echo) in self.health.fresh_echoes_of(now, config.stale_after_us) {
             // Something within the minimum range of the rim may be within the safety distance.
             squeezed |= echo.too_close;
             if !echo.too_close {
                 echo.arc.iter().for_each(|p| hit(*p));
-            } else if !self.explained(config, &echo, pose, recent()) {
+            } else if now < self.braked_too_close_until[i] || !self.explained(config, &echo, pose, recent()) {
                 let bearing = wrap_angle(echo.sensor.heading_rad - pose.heading_rad);
+                if libm::fabs(bearing) < STICKY_RAD {
+                    braked |= 1 << i;
+                }
                 if libm::fabs(bearing) > AHEAD_RAD {
                     unexplained_side = Some(bearing);
                 }
@@ -142,7 +168,7 @@ impl Avoider {
         if squeezed {
             limit = limit.min(config.squeeze_speed_mps);
         }
-        (limit_speed(twist, limit, at.speed_mps), unexplained_side)
+        (limit_speed(twist, limit, at.speed_mps), unexplained_side, braked)
     }
 
     /// Whether a −Inf `echo` is explained by something remembered in its cone within the

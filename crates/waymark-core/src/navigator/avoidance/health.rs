@@ -289,7 +289,16 @@ impl RangeHealth {
 
     /// The latest echoes no older than `max_age_us` at `now`.
     pub fn fresh_echoes(&self, now: Stamp, max_age_us: u64) -> impl Iterator<Item = Echo> + '_ {
-        self.echoes.iter().flatten().copied().filter(move |e| now.saturating_sub(e.stamp) <= max_age_us)
+        self.fresh_echoes_of(now, max_age_us).map(|(_, e)| e)
+    }
+
+    /// The same, each with its sensor's index.
+    pub fn fresh_echoes_of(&self, now: Stamp, max_age_us: u64) -> impl Iterator<Item = (usize, Echo)> + '_ {
+        self.echoes
+            .iter()
+            .enumerate()
+            .filter_map(|(i, e)| e.map(|e| (i, e)))
+            .filter(move |(_, e)| now.saturating_sub(e.stamp) <= max_age_us)
     }
 
     /// The remembered near echoes no older than `max_age_us` at `now`.

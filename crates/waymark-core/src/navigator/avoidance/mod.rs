@@ -143,6 +143,9 @@ pub(super) struct Avoider {
     recovery: Recovery,
     /// Since when the protective stop has held the robot still against its command.
     held_since: Option<Stamp>,
+    /// Until when each sensor's −Inf, once braked for as unexplained, stays so while its
+    /// latest reading stays a fresh −Inf (`guard.rs`), µs.
+    braked_too_close_until: [Stamp; MAX_RANGE_SENSORS],
     overlap: ConeOverlap,
 }
 
@@ -161,6 +164,7 @@ impl Avoider {
             target_s_m: 0.0,
             recovery: Recovery::default(),
             held_since: None,
+            braked_too_close_until: [0; MAX_RANGE_SENSORS],
             overlap: ConeOverlap::default(),
         }
     }

@@ -244,3 +244,50 @@ fn a_fresh_reading_too_close_to_range_keeps_the_robot_avoiding_until_it_goes_sta
     let stale = check - c.stale_after_us - 10_000;
     assert_eq!(mode_after(Some(stale), check), Mode::Tracking);
 }
+
+#[test]
+fn a_minus_inf_once_braked_for_stays_braked_for_while_it_lasts_however_it_comes_to_be_explained() {
+    let c = config();
+    let pose = Pose::new(AT.x_m, AT.y_m, 0.0);
+    let mut events = |_: Stamp, _: Event| {};
+    let ahead = twist(0.2, 0.0);
+    // Sensor 8 looks 37.5° left: beside the heading (more than `AHEAD_RAD`), within
+    // `STICKY_RAD`. A certain cell that explains its −Inf and lies outside the forward sweep:
+    // with it, a fresh −Inf lets the robot on at the squeeze speed.
+    let robot = Avoider::new(&c, AT).vfh.grid().cell_of(AT);
+    let with_cell = |cell: (i32, i32), a: &mut Avoider, now: Stamp| {
+        a.vfh.grid_mut().set(cell, 15);
+        a.on_range(&c, pose, now, 8, f64::NEG_INFINITY, &mut |_: Stamp, _: Event| {});
+        a.protect(&c, &situation(now + 10_000, 0.0), ahead)
+    };
+    let cell = (-6..=6)
+        .flat_map(|i| (-6..=6).map(move |j| (robot.0 + i, robot.1 + j)))
+        .find(|&cell| with_cell(cell, &mut Avoider::new(&c, AT), 10_000) == twist(c.squeeze_speed_mps, 0.0))
+        .expect("a cell that explains the reading and is out of the sweep");
+    let mut a = Avoider::new(&c, AT);
+    // No cell yet: nothing explains it, the robot is held.
+    a.on_range(&c, pose, 10_000, 8, f64::NEG_INFINITY, &mut events);
+    assert_eq!(a.protect(&c, &situation(20_000, 0.0), ahead), twist(0.0, 0.0));
+    // The cell comes (the grid changes as the robot turns a little): the −Inf that was braked
+    // for stays braked for, reading after reading, until `STICKY_US` has passed (held, the
+    // robot turns away on the spot after `HELD_BEFORE_TURNING_AWAY_US`, to its right)...
+    a.vfh.grid_mut().set(cell, 15);
+    let held_until = 20_000 + guard::STICKY_US;
+    for now in (110_000..held_until - 10_000).step_by(100_000) {
+        a.on_range(&c, pose, now, 8, f64::NEG_INFINITY, &mut events);
+        let t = a.protect(&c, &situation(now + 10_000, 0.0), ahead);
+        assert!(t.v_mps == 0.0 && t.omega_radps <= 0.0, "at {now}: {t:?}");
+    }
+    // ...then the explanation counts again.
+    a.on_range(&c, pose, held_until + 10_000, 8, f64::NEG_INFINITY, &mut events);
+    assert_eq!(a.protect(&c, &situation(held_until + 20_000, 0.0), ahead), twist(c.squeeze_speed_mps, 0.0));
+    // A finite reading ends the −Inf at once: braked for again, the next −Inf starts afresh.
+    let mut b = Avoider::new(&c, AT);
+    b.on_range(&c, pose, 10_000, 8, f64::NEG_INFINITY, &mut events);
+    assert_eq!(b.protect(&c, &situation(20_000, 0.0), ahead), twist(0.0, 0.0));
+    b.vfh.grid_mut().set(cell, 15);
+    b.on_range(&c, pose, 110_000, 8, 2.5, &mut events);
+    b.protect(&c, &situation(120_000, 0.0), ahead);
+    b.on_range(&c, pose, 210_000, 8, f64::NEG_INFINITY, &mut events);
+    assert_eq!(b.protect(&c, &situation(220_000, 0.0), ahead), twist(c.squeeze_speed_mps, 0.0));
+}
