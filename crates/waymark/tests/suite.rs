@@ -104,6 +104,35 @@ fn every_suite_world_is_collision_free_and_every_passable_one_reaches_its_goal()
     assert!(failures.is_empty(), "{failures:#?}");
 }
 
+/// An off-suite world: the suite's generator with another random seed (13) makes a
+/// `clutter-32-u-turn` with a post 0.95 m beside the route's first obstacle. Seeds 2, 5, 7 and 8
+/// of 10 touched that post in the build before the turn rule: coming back round it toward the
+/// route at the squeeze speed, turning into it, the side sensors' −Inf explained by cells that
+/// held its far side (`docs/avoidance.md`).
+#[test]
+fn off_the_suite_a_turn_into_a_post_the_sonars_cannot_range_is_straightened() {
+    let path = root().join("crates/waymark/tests/worlds/clutter-32-u-turn-rng13.toml");
+    let outputs: Vec<RunOutput> = [2u64, 5, 7, 8]
+        .par_iter()
+        .map(|seed| {
+            let overrides = [waymark::Override { key: "seed".into(), value: seed.to_string() }];
+            let scenario = waymark::load_file(&path, &overrides).unwrap_or_else(|e| panic!("{e}")).scenario;
+            let options = RunOptions {
+                trajectory: false,
+                events: true,
+                histograms_at_us: None,
+                log: false,
+                frames_every_us: None,
+            };
+            run(&Prepared::new(scenario).unwrap(), options)
+        })
+        .collect();
+    for out in &outputs {
+        let s = &out.summary;
+        assert!(!s.collided && s.reached_goal, "{s:?}");
+    }
+}
+
 /// `clutter-31-s-curve` at a route cruise of 1.0 m/s (the suite's worlds run at 0.2): seeds 13
 /// and 18 touched the post at (4.30, 1.34) in the build before the −Inf hold, creeping in at
 /// the squeeze speed a few centimetres at a time as the −Inf of the sensor 37.5°-52.5° right,

@@ -5,7 +5,10 @@
 //! each −Inf reading's cone when nothing remembered explains it (and, for a sensor within
 //! `STICKY_RAD` of the heading, once braked for, for up to `STICKY_US` while it keeps reading
 //! −Inf, however it comes to be explained: an explanation that flickers as the robot turns a
-//! little would let it creep in a few centimetres at a time); the squeeze rule; and, when a
+//! little would let it creep in a few centimetres at a time); no forward turn toward a side
+//! sensor's −Inf that would sweep its cone's near region within `TURN_INTO_REACH_M`, and
+//! `TURN_INTO_MARGIN_M` sooner than going straight (the turn is straightened); the squeeze
+//! rule; and, when a
 //! −Inf beside the robot that nothing explains has held it still for
 //! `HELD_BEFORE_TURNING_AWAY_US`, a turn on the spot away from it (safe for a round footprint:
 //! the cone then looks elsewhere, the obstacle is ranged from further off or left behind, and
@@ -30,6 +33,11 @@ const AHEAD_RAD: f64 = 0.5;
 const STICKY_RAD: f64 = 1.05;
 /// …for this long at most, µs.
 pub(super) const STICKY_US: u64 = 1_000_000;
+/// A turn toward a −Inf beside the robot is straightened when it would reach that cone's near
+/// region within this arc length, m…
+const TURN_INTO_REACH_M: f64 = 0.2;
+/// …and this much sooner than going straight, m.
+const TURN_INTO_MARGIN_M: f64 = 0.05;
 /// Turn rates and speeds this close count as one arc, rad/s and m/s.
 const SAME_TURN_RADPS: f64 = 0.05;
 const SAME_SPEED_MPS: f64 = 0.02;
@@ -54,6 +62,7 @@ impl Avoider {
         at: &Situation,
         twist: Twist,
     ) -> Twist {
+        let twist = self.no_turn_into_unranged(config, at, twist);
         let (limited, unexplained_side, braked) = self.protective_limit(config, at, twist);
         // A −Inf once braked for stays so for up to `STICKY_US` while its sensor keeps reading
         // −Inf: an explanation that comes and goes as the robot turns a little must not let it
@@ -79,6 +88,36 @@ impl Avoider {
             Some(side) => Twist { v_mps: 0.0, omega_radps: -libm::copysign(recovery::SPIN_RADPS, side) },
             None => limited,
         }
+    }
+
+    /// Driving forward and turning toward a side sensor that reads −Inf, explained or not: a
+    /// turn that would bring the footprint into that cone's near region sooner than going
+    /// straight would is straightened. What the sensor cannot range may lie there (an
+    /// explanation is a cell, which may hold the far side of a post); the straight command
+    /// then meets the protective field as any other.
+    fn no_turn_into_unranged(&self, config: &AvoidanceConfig, at: &Situation, twist: Twist) -> Twist {
+        if twist.v_mps <= HELD_MPS || twist.omega_radps == 0.0 {
+            return twist;
+        }
+        let field = Self::field(config);
+        let turning = field.sweep(at.pose, twist);
+        let straight = field.sweep(at.pose, Twist { omega_radps: 0.0, ..twist });
+        let sensors = &config.sensors;
+        for (_, echo) in self.health.fresh_echoes_of(at.now, config.stale_after_us) {
+            let bearing = wrap_angle(echo.sensor.heading_rad - at.pose.heading_rad);
+            if !echo.too_close || libm::fabs(bearing) <= AHEAD_RAD || bearing * twist.omega_radps <= 0.0 {
+                continue;
+            }
+            let sooner = health::cone_samples(sensors, echo.sensor, config.min_gap_m).any(|p| {
+                let into = turning.contact(p).unwrap_or(f64::INFINITY);
+                into < TURN_INTO_REACH_M
+                    && into + TURN_INTO_MARGIN_M < straight.contact(p).unwrap_or(f64::INFINITY)
+            });
+            if sooner {
+                return Twist { omega_radps: 0.0, ..twist };
+            }
+        }
+        twist
     }
 
     /// The limited twist, the side (the sign of its bearing) of a −Inf beside the robot that

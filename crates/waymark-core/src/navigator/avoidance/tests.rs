@@ -291,3 +291,36 @@ fn a_minus_inf_once_braked_for_stays_braked_for_while_it_lasts_however_it_comes_
     b.on_range(&c, pose, 210_000, 8, f64::NEG_INFINITY, &mut events);
     assert_eq!(b.protect(&c, &situation(220_000, 0.0), ahead), twist(c.squeeze_speed_mps, 0.0));
 }
+
+#[test]
+fn driving_on_the_robot_does_not_turn_into_a_cone_beside_it_that_reads_minus_inf() {
+    let c = config();
+    let pose = Pose::new(AT.x_m, AT.y_m, 0.0);
+    // As above: sensor 8 (37.5° left) reads −Inf, explained by a certain cell out of the
+    // forward sweep, so that going straight passes at the squeeze speed.
+    let robot = Avoider::new(&c, AT).vfh.grid().cell_of(AT);
+    let explained = |cell: (i32, i32)| {
+        let mut a = Avoider::new(&c, AT);
+        a.vfh.grid_mut().set(cell, 15);
+        a.on_range(&c, pose, 10_000, 8, f64::NEG_INFINITY, &mut |_: Stamp, _: Event| {});
+        a
+    };
+    let cell = (-6..=6)
+        .flat_map(|i| (-6..=6).map(move |j| (robot.0 + i, robot.1 + j)))
+        .find(|&cell| {
+            explained(cell).protect(&c, &situation(20_000, 0.0), twist(0.2, 0.0))
+                == twist(c.squeeze_speed_mps, 0.0)
+        })
+        .expect("a cell that explains the reading and is out of the sweep");
+    let v = c.squeeze_speed_mps;
+    // Turning left, toward the cone, at 1 rad/s on a 0.1 m/s arc (radius 0.1 m): the footprint
+    // would sweep the cone's near region within 0.2 m, sooner than straight: straightened.
+    let mut a = explained(cell);
+    assert_eq!(a.protect(&c, &situation(20_000, 0.0), twist(v, 1.0)), twist(v, 0.0));
+    // Turning right, away from it: as commanded.
+    assert_eq!(a.protect(&c, &situation(20_000, 0.0), twist(v, -1.0)), twist(v, -1.0));
+    // Standing (no forward command), it may turn toward it on the spot.
+    assert_eq!(a.protect(&c, &situation(20_000, 0.0), twist(0.0, 1.0)), twist(0.0, 1.0));
+    // A wide turn (radius 10 m) reaches the near region no sooner than straight: as commanded.
+    assert_eq!(a.protect(&c, &situation(20_000, 0.0), twist(v, v / 10.0)), twist(v, v / 10.0));
+}
