@@ -2,7 +2,9 @@
 """Writes the obstacle suite: seeded worlds along varied routes (issue #3).
 
 Run from this folder: `python3 generate.py`. The files it writes are committed; this script is
-how they were made, so that the suite can be changed on purpose and regenerated. Names say what a
+how they were made, so that the suite can be changed on purpose and regenerated.
+`python3 generate.py --rng N --out DIR` writes the same kinds of world from another random seed
+into DIR: worlds no one tuned for (`offsuite.py` runs them). Names say what a
 world is: `dead-end-*` worlds have no way through (the robot must stop before contact); every
 other world is passable: each gap the robot must use is at least 2 (radius + safety) + cell =
 0.9 m wide.
@@ -145,6 +147,9 @@ def offset(points, s, lateral):
     return x - lateral * math.sin(th), y + lateral * math.cos(th), math.degrees(th)
 
 
+OUT = "."
+
+
 def write(name, what, seed, route, obstacles, faults=(0.0, 0.0, 0.0), max_time=240.0):
     points = walk(ROUTES[route])
     _, gx, gy, _, _ = points[-1]
@@ -153,7 +158,7 @@ def write(name, what, seed, route, obstacles, faults=(0.0, 0.0, 0.0), max_time=2
         gx=gx, gy=gy, magnets=magnets_toml(points), nan=faults[0], dropout=faults[1], phantom=faults[2],
     )
     text += "\n" + "\n".join(obstacles)
-    with open(f"{name}.toml", "w") as f:
+    with open(f"{OUT}/{name}.toml", "w") as f:
         f.write(text)
 
 
@@ -177,8 +182,8 @@ def on_route(rng, points, count):
     return out
 
 
-def main():
-    rng = random.Random(2026)
+def main(rng_seed=2026):
+    rng = random.Random(rng_seed)
     names = list(ROUTES)
     k = 0
     for i in range(20):
@@ -231,4 +236,11 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rng", type=int, default=2026, help="the random seed (the suite's: 2026)")
+    parser.add_argument("--out", default=".", help="the folder to write into")
+    args = parser.parse_args()
+    OUT = args.out
+    main(args.rng)
