@@ -11,7 +11,16 @@ fn root() -> PathBuf {
 }
 
 fn run_file(path: &std::path::Path) -> RunOutput {
-    let scenario = waymark::load_file(path, &[]).unwrap_or_else(|e| panic!("{e}")).scenario;
+    run_with(path, &[])
+}
+
+/// The scenario at `path` with `overrides` (key, value), as `waymark run --set` would.
+fn run_with(path: &std::path::Path, overrides: &[(&str, String)]) -> RunOutput {
+    let overrides: Vec<waymark::Override> = overrides
+        .iter()
+        .map(|(key, value)| waymark::Override { key: (*key).into(), value: value.clone() })
+        .collect();
+    let scenario = waymark::load_file(path, &overrides).unwrap_or_else(|e| panic!("{e}")).scenario;
     run(
         &Prepared::new(scenario).unwrap(),
         RunOptions {
@@ -112,21 +121,8 @@ fn every_suite_world_is_collision_free_and_every_passable_one_reaches_its_goal()
 #[test]
 fn off_the_suite_a_turn_into_a_post_the_sonars_cannot_range_is_straightened() {
     let path = root().join("crates/waymark/tests/worlds/clutter-32-u-turn-rng13.toml");
-    let outputs: Vec<RunOutput> = [2u64, 5, 7, 8]
-        .par_iter()
-        .map(|seed| {
-            let overrides = [waymark::Override { key: "seed".into(), value: seed.to_string() }];
-            let scenario = waymark::load_file(&path, &overrides).unwrap_or_else(|e| panic!("{e}")).scenario;
-            let options = RunOptions {
-                trajectory: false,
-                events: true,
-                histograms_at_us: None,
-                log: false,
-                frames_every_us: None,
-            };
-            run(&Prepared::new(scenario).unwrap(), options)
-        })
-        .collect();
+    let outputs: Vec<RunOutput> =
+        [2u64, 5, 7, 8].par_iter().map(|seed| run_with(&path, &[("seed", seed.to_string())])).collect();
     for out in &outputs {
         let s = &out.summary;
         assert!(!s.collided && s.reached_goal, "{s:?}");
@@ -143,24 +139,13 @@ fn at_five_times_the_suites_cruise_a_creep_into_a_post_beside_the_robot_is_held(
     let outputs: Vec<RunOutput> = [13u64, 18]
         .par_iter()
         .map(|seed| {
-            let overrides: Vec<waymark::Override> = [
+            let faster = [
                 ("seed", seed.to_string()),
                 ("route.cruise_speed_mps", "1.0".into()),
                 ("route.accel_mps2", "0.5".into()),
                 ("route.decel_distance_m", "1.0".into()),
-            ]
-            .into_iter()
-            .map(|(key, value)| waymark::Override { key: key.into(), value })
-            .collect();
-            let scenario = waymark::load_file(&path, &overrides).unwrap_or_else(|e| panic!("{e}")).scenario;
-            let options = RunOptions {
-                trajectory: false,
-                events: true,
-                histograms_at_us: None,
-                log: false,
-                frames_every_us: None,
-            };
-            run(&Prepared::new(scenario).unwrap(), options)
+            ];
+            run_with(&path, &faster)
         })
         .collect();
     for out in &outputs {
