@@ -42,6 +42,17 @@ const TURN_INTO_MARGIN_M: f64 = 0.05;
 const SAME_TURN_RADPS: f64 = 0.05;
 const SAME_SPEED_MPS: f64 = 0.02;
 
+/// What the protective field made of one command.
+struct Limited {
+    /// The command, limited.
+    twist: Twist,
+    /// The side (the sign of its bearing) of a −Inf beside the robot that nothing explains.
+    unexplained_side: Option<f64>,
+    /// Sensors (bit i) whose −Inf was braked for, and those whose fresh reading is −Inf.
+    braked: u32,
+    too_close: u32,
+}
+
 impl Avoider {
     /// The protective field of this robot (module docs of [`protective`]).
     fn field(config: &AvoidanceConfig) -> ProtectiveField {
@@ -63,17 +74,13 @@ impl Avoider {
         twist: Twist,
     ) -> Twist {
         let twist = self.no_turn_into_unranged(config, at, twist);
-        let (limited, unexplained_side, braked) = self.protective_limit(config, at, twist);
+        let Limited { twist: limited, unexplained_side, braked, too_close } =
+            self.protective_limit(config, at, twist);
         // A −Inf once braked for stays so for up to `STICKY_US` while its sensor keeps reading
         // −Inf: an explanation that comes and goes as the robot turns a little must not let it
         // creep in.
-        let still_too_close = self
-            .health
-            .fresh_echoes_of(at.now, config.stale_after_us)
-            .filter(|(_, e)| e.too_close)
-            .fold(0u32, |mask, (i, _)| mask | 1 << i);
         for (i, until) in self.braked_too_close_until.iter_mut().enumerate() {
-            if still_too_close & (1 << i) == 0 {
+            if too_close & (1 << i) == 0 {
                 *until = 0;
             } else if braked & (1 << i) != 0 && *until <= at.now {
                 *until = at.now + STICKY_US;
@@ -120,14 +127,8 @@ impl Avoider {
         twist
     }
 
-    /// The limited twist, the side (the sign of its bearing) of a −Inf beside the robot that
-    /// nothing explains, if any, and the sensors (bit i) whose −Inf was braked for.
-    fn protective_limit(
-        &self,
-        config: &AvoidanceConfig,
-        at: &Situation,
-        twist: Twist,
-    ) -> (Twist, Option<f64>, u32) {
+    /// The limited twist and what the fresh −Inf readings did (`Limited`).
+    fn protective_limit(&self, config: &AvoidanceConfig, at: &Situation, twist: Twist) -> Limited {
         let (pose, now) = (at.pose, at.now);
         let field = Self::field(config);
         let sweep = if libm::fabs(at.speed_mps) > libm::fabs(twist.v_mps) {
@@ -184,10 +185,13 @@ impl Avoider {
         }
         let sensors = &config.sensors;
         let mut unexplained_side = None;
-        let mut braked = 0u32;
+        let (mut braked, mut too_close) = (0u32, 0u32);
         for (i, echo) in self.health.fresh_echoes_of(now, config.stale_after_us) {
             // Something within the minimum range of the rim may be within the safety distance.
             squeezed |= echo.too_close;
+            if echo.too_close {
+                too_close |= 1 << i;
+            }
             if !echo.too_close {
                 echo.arc.iter().for_each(|p| hit(*p));
             } else if now < self.braked_too_close_until[i] || !self.explained(config, &echo, pose, recent()) {
@@ -207,7 +211,7 @@ impl Avoider {
         if squeezed {
             limit = limit.min(config.squeeze_speed_mps);
         }
-        (limit_speed(twist, limit, at.speed_mps), unexplained_side, braked)
+        Limited { twist: limit_speed(twist, limit, at.speed_mps), unexplained_side, braked, too_close }
     }
 
     /// Whether a −Inf `echo` is explained by something remembered in its cone within the
