@@ -83,7 +83,7 @@ impl Avoider {
             if too_close & (1 << i) == 0 {
                 *until = 0;
             } else if braked & (1 << i) != 0 && *until <= at.now {
-                *until = at.now + STICKY_US;
+                *until = at.now.saturating_add(STICKY_US);
             }
         }
         let held = libm::fabs(twist.v_mps) > HELD_MPS && libm::fabs(limited.v_mps) <= HELD_MPS;
