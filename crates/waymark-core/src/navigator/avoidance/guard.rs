@@ -205,6 +205,14 @@ impl Avoider {
                 // −Inf that nothing remembered explains: something may be anywhere in the cone
                 // within the minimum range; brake if the sweep reaches any of it.
                 health::cone_samples(sensors, echo.sensor, config.min_gap_m).for_each(&mut hit);
+            } else {
+                // Explained by a cell, which may hold a post's far side or its neighbour: what no
+                // recent reading saw free in the cone may still hold what is near (`seen_free`).
+                let unseen = self.unseen_too_close[i];
+                health::cone_samples(sensors, echo.sensor, config.min_gap_m)
+                    .enumerate()
+                    .filter(|(k, _)| unseen & (1 << k) != 0)
+                    .for_each(|(_, p)| hit(p));
             }
         }
         let mut limit = field.speed_limit(free, at.speed_mps);

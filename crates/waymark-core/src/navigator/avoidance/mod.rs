@@ -1,6 +1,6 @@
 //! Avoidance: the navigator's use of VFH+, the range sensors, a local planner and a protective
 //! stop, in parts with one concern each (`docs/avoidance.md`):
-//! [`health`] (the sensors' readings and faults), [`corridor`] (corridor and trigger geometry),
+//! [`health`] (the sensors' readings and faults), [`seen_free`] (what they saw free), [`corridor`] (corridor and trigger geometry),
 //! [`bearing`] (an echo's place in its cone), [`choice`] (VFH+'s direction within the dead-end
 //! bound), [`planner`] (A* over the inflated grid), [`recovery`] (spins, back-ups, the retry
 //! clock) and [`protective`] (the protective field, apart from VFH+).
@@ -47,6 +47,7 @@ pub mod health;
 pub mod planner;
 pub mod protective;
 pub mod recovery;
+pub mod seen_free;
 
 pub use config::{AvoidanceConfig, ErraticRule, RangeSensors, StuckRule, MAX_RANGE_SENSORS};
 
@@ -56,6 +57,7 @@ use crate::events::{Event, EventSink, Sensor, StopReason};
 use crate::geometry::{Point, Pose};
 use crate::kinematics::Twist;
 use crate::route::Route;
+use crate::vfh::grid::Range;
 use crate::vfh::{Steering, Vfh};
 use crate::Stamp;
 use bearing::ConeOverlap;
@@ -63,6 +65,7 @@ use corridor::CertainCells;
 use health::RangeHealth;
 use planner::{Inflation, Planner};
 use recovery::Recovery;
+use seen_free::FreeEvidence;
 
 /// How often the corridor ahead is checked, µs.
 const CHECK_PERIOD_US: u64 = 50_000;
@@ -147,6 +150,11 @@ pub(super) struct Avoider {
     /// latest reading stays a fresh −Inf (`guard.rs`), µs.
     braked_too_close_until: [Stamp; MAX_RANGE_SENSORS],
     overlap: ConeOverlap,
+    /// What the recent readings saw free ([`seen_free`]).
+    free: FreeEvidence,
+    /// For each sensor whose latest reading is −Inf, its cone's samples
+    /// ([`health::cone_samples`]) that no recent reading saw free, bit k for sample k.
+    unseen_too_close: [u16; MAX_RANGE_SENSORS],
 }
 
 impl Avoider {
@@ -166,6 +174,8 @@ impl Avoider {
             held_since: None,
             braked_too_close_until: [0; MAX_RANGE_SENSORS],
             overlap: ConeOverlap::default(),
+            free: FreeEvidence::default(),
+            unseen_too_close: [0; MAX_RANGE_SENSORS],
         }
     }
 
@@ -221,6 +231,13 @@ impl Avoider {
                 let bearing = self.overlap.place(s, sensor as usize, range, stamp);
                 let limits = (s.min_range_m, s.max_range_m);
                 self.vfh.integrate(robot.position(), pose, range, limits, (half_beam, bearing));
+                if range == Range::TooClose {
+                    let samples = health::cone_samples(s, pose, config.min_gap_m);
+                    if let Some(mask) = self.unseen_too_close.get_mut(sensor as usize) {
+                        *mask = self.free.unseen(samples, half_beam, stamp);
+                    }
+                }
+                self.free.record(pose, range, s.max_range_m, stamp);
             }
             Err(reason) => events.emit(stamp, Event::ReadingDropped { sensor: Sensor::Range, reason }),
         }

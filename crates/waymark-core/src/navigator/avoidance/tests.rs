@@ -21,6 +21,15 @@ fn twist(v_mps: f64, omega_radps: f64) -> Twist {
     Twist { v_mps, omega_radps }
 }
 
+/// Readings that saw free every sample of sensor `i`'s cone near region on a robot at `pose`
+/// (no echo, from 1 m before each sample, looking at it), as a robot that drove up to it has.
+fn seen_free(a: &mut Avoider, c: &AvoidanceConfig, pose: Pose, i: usize) {
+    let sensor = Avoider::sensor_pose(c, pose, i);
+    for p in health::cone_samples(&c.sensors, sensor, c.min_gap_m) {
+        a.free.record(Pose::new(p.x_m - 1.0, p.y_m, 0.0), crate::vfh::grid::Range::NoEcho, 4.0, 0);
+    }
+}
+
 #[test]
 fn the_protective_stop_brakes_for_one_thin_post_by_the_worked_limits() {
     let c = config();
@@ -130,6 +139,7 @@ fn a_side_minus_inf_is_explained_by_a_certain_cell_within_a_cell_diagonal_of_its
         .expect("a cell between the two slacks");
     let mut with_cell = |reading: bool| {
         let mut a = Avoider::new(&c, AT);
+        seen_free(&mut a, &c, pose, 10);
         a.vfh.grid_mut().set(cell, 15);
         let mut out = Vec::new();
         for now in (10_000..=1_000_000).step_by(10_000) {
@@ -148,7 +158,55 @@ fn a_side_minus_inf_is_explained_by_a_certain_cell_within_a_cell_diagonal_of_its
     assert!(explained.iter().all(|t| *t == twist(c.squeeze_speed_mps, 0.0)), "{explained:?}");
     // The same −Inf with no cell is not: held, then turned away from (the test above).
     let mut a = Avoider::new(&c, AT);
+    seen_free(&mut a, &c, pose, 10);
     a.on_range(&c, pose, 10_000, 10, f64::NEG_INFINITY, &mut events);
+    assert_eq!(a.protect(&c, &situation(20_000, 0.0), twist(0.2, 0.0)), twist(0.0, 0.0));
+}
+
+#[test]
+fn an_explained_minus_inf_is_braked_for_where_no_reading_saw_its_cone_free() {
+    // Sensor 10 (67.5° left) reads −Inf, explained by a certain cell out of the forward sweep
+    // (found as in the tests above, with the cone seen free). Without that evidence the cell
+    // may be the far side of a post, or its neighbour, and what is near may lie anywhere in
+    // the cone: the robot is held.
+    let c = config();
+    let pose = Pose::new(AT.x_m, AT.y_m, 0.0);
+    let robot = Avoider::new(&c, AT).vfh.grid().cell_of(AT);
+    let run = |cell: (i32, i32), evidence: bool| {
+        let mut a = Avoider::new(&c, AT);
+        if evidence {
+            seen_free(&mut a, &c, pose, 10);
+        }
+        a.vfh.grid_mut().set(cell, 15);
+        a.on_range(&c, pose, 10_000, 10, f64::NEG_INFINITY, &mut |_: Stamp, _: Event| {});
+        a.protect(&c, &situation(20_000, 0.0), twist(0.2, 0.0))
+    };
+    let cell = (-6..=6)
+        .flat_map(|i| (-6..=6).map(move |j| (robot.0 + i, robot.1 + j)))
+        .find(|&cell| run(cell, true) == twist(c.squeeze_speed_mps, 0.0))
+        .expect("a cell that explains the reading and is out of the sweep");
+    assert_eq!(run(cell, false), twist(0.0, 0.0));
+    // Evidence for all but the samples nearest the rim (0.03 m out, on the axis and the cone's
+    // edges) is not enough: the sweep reaches the one on the axis at once (67.5° left, 0.33 m
+    // from the centre: on the swept disc's rim, ρ = 0.33 m, and ahead of the centre).
+    // Each reading looks inward at its sample from 0.1 m outside it and echoes 0.16 m off, so
+    // it sees free the sample and nothing 0.11 m or more inward.
+    let mut a = Avoider::new(&c, AT);
+    let sensor = Avoider::sensor_pose(&c, pose, 10);
+    let near_rim = sensor.transform_point(c.min_gap_m, 0.0);
+    let (ahead, left) = pose.to_body(near_rim);
+    let angle = 67.5f64.to_radians();
+    assert!((left - 0.33 * libm::sin(angle)).abs() < 1e-9 && left < 0.33 && ahead > 0.0);
+    let inward = sensor.heading_rad + core::f64::consts::PI;
+    for p in health::cone_samples(&c.sensors, sensor, c.min_gap_m).filter(|p| p.distance_to(near_rim) > 0.05)
+    {
+        let (s, co) = libm::sincos(sensor.heading_rad);
+        let from = Pose::new(p.x_m + 0.1 * co, p.y_m + 0.1 * s, inward);
+        a.free.record(from, crate::vfh::grid::Range::Echo(0.16), 4.0, 0);
+    }
+    a.vfh.grid_mut().set(cell, 15);
+    a.on_range(&c, pose, 10_000, 10, f64::NEG_INFINITY, &mut |_: Stamp, _: Event| {});
+    assert_eq!(a.unseen_too_close[10].count_ones(), 3, "{:b}", a.unseen_too_close[10]);
     assert_eq!(a.protect(&c, &situation(20_000, 0.0), twist(0.2, 0.0)), twist(0.0, 0.0));
 }
 
@@ -256,6 +314,7 @@ fn a_minus_inf_once_braked_for_stays_braked_for_while_it_lasts_however_it_comes_
     // with it, a fresh −Inf lets the robot on at the squeeze speed.
     let robot = Avoider::new(&c, AT).vfh.grid().cell_of(AT);
     let with_cell = |cell: (i32, i32), a: &mut Avoider, now: Stamp| {
+        seen_free(a, &c, pose, 8);
         a.vfh.grid_mut().set(cell, 15);
         a.on_range(&c, pose, now, 8, f64::NEG_INFINITY, &mut |_: Stamp, _: Event| {});
         a.protect(&c, &situation(now + 10_000, 0.0), ahead)
@@ -265,6 +324,7 @@ fn a_minus_inf_once_braked_for_stays_braked_for_while_it_lasts_however_it_comes_
         .find(|&cell| with_cell(cell, &mut Avoider::new(&c, AT), 10_000) == twist(c.squeeze_speed_mps, 0.0))
         .expect("a cell that explains the reading and is out of the sweep");
     let mut a = Avoider::new(&c, AT);
+    seen_free(&mut a, &c, pose, 8);
     // No cell yet: nothing explains it, the robot is held.
     a.on_range(&c, pose, 10_000, 8, f64::NEG_INFINITY, &mut events);
     assert_eq!(a.protect(&c, &situation(20_000, 0.0), ahead), twist(0.0, 0.0));
@@ -283,6 +343,7 @@ fn a_minus_inf_once_braked_for_stays_braked_for_while_it_lasts_however_it_comes_
     assert_eq!(a.protect(&c, &situation(held_until + 20_000, 0.0), ahead), twist(c.squeeze_speed_mps, 0.0));
     // A finite reading ends the −Inf at once: braked for again, the next −Inf starts afresh.
     let mut b = Avoider::new(&c, AT);
+    seen_free(&mut b, &c, pose, 8);
     b.on_range(&c, pose, 10_000, 8, f64::NEG_INFINITY, &mut events);
     assert_eq!(b.protect(&c, &situation(20_000, 0.0), ahead), twist(0.0, 0.0));
     b.vfh.grid_mut().set(cell, 15);
@@ -301,6 +362,7 @@ fn driving_on_the_robot_does_not_turn_into_a_cone_beside_it_that_reads_minus_inf
     let robot = Avoider::new(&c, AT).vfh.grid().cell_of(AT);
     let explained = |cell: (i32, i32)| {
         let mut a = Avoider::new(&c, AT);
+        seen_free(&mut a, &c, pose, 8);
         a.vfh.grid_mut().set(cell, 15);
         a.on_range(&c, pose, 10_000, 8, f64::NEG_INFINITY, &mut |_: Stamp, _: Event| {});
         a

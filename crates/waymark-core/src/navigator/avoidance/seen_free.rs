@@ -1,0 +1,155 @@
+//! Free-space evidence: what the recent readings saw free, for the −Inf that a grid cell
+//! "explains".
+//!
+//! Inputs: every accepted range reading that is not −Inf (REP-117: a finite echo, or +Inf as the
+//! maximum range), with its sensor's world pose (m, rad) and stamp (µs); the cone's half-width
+//! (rad). Output: for a −Inf reading, which of its cone's sample points
+//! ([`super::health::cone_samples`]) no recent reading saw free (a bit mask, bit k for sample k).
+//!
+//! A sonar reports the nearest echo in its cone, so a reading of range r says that nothing lies
+//! in its cone nearer than r (Moravec & Elfes 1985's empty region). A −Inf says that something
+//! lies in the cone within the minimum range, and nothing says where. The protective stop
+//! takes a certain grid cell in that region as the answer (`guard.rs`, "explained"), but a
+//! cell may hold a post's far side or a neighbouring post, the grid having lost the near one to
+//! the rays that passed its corners (`docs/avoidance.md`). So the protective stop also brakes
+//! for every part of an explained −Inf's cone that no reading saw free: a sample point p counts
+//! as seen free by a reading from a sensor at s with range r when, in that sensor's frame,
+//! p lies ahead, |p| < r − `SEEN_FREE_MARGIN_M`, and its bearing is at least `INSIDE_CONE_RAD`
+//! inside the cone's edge. Readings are kept for `MAX_AGE_US`, at most [`CAPACITY`] of them.
+//! The test is a dot and a cross product a reading (no trigonometry), newest first. Measured on
+//! BARN 150 × 3 (`docs/avoidance.md`): 512 readings kept, success 39.8 %; 1,024, 44.7 %; 2,048
+//! (20 s), 46.0 %, each with no contact: the longer the robot remembers what it saw free, the
+//! less of a cone it must assume may hold something.
+
+use crate::geometry::{Point, Pose};
+use crate::vfh::grid::Range;
+use crate::Stamp;
+
+/// Readings kept at most: 17 s of 12 sensors at 10 Hz (24 bytes each).
+pub const CAPACITY: usize = 2048;
+/// Readings older than this say nothing, µs.
+pub const MAX_AGE_US: u64 = 20_000_000;
+/// A reading sees a point free only this far short of its range, m (the sonars' noise is 0.01 m).
+pub const SEEN_FREE_MARGIN_M: f64 = 0.05;
+/// …and this far inside its cone's edge, rad.
+pub const INSIDE_CONE_RAD: f64 = 0.03;
+
+/// One reading as the evidence keeps it.
+#[derive(Clone, Copy, Debug)]
+struct Reading {
+    /// The sensor's position, m, and heading's cosine and sine (single precision: 28 bytes a
+    /// reading; at 1 km from the origin a position is still good to 0.1 mm).
+    x_m: f32,
+    y_m: f32,
+    cos: f32,
+    sin: f32,
+    /// The range short of which it saw free, m.
+    free_to_m: f32,
+    /// When, ms (wrapping: an age is the wrapping difference, good for 49 days).
+    stamp_ms: u32,
+}
+
+/// The recent readings (module docs).
+#[derive(Clone, Debug, Default)]
+pub struct FreeEvidence {
+    readings: heapless::Deque<Reading, CAPACITY>,
+}
+
+impl FreeEvidence {
+    /// Keeps a reading of `range` from a sensor at `sensor` at `stamp` (nothing for −Inf).
+    pub fn record(&mut self, sensor: Pose, range: Range, max_range_m: f64, stamp: Stamp) {
+        let range_m = match range {
+            Range::Echo(r) => r,
+            Range::NoEcho => max_range_m,
+            Range::TooClose => return,
+        };
+        if self.readings.is_full() {
+            self.readings.pop_front();
+        }
+        let (sin, cos) = libm::sincos(sensor.heading_rad);
+        let free_to_m = range_m - SEEN_FREE_MARGIN_M;
+        let _ = self.readings.push_back(Reading {
+            x_m: sensor.x_m as f32,
+            y_m: sensor.y_m as f32,
+            cos: cos as f32,
+            sin: sin as f32,
+            free_to_m: free_to_m as f32,
+            stamp_ms: millis(stamp),
+        });
+    }
+
+    /// Whether a reading no older than `MAX_AGE_US` at `now`, from a cone of half-width
+    /// `half_beam_rad`, saw `p` free (module docs).
+    pub fn seen_free(&self, p: Point, half_beam_rad: f64, now: Stamp) -> bool {
+        let tan_half = libm::tan((half_beam_rad - INSIDE_CONE_RAD).max(0.0));
+        let now_ms = millis(now);
+        let young = |r: &&Reading| u64::from(now_ms.wrapping_sub(r.stamp_ms)) * 1_000 <= MAX_AGE_US;
+        self.readings.iter().rev().take_while(young).any(|r| {
+            let (dx, dy) = (p.x_m - f64::from(r.x_m), p.y_m - f64::from(r.y_m));
+            let (cos, sin, free_to) = (f64::from(r.cos), f64::from(r.sin), f64::from(r.free_to_m));
+            let ahead = dx * cos + dy * sin;
+            let left = dy * cos - dx * sin;
+            ahead > 0.0
+                && ahead * ahead + left * left < free_to * free_to
+                && libm::fabs(left) <= ahead * tan_half
+        })
+    }
+
+    /// Bit k set for each of `samples` (at most 16) that no recent reading saw free.
+    pub fn unseen(&self, samples: impl Iterator<Item = Point>, half_beam_rad: f64, now: Stamp) -> u16 {
+        samples
+            .take(16)
+            .enumerate()
+            .filter(|(_, p)| !self.seen_free(*p, half_beam_rad, now))
+            .fold(0, |mask, (k, _)| mask | (1 << k))
+    }
+}
+
+/// A stamp in wrapping milliseconds.
+fn millis(stamp: Stamp) -> u32 {
+    (stamp / 1_000) as u32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const HALF: f64 = 0.2181661564992912; // 12.5°
+
+    #[test]
+    fn a_reading_sees_free_what_its_cone_holds_short_of_its_range() {
+        let mut e = FreeEvidence::default();
+        e.record(Pose::new(0.0, 0.0, 0.0), Range::Echo(1.0), 4.0, 0);
+        // On the axis at 0.9 m: 0.9 < 1.0 − 0.05. At 0.96 m: within the margin.
+        assert!(e.seen_free(Point::new(0.9, 0.0), HALF, 0));
+        assert!(!e.seen_free(Point::new(0.96, 0.0), HALF, 0));
+        // 0.5 m out at 10° off the axis: inside 12.5° − 1.7°; at 11.5°: not.
+        let at = |deg: f64| Point::new(0.5 * deg.to_radians().cos(), 0.5 * deg.to_radians().sin());
+        assert!(e.seen_free(at(10.0), HALF, 0));
+        assert!(!e.seen_free(at(11.5), HALF, 0));
+        // Behind the sensor: never.
+        assert!(!e.seen_free(Point::new(-0.1, 0.0), HALF, 0));
+    }
+
+    #[test]
+    fn no_echo_sees_to_the_maximum_range_and_minus_inf_sees_nothing() {
+        let mut e = FreeEvidence::default();
+        e.record(Pose::new(1.0, 1.0, core::f64::consts::FRAC_PI_2), Range::TooClose, 4.0, 0);
+        assert!(!e.seen_free(Point::new(1.0, 1.2), HALF, 0));
+        e.record(Pose::new(1.0, 1.0, core::f64::consts::FRAC_PI_2), Range::NoEcho, 4.0, 0);
+        // Straight "up" from the sensor, 3.9 m: within 4.0 − 0.05.
+        assert!(e.seen_free(Point::new(1.0, 4.9), HALF, 0));
+        assert!(!e.seen_free(Point::new(1.0, 4.99), HALF, 0));
+    }
+
+    #[test]
+    fn old_readings_say_nothing_and_the_mask_marks_what_is_unseen() {
+        let mut e = FreeEvidence::default();
+        e.record(Pose::new(0.0, 0.0, 0.0), Range::Echo(2.0), 4.0, 0);
+        assert!(e.seen_free(Point::new(1.0, 0.0), HALF, MAX_AGE_US));
+        assert!(!e.seen_free(Point::new(1.0, 0.0), HALF, MAX_AGE_US + 1_000));
+        let samples =
+            [Point::new(1.0, 0.0), Point::new(3.0, 0.0), Point::new(0.5, 0.0), Point::new(1.0, 1.0)];
+        assert_eq!(e.unseen(samples.into_iter(), HALF, 0), 0b1010);
+    }
+}
