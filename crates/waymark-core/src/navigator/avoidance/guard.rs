@@ -5,11 +5,14 @@
 //! each −Inf reading's cone when nothing remembered explains it (and, for a sensor within
 //! `STICKY_RAD` of the heading, once braked for, for up to `STICKY_US` while it keeps reading
 //! −Inf, however it comes to be explained: an explanation that flickers as the robot turns a
-//! little would let it creep in a few centimetres at a time); no forward turn toward a side
+//! little would let it creep in a few centimetres at a time), and an explained one's cone where
+//! no recent reading saw it free (`seen_free`: the explaining cell may be a post's far side or
+//! its neighbour); no forward turn toward a side
 //! sensor's −Inf that would sweep its cone's near region within `TURN_INTO_REACH_M`, and
 //! `TURN_INTO_MARGIN_M` sooner than going straight (the turn is straightened); the squeeze
 //! rule; and, when a
-//! −Inf beside the robot that nothing explains has held it still for
+//! −Inf beside the robot that nothing explains, or whose cone was not seen free, has held it
+//! still for
 //! `HELD_BEFORE_TURNING_AWAY_US`, a turn on the spot away from it (safe for a round footprint:
 //! the cone then looks elsewhere, the obstacle is ranged from further off or left behind, and
 //! the command that was held is tried again each tick).
@@ -208,7 +211,12 @@ impl Avoider {
             } else {
                 // Explained by a cell, which may hold a post's far side or its neighbour: what no
                 // recent reading saw free in the cone may still hold what is near (`seen_free`).
+                // Held so beside the robot, it turns away as from an unexplained one.
                 let unseen = self.unseen_too_close[i];
+                let bearing = wrap_angle(echo.sensor.heading_rad - pose.heading_rad);
+                if unseen != 0 && libm::fabs(bearing) > AHEAD_RAD {
+                    unexplained_side = Some(bearing);
+                }
                 health::cone_samples(sensors, echo.sensor, config.min_gap_m)
                     .enumerate()
                     .filter(|(k, _)| unseen & (1 << k) != 0)

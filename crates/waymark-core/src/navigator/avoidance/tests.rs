@@ -186,6 +186,19 @@ fn an_explained_minus_inf_is_braked_for_where_no_reading_saw_its_cone_free() {
         .find(|&cell| run(cell, true) == twist(c.squeeze_speed_mps, 0.0))
         .expect("a cell that explains the reading and is out of the sweep");
     assert_eq!(run(cell, false), twist(0.0, 0.0));
+    // Held so for `HELD_BEFORE_TURNING_AWAY_US`, it turns on the spot away from that side (to
+    // the right), as from a −Inf that nothing explains: braked for without a way out it would
+    // stand until the retry time ran out.
+    let mut a = Avoider::new(&c, AT);
+    a.vfh.grid_mut().set(cell, 15);
+    let mut last = twist(0.2, 0.0);
+    for now in (10_000..=10_000 + HELD_BEFORE_TURNING_AWAY_US + 10_000).step_by(10_000) {
+        if now % 100_000 == 10_000 {
+            a.on_range(&c, pose, now, 10, f64::NEG_INFINITY, &mut |_: Stamp, _: Event| {});
+        }
+        last = a.protect(&c, &situation(now + 5_000, 0.0), twist(0.2, 0.0));
+    }
+    assert_eq!(last, twist(0.0, -recovery::SPIN_RADPS));
     // Evidence for all but the samples nearest the rim (0.03 m out, on the axis and the cone's
     // edges) is not enough: the sweep reaches the one on the axis at once (67.5° left, 0.33 m
     // from the centre: on the swept disc's rim, ρ = 0.33 m, and ahead of the centre).
