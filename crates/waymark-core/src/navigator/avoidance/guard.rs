@@ -14,8 +14,10 @@
 //! −Inf beside the robot that nothing explains, or whose cone was not seen free, has held it
 //! still for
 //! `HELD_BEFORE_TURNING_AWAY_US`, a turn on the spot away from it (safe for a round footprint:
-//! the cone then looks elsewhere, the obstacle is ranged from further off or left behind, and
-//! the command that was held is tried again each tick).
+//! the cone then looks elsewhere, the obstacle is ranged from further off or left behind),
+//! kept up until going straight is free and then straight on for `ESCAPE_M` at the squeeze
+//! speed before the command steers again (VFH+, which does not see a −Inf, would turn the robot
+//! straight back into the hold), for `ESCAPE_US` at most.
 //!
 //! Inputs: the avoidance parameters, the situation (pose, speed, turn rate, time), the twist
 //! asked for. Output: the twist limited (m/s, rad/s); `held_since` updated.
@@ -44,6 +46,37 @@ const TURN_INTO_MARGIN_M: f64 = 0.05;
 /// Turn rates and speeds this close count as one arc, rad/s and m/s.
 const SAME_TURN_RADPS: f64 = 0.05;
 const SAME_SPEED_MPS: f64 = 0.02;
+
+/// Turned away from a side −Inf, the robot goes straight on this far before the command it is
+/// given steers again, m (VFH+, which does not see the −Inf, would turn it back into the hold)…
+const ESCAPE_M: f64 = 0.15;
+/// …and escapes for this long at most, µs.
+const ESCAPE_US: u64 = 3_000_000;
+
+/// A −Inf's cone keeps the squeeze rule on while within its reach for this long after, µs.
+const TOO_CLOSE_SQUEEZE_US: u64 = 2_000_000;
+
+/// An escape from a −Inf beside the robot that held it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Escape {
+    /// The side of the −Inf (the sign of its bearing).
+    side: f64,
+    since: crate::Stamp,
+    /// Where it began to go straight.
+    from: Option<Point>,
+}
+
+impl Escape {
+    /// An escape from a −Inf on `side` (the sign of its bearing) that began at `since`.
+    pub(super) fn new(side: f64, since: crate::Stamp) -> Self {
+        Self { side, since, from: None }
+    }
+}
+
+/// A turn on the spot away from `side`.
+fn turn_away(side: f64) -> Twist {
+    Twist { v_mps: 0.0, omega_radps: -libm::copysign(recovery::SPIN_RADPS, side) }
+}
 
 /// What the protective field made of one command.
 struct Limited {
@@ -76,6 +109,9 @@ impl Avoider {
         at: &Situation,
         twist: Twist,
     ) -> Twist {
+        if let Some(escaping) = self.escape(config, at, twist) {
+            return escaping;
+        }
         let twist = self.no_turn_into_unranged(config, at, twist);
         let Limited { twist: limited, unexplained_side, braked, too_close } =
             self.protective_limit(config, at, twist);
@@ -94,9 +130,38 @@ impl Avoider {
         let held_long =
             self.held_since.is_some_and(|t| at.now.saturating_sub(t) >= HELD_BEFORE_TURNING_AWAY_US);
         match unexplained_side.filter(|_| held_long) {
-            // Held by a −Inf beside it that nothing explains: turn on the spot away from it.
-            Some(side) => Twist { v_mps: 0.0, omega_radps: -libm::copysign(recovery::SPIN_RADPS, side) },
+            // Held by a −Inf beside it that nothing explains: turn on the spot away from it,
+            // then drive on straight (`escape`).
+            Some(side) => {
+                self.escaping = Some(Escape::new(side, at.now));
+                self.held_since = None;
+                turn_away(side)
+            }
             None => limited,
+        }
+    }
+
+    /// While escaping a −Inf beside the robot (`Escape`): turn away on the spot until going
+    /// straight at the squeeze speed is free, then go straight `ESCAPE_M`, protected as any
+    /// command; `None` once done, after `ESCAPE_US`, or when the command is no longer to drive
+    /// forward.
+    fn escape(&mut self, config: &AvoidanceConfig, at: &Situation, twist: Twist) -> Option<Twist> {
+        let escaping = self.escaping?;
+        let here = at.pose.position();
+        let done = at.now.saturating_sub(escaping.since) >= ESCAPE_US
+            || escaping.from.is_some_and(|from| from.distance_to(here) >= ESCAPE_M)
+            || twist.v_mps <= HELD_MPS;
+        if done {
+            self.escaping = None;
+            return None;
+        }
+        let straight = Twist { v_mps: config.squeeze_speed_mps.min(twist.v_mps), omega_radps: 0.0 };
+        let limited = self.protective_limit(config, at, straight).twist;
+        if limited.v_mps > HELD_MPS {
+            self.escaping = Some(Escape { from: escaping.from.or(Some(here)), ..escaping });
+            Some(limited)
+        } else {
+            Some(turn_away(escaping.side))
         }
     }
 
@@ -223,6 +288,13 @@ impl Avoider {
                     .for_each(|(_, p)| hit(p));
             }
         }
+        // What a −Inf read in the last `TOO_CLOSE_SQUEEZE_US` was near may still be within the
+        // safety distance once the reading has ended (passed, behind the sensors).
+        squeezed |= self.too_close_seen.iter().any(|&(sensor, stamp)| {
+            now.saturating_sub(stamp) <= TOO_CLOSE_SQUEEZE_US
+                && health::cone_samples(sensors, sensor, config.min_gap_m)
+                    .any(|p| p.distance_to(here) < squeeze_reach)
+        });
         let mut limit = field.speed_limit(free, at.speed_mps);
         if squeezed {
             limit = limit.min(config.squeeze_speed_mps);

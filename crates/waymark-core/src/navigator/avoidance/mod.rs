@@ -101,6 +101,10 @@ const PLAN_GOAL_OFFSET_COST: u16 = 30;
 /// behind (the planner's dead-end rule: such a way round goes through space the sensors have
 /// not seen, such as the far side of a wall): it is not taken.
 const PLAN_MAX_DETOUR_RATIO: f64 = 3.0;
+/// −Inf readings' sensor poses kept for the squeeze rule, at most (the oldest goes)…
+const TOO_CLOSE_KEPT: usize = 128;
+/// …one a sensor, until it has moved this far from the last kept, m.
+const TOO_CLOSE_MOVED_M: f64 = 0.02;
 /// The protective field remembers near echoes this long, µs.
 pub(super) const ECHO_MEMORY_US: u64 = 5_000_000;
 
@@ -146,6 +150,11 @@ pub(super) struct Avoider {
     recovery: Recovery,
     /// Since when the protective stop has held the robot still against its command.
     held_since: Option<Stamp>,
+    /// Escaping a −Inf beside the robot that held it (`guard.rs`).
+    escaping: Option<guard::Escape>,
+    /// The sensor poses of recent −Inf readings (one a sensor until it has moved
+    /// `TOO_CLOSE_MOVED_M`), for the squeeze rule after the −Inf has ended (`guard.rs`).
+    too_close_seen: heapless::Deque<(Pose, Stamp), TOO_CLOSE_KEPT>,
     /// Until when each sensor's −Inf, once braked for as unexplained, stays so while its
     /// latest reading stays a fresh −Inf (`guard.rs`), µs.
     braked_too_close_until: [Stamp; MAX_RANGE_SENSORS],
@@ -172,6 +181,8 @@ impl Avoider {
             target_s_m: 0.0,
             recovery: Recovery::default(),
             held_since: None,
+            escaping: None,
+            too_close_seen: heapless::Deque::new(),
             braked_too_close_until: [0; MAX_RANGE_SENSORS],
             overlap: ConeOverlap::default(),
             free: FreeEvidence::default(),
@@ -232,6 +243,7 @@ impl Avoider {
                 let limits = (s.min_range_m, s.max_range_m);
                 self.vfh.integrate(robot.position(), pose, range, limits, (half_beam, bearing));
                 if range == Range::TooClose {
+                    self.keep_too_close(pose, stamp);
                     let samples = health::cone_samples(s, pose, config.min_gap_m);
                     if let Some(mask) = self.unseen_too_close.get_mut(sensor as usize) {
                         *mask = self.free.unseen(samples, half_beam, stamp);
@@ -241,6 +253,23 @@ impl Avoider {
             }
             Err(reason) => events.emit(stamp, Event::ReadingDropped { sensor: Sensor::Range, reason }),
         }
+    }
+
+    /// Keeps a −Inf reading's sensor pose, unless one kept lies within `TOO_CLOSE_MOVED_M` of
+    /// it, facing the same way.
+    fn keep_too_close(&mut self, sensor: Pose, stamp: Stamp) {
+        let same = |&(kept, _): &(Pose, Stamp)| {
+            kept.position().distance_to(sensor.position()) < TOO_CLOSE_MOVED_M
+                && libm::fabs(wrap_angle(kept.heading_rad - sensor.heading_rad)) < TOO_CLOSE_MOVED_M
+        };
+        if let Some(kept) = self.too_close_seen.iter_mut().find(|k| same(k)) {
+            kept.1 = stamp;
+            return;
+        }
+        if self.too_close_seen.is_full() {
+            self.too_close_seen.pop_front();
+        }
+        let _ = self.too_close_seen.push_back((sensor, stamp));
     }
 
     /// Sensors with no good reading for `stale_after_us` at `now` (`start`: since the run

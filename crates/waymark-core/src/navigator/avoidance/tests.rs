@@ -64,9 +64,12 @@ fn a_front_sensor_too_close_to_range_brakes_a_moving_robot_and_lets_a_standing_o
     a.on_range(&c, pose, 0, 5, f64::NEG_INFINITY, &mut events);
     assert_eq!(a.protect(&c, &situation(10_000, 0.3), twist(0.3, 0.0)), twist(0.0, 0.0));
     assert_eq!(a.protect(&c, &situation(10_000, 0.0), twist(0.2, 1.0)), twist(0.0, 1.0));
-    // Its reading goes stale after `stale_after_us`: the brake is released.
+    // Its reading goes stale after `stale_after_us`: the brake is released, down to the squeeze
+    // speed while the cone is within reach, for 2 s after the reading; then all of it.
     let later = c.stale_after_us + 1;
-    assert_eq!(a.protect(&c, &situation(later, 0.3), twist(0.3, 0.0)), twist(0.3, 0.0));
+    assert!(later < 2_000_000);
+    assert_eq!(a.protect(&c, &situation(later, 0.3), twist(0.3, 0.0)), twist(c.squeeze_speed_mps, 0.0));
+    assert_eq!(a.protect(&c, &situation(2_000_001, 0.3), twist(0.3, 0.0)), twist(0.3, 0.0));
 }
 
 #[test]
@@ -398,4 +401,62 @@ fn driving_on_the_robot_does_not_turn_into_a_cone_beside_it_that_reads_minus_inf
     assert_eq!(a.protect(&c, &situation(20_000, 0.0), twist(0.0, 1.0)), twist(0.0, 1.0));
     // A wide turn (radius 10 m) reaches the near region no sooner than straight: as commanded.
     assert_eq!(a.protect(&c, &situation(20_000, 0.0), twist(v, v / 10.0)), twist(v, v / 10.0));
+}
+
+#[test]
+fn turned_away_from_a_side_minus_inf_the_robot_goes_straight_on_before_it_steers_again() {
+    let c = config();
+    let pose = Pose::new(AT.x_m, AT.y_m, 0.0);
+    let mut a = Avoider::new(&c, AT);
+    // The avoiding command: forward, turning left, back toward what held it (VFH+ does not see
+    // a −Inf). Sensor 10 (67.5° left) reads −Inf, nothing explains it: held, then turned away.
+    let ask = twist(0.2, 0.5);
+    let mut last = ask;
+    let until = 10_000 + HELD_BEFORE_TURNING_AWAY_US + 10_000;
+    for now in (10_000..=until).step_by(10_000) {
+        if now % 100_000 == 10_000 {
+            a.on_range(&c, pose, now, 10, f64::NEG_INFINITY, &mut |_: Stamp, _: Event| {});
+        }
+        last = a.protect(&c, &situation(now + 5_000, 0.0), ask);
+    }
+    assert_eq!(last, twist(0.0, -recovery::SPIN_RADPS));
+    // Turned 0.6 rad right, the cone's near region (read from the old pose) lies behind the
+    // straight sweep: the robot goes straight at the squeeze speed, not where it is asked.
+    let at =
+        |x_m: f64, y_m: f64| Situation { pose: Pose::new(x_m, y_m, -0.6), ..situation(until + 20_000, 0.0) };
+    assert_eq!(a.protect(&c, &at(AT.x_m, AT.y_m), ask), twist(c.squeeze_speed_mps, 0.0));
+    let (s, co) = libm::sincos(-0.6);
+    assert_eq!(a.protect(&c, &at(AT.x_m + 0.1 * co, AT.y_m + 0.1 * s), ask), twist(c.squeeze_speed_mps, 0.0));
+    // 0.15 m on, the escape is over and the command steers again.
+    a.protect(&c, &at(AT.x_m + 0.16 * co, AT.y_m + 0.16 * s), ask);
+    assert!(a.escaping.is_none());
+    // Asked to stand, it ends at once too.
+    a.escaping = Some(guard::Escape::new(1.0, until));
+    assert_eq!(a.protect(&c, &at(AT.x_m, AT.y_m), twist(0.0, 0.3)).v_mps, 0.0);
+    assert!(a.escaping.is_none());
+}
+
+#[test]
+fn the_squeeze_rule_outlasts_a_minus_inf_while_its_cone_is_within_reach() {
+    // Sensor 11 (82.5° left) read −Inf, then 2 m: the −Inf has ended, nothing is in the grid.
+    // What it was near may be beside the robot still, behind the sensors: within r + d_s = 0.4 m
+    // of a sample of that cone the robot keeps to the squeeze speed, for `TOO_CLOSE_SQUEEZE_US`.
+    let c = config();
+    let pose = Pose::new(AT.x_m, AT.y_m, 0.0);
+    let mut a = Avoider::new(&c, AT);
+    let mut events = |_: Stamp, _: Event| {};
+    a.on_range(&c, pose, 10_000, 11, f64::NEG_INFINITY, &mut events);
+    a.on_range(&c, pose, 110_000, 11, 2.0, &mut events);
+    let ask = twist(0.2, 0.0);
+    let at = |now: Stamp, x_m: f64| Situation { pose: Pose::new(x_m, AT.y_m, 0.0), ..situation(now, 0.0) };
+    assert_eq!(a.protect(&c, &at(120_000, AT.x_m), ask), twist(c.squeeze_speed_mps, 0.0));
+    // 0.2 m on, the cone's sample 0.03 m out on its rear edge (95° left) is √(0.2² + 0.33²)
+    // < 0.4 m away; 0.3 m on, every sample is further than 0.4 m: free.
+    let rear =
+        Avoider::sensor_pose(&c, pose, 11).transform_point(0.03 * libm::cos(0.218), 0.03 * libm::sin(0.218));
+    assert!(rear.distance_to(Point::new(AT.x_m + 0.2, AT.y_m)) < 0.4);
+    assert_eq!(a.protect(&c, &at(120_000, AT.x_m + 0.2), ask), twist(c.squeeze_speed_mps, 0.0));
+    assert_eq!(a.protect(&c, &at(120_000, AT.x_m + 0.3), ask), ask);
+    // Over 2 s after the −Inf, it no longer holds the speed down.
+    assert_eq!(a.protect(&c, &at(10_000 + 2_000_001, AT.x_m), ask), ask);
 }
