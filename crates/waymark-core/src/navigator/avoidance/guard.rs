@@ -109,6 +109,15 @@ impl Avoider {
         at: &Situation,
         twist: Twist,
     ) -> Twist {
+        // The −Inf poses kept for the squeeze rule that have aged out (oldest first, but for
+        // renewals, which only make one last longer).
+        while self
+            .too_close_seen
+            .front()
+            .is_some_and(|&(_, t)| at.now.saturating_sub(t) > TOO_CLOSE_SQUEEZE_US)
+        {
+            self.too_close_seen.pop_front();
+        }
         if let Some(escaping) = self.escape(config, at, twist) {
             return escaping;
         }
