@@ -333,11 +333,19 @@ pub fn arc_samples(sensors: &RangeSensors, sensor: Pose, range_m: f64) -> impl I
 /// Points of a sensor's cone within its minimum range, where a −Inf reading's obstacle may be:
 /// both edges and the axis, at `nearest_m`, half the minimum range and the minimum range.
 pub fn cone_samples(sensors: &RangeSensors, sensor: Pose, nearest_m: f64) -> impl Iterator<Item = Point> {
-    let half = 0.5 * sensors.beam_width_rad;
     let min = sensors.min_range_m;
-    [-half, 0.0, half].into_iter().flat_map(move |a| {
-        let (s, c) = libm::sincos(a);
-        [nearest_m, 0.5 * min, min].into_iter().map(move |t| sensor.transform_point(t * c, t * s))
+    // Two sines and cosines a call (this runs for every −Inf each tick): the edges' are the
+    // same but for the sign of the sine, and the heading's serves every point.
+    let (s_half, c_half) = libm::sincos(0.5 * sensors.beam_width_rad);
+    let (s_heading, c_heading) = libm::sincos(sensor.heading_rad);
+    [(-s_half, c_half), (0.0, 1.0), (s_half, c_half)].into_iter().flat_map(move |(s, c)| {
+        [nearest_m, 0.5 * min, min].into_iter().map(move |t| {
+            let (forward, left) = (t * c, t * s);
+            Point::new(
+                sensor.x_m + forward * c_heading - left * s_heading,
+                sensor.y_m + forward * s_heading + left * c_heading,
+            )
+        })
     })
 }
 

@@ -95,13 +95,54 @@ impl FreeEvidence {
         })
     }
 
-    /// Bit k set for each of `samples` (at most 16) that no recent reading saw free.
+    /// Bit k set for each of `samples` (at most 16) that no recent reading saw free: the same
+    /// test as [`Self::seen_free`], in one pass over the readings, each first tested against
+    /// the samples' bounding circle (a reading whose cone cannot reach the circle is skipped).
     pub fn unseen(&self, samples: impl Iterator<Item = Point>, half_beam_rad: f64, now: Stamp) -> u16 {
-        samples
-            .take(16)
-            .enumerate()
-            .filter(|(_, p)| !self.seen_free(*p, half_beam_rad, now))
-            .fold(0, |mask, (k, _)| mask | (1 << k))
+        let mut points = [Point::new(0.0, 0.0); 16];
+        let mut count = 0;
+        for p in samples.take(16) {
+            points[count] = p;
+            count += 1;
+        }
+        let points = &points[..count];
+        let n = count.max(1) as f64;
+        let centre = Point::new(
+            points.iter().map(|p| p.x_m).sum::<f64>() / n,
+            points.iter().map(|p| p.y_m).sum::<f64>() / n,
+        );
+        let radius = points.iter().map(|p| p.distance_to(centre)).fold(0.0, f64::max);
+        let tan_half = libm::tan((half_beam_rad - INSIDE_CONE_RAD).max(0.0));
+        let now_ms = millis(now);
+        let young = |r: &&Reading| u64::from(now_ms.wrapping_sub(r.stamp_ms)) * 1_000 <= MAX_AGE_US;
+        let mut mask: u16 = if count == 16 { u16::MAX } else { (1u16 << count) - 1 };
+        for r in self.readings.iter().rev().take_while(young) {
+            if mask == 0 {
+                break;
+            }
+            let (x, y) = (f64::from(r.x_m), f64::from(r.y_m));
+            let (cos, sin, free_to) = (f64::from(r.cos), f64::from(r.sin), f64::from(r.free_to_m));
+            let (dx, dy) = (centre.x_m - x, centre.y_m - y);
+            let (ahead, left) = (dx * cos + dy * sin, dy * cos - dx * sin);
+            let reach = free_to + radius;
+            if ahead + radius <= 0.0
+                || ahead * ahead + left * left >= reach * reach
+                || libm::fabs(left) - radius > (ahead + radius) * tan_half
+            {
+                continue;
+            }
+            for (k, p) in points.iter().enumerate() {
+                if mask & (1 << k) == 0 {
+                    continue;
+                }
+                let (dx, dy) = (p.x_m - x, p.y_m - y);
+                let (ahead, left) = (dx * cos + dy * sin, dy * cos - dx * sin);
+                if ahead > 0.0 && ahead * ahead + left * left < free_to * free_to && libm::fabs(left) <= ahead * tan_half {
+                    mask &= !(1 << k);
+                }
+            }
+        }
+        mask
     }
 }
 
