@@ -74,7 +74,7 @@ impl Default for VfhConfig {
             window_cells: 33,
             sectors: 72,
             wide_opening_sectors: 16,
-            wide_opening_aim_sectors: 5,
+            wide_opening_aim_sectors: 8,
             weights: CostWeights { target: 5.0, current: 2.0, previous: 2.0 },
             robot_radius_m: 0.3,
             safety_distance_m: 0.1,

@@ -14,11 +14,10 @@
 //! Δ(a, b) = min(|a − b|, n − |a − b|) (wrapping); the lowest wins, the first on a tie.
 //!
 //! The aim into a wide opening, a (`docs/avoidance.md`): VFH+ takes a = s_max/2 (8 sectors of
-//! 5°, 40° inside the obstacle's enlarged edge); `wide_opening_aim_sectors` sets it apart from
-//! s_max (at most s_max/2), 5 sectors (25°) by default. A smaller aim passes closer, the safety
-//! distance being already in the enlargement, and so detours less (issue #10); it brings the
-//! robot within the sonars' minimum range of what it skirts, which the protective stop's −Inf
-//! rules answer (`navigator/avoidance/guard.rs`).
+//! 5°, 40° inside the obstacle's enlarged edge), the default here; `wide_opening_aim_sectors`
+//! sets it apart from s_max (at most s_max/2). A smaller aim passes closer, within the safety
+//! distance the enlargement already holds, and so detours less; measured, it also brings the
+//! robot near enough that phantom echoes lead it into contact, so it is not the default.
 
 /// The outcome of a VFH+ cycle.
 #[derive(Clone, Copy, Debug, PartialEq)]

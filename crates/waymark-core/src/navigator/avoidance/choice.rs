@@ -69,9 +69,7 @@ mod tests {
         // ring lies within a blocking reach of 1.6 m (the default's 1.0 m would leave it to the
         // primary histogram).
         let at = Point::new(0.05, 0.05);
-        // VFH+'s own aim, s_max/2 = 8 sectors (the default aims 5 in).
-        let config = VfhConfig { blocking_reach_m: 1.6, wide_opening_aim_sectors: 8, ..VfhConfig::default() };
-        let mut vfh = Vfh::new(config, at);
+        let mut vfh = Vfh::new(VfhConfig { blocking_reach_m: 1.6, ..VfhConfig::default() }, at);
         let robot = vfh.grid().cell_of(at);
         for step in 0..720 {
             let deg = step as f64 * 0.5;
