@@ -82,7 +82,8 @@ fn turn_away(side: f64) -> Twist {
 struct Limited {
     /// The command, limited.
     twist: Twist,
-    /// The side (the sign of its bearing) of a −Inf beside the robot that nothing explains.
+    /// The side (the sign of its bearing) of a −Inf beside the robot braked for: one that nothing
+    /// explains, or whose cone was not seen free.
     unexplained_side: Option<f64>,
     /// Sensors (bit i) whose −Inf was braked for, and those whose fresh reading is −Inf.
     braked: u32,
@@ -139,8 +140,8 @@ impl Avoider {
         let held_long =
             self.held_since.is_some_and(|t| at.now.saturating_sub(t) >= HELD_BEFORE_TURNING_AWAY_US);
         match unexplained_side.filter(|_| held_long) {
-            // Held by a −Inf beside it that nothing explains: turn on the spot away from it,
-            // then drive on straight (`escape`).
+            // Held by a −Inf beside it braked for: turn on the spot away from it, then drive on
+            // straight (`escape`).
             Some(side) => {
                 self.escaping = Some(Escape::new(side, at.now));
                 self.held_since = None;
@@ -264,38 +265,31 @@ impl Avoider {
         let mut unexplained_side = None;
         let (mut braked, mut too_close) = (0u32, 0u32);
         for (i, echo) in self.health.fresh_echoes_of(now, config.stale_after_us) {
-            // Something within the minimum range of the rim may be within the safety distance.
-            squeezed |= echo.too_close;
-            if echo.too_close {
-                too_close |= 1 << i;
-            }
             if !echo.too_close {
                 echo.arc.iter().for_each(|p| hit(*p));
-            } else if now < self.braked_too_close_until[i] || !self.explained(config, &echo, pose, recent()) {
-                let bearing = wrap_angle(echo.sensor.heading_rad - pose.heading_rad);
-                if libm::fabs(bearing) < STICKY_RAD {
-                    braked |= 1 << i;
-                }
-                if libm::fabs(bearing) > AHEAD_RAD {
-                    unexplained_side = Some(bearing);
-                }
-                // −Inf that nothing remembered explains: something may be anywhere in the cone
-                // within the minimum range; brake if the sweep reaches any of it.
-                health::cone_samples(sensors, echo.sensor, config.min_gap_m).for_each(&mut hit);
-            } else {
-                // Explained by a cell, which may hold a post's far side or its neighbour: what no
-                // recent reading saw free in the cone may still hold what is near (`seen_free`).
-                // Held so beside the robot, it turns away as from an unexplained one.
-                let unseen = self.unseen_too_close[i];
-                let bearing = wrap_angle(echo.sensor.heading_rad - pose.heading_rad);
-                if unseen != 0 && libm::fabs(bearing) > AHEAD_RAD {
-                    unexplained_side = Some(bearing);
-                }
-                health::cone_samples(sensors, echo.sensor, config.min_gap_m)
-                    .enumerate()
-                    .filter(|(k, _)| unseen & (1 << k) != 0)
-                    .for_each(|(_, p)| hit(p));
+                continue;
             }
+            // Something within the minimum range of the rim may be within the safety distance.
+            squeezed = true;
+            too_close |= 1 << i;
+            let bearing = wrap_angle(echo.sensor.heading_rad - pose.heading_rad);
+            // −Inf that nothing remembered explains: something may be anywhere in the cone
+            // within the minimum range; brake if the sweep reaches any of it. Explained by a
+            // cell, which may hold a post's far side or its neighbour: brake for what no recent
+            // reading saw free in the cone (`seen_free`). Held so beside the robot, it turns away.
+            let unexplained =
+                now < self.braked_too_close_until[i] || !self.explained(config, &echo, pose, recent());
+            let brake_for = if unexplained { u16::MAX } else { self.unseen_too_close[i] };
+            if unexplained && libm::fabs(bearing) < STICKY_RAD {
+                braked |= 1 << i;
+            }
+            if brake_for != 0 && libm::fabs(bearing) > AHEAD_RAD {
+                unexplained_side = Some(bearing);
+            }
+            health::cone_samples(sensors, echo.sensor, config.min_gap_m)
+                .enumerate()
+                .filter(|(k, _)| brake_for & (1 << k) != 0)
+                .for_each(|(_, p)| hit(p));
         }
         // What a −Inf read in the last `TOO_CLOSE_SQUEEZE_US` was near may still be within the
         // safety distance once the reading has ended (passed, behind the sensors).

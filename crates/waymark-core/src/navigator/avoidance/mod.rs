@@ -1,6 +1,7 @@
 //! Avoidance: the navigator's use of VFH+, the range sensors, a local planner and a protective
 //! stop, in parts with one concern each (`docs/avoidance.md`):
-//! [`health`] (the sensors' readings and faults), [`seen_free`] (what they saw free), [`corridor`] (corridor and trigger geometry),
+//! [`health`] (the sensors' readings and faults), [`seen_free`] (what they saw free),
+//! [`corridor`] (corridor and trigger geometry),
 //! [`bearing`] (an echo's place in its cone), [`choice`] (VFH+'s direction within the dead-end
 //! bound), [`planner`] (A* over the inflated grid), [`recovery`] (spins, back-ups, the retry
 //! clock) and [`protective`] (the protective field, apart from VFH+).

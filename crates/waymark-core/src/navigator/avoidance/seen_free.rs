@@ -37,7 +37,7 @@ pub const INSIDE_CONE_RAD: f64 = 0.03;
 /// One reading as the evidence keeps it.
 #[derive(Clone, Copy, Debug)]
 struct Reading {
-    /// The sensor's position, m, and heading's cosine and sine (single precision: 28 bytes a
+    /// The sensor's position, m, and heading's cosine and sine (single precision: 24 bytes a
     /// reading; at 1 km from the origin a position is still good to 0.1 mm).
     x_m: f32,
     y_m: f32,
@@ -47,6 +47,27 @@ struct Reading {
     free_to_m: f32,
     /// When, ms (wrapping: an age is the wrapping difference, good for 49 days).
     stamp_ms: u32,
+}
+
+impl Reading {
+    /// `p` in this sensor's frame: (ahead, left), m.
+    fn frame(&self, p: Point) -> (f64, f64) {
+        let (dx, dy) = (p.x_m - f64::from(self.x_m), p.y_m - f64::from(self.y_m));
+        let (cos, sin) = (f64::from(self.cos), f64::from(self.sin));
+        (dx * cos + dy * sin, dy * cos - dx * sin)
+    }
+
+    /// Whether this reading saw `p` free, its cone's edge at `tan_half` (module docs).
+    fn sees(&self, p: Point, tan_half: f64) -> bool {
+        let (ahead, left) = self.frame(p);
+        let free_to = f64::from(self.free_to_m);
+        ahead > 0.0 && ahead * ahead + left * left < free_to * free_to && libm::fabs(left) <= ahead * tan_half
+    }
+}
+
+/// The tangent of a cone's half-width less `INSIDE_CONE_RAD`.
+fn tan_inside(half_beam_rad: f64) -> f64 {
+    libm::tan((half_beam_rad - INSIDE_CONE_RAD).max(0.0))
 }
 
 /// The recent readings (module docs).
@@ -78,21 +99,18 @@ impl FreeEvidence {
         });
     }
 
+    /// The readings no older than `MAX_AGE_US` at `now`, newest first.
+    fn young(&self, now: Stamp) -> impl Iterator<Item = &Reading> + '_ {
+        let now_ms = millis(now);
+        let young = move |r: &&Reading| u64::from(now_ms.wrapping_sub(r.stamp_ms)) * 1_000 <= MAX_AGE_US;
+        self.readings.iter().rev().take_while(young)
+    }
+
     /// Whether a reading no older than `MAX_AGE_US` at `now`, from a cone of half-width
     /// `half_beam_rad`, saw `p` free (module docs).
     pub fn seen_free(&self, p: Point, half_beam_rad: f64, now: Stamp) -> bool {
-        let tan_half = libm::tan((half_beam_rad - INSIDE_CONE_RAD).max(0.0));
-        let now_ms = millis(now);
-        let young = |r: &&Reading| u64::from(now_ms.wrapping_sub(r.stamp_ms)) * 1_000 <= MAX_AGE_US;
-        self.readings.iter().rev().take_while(young).any(|r| {
-            let (dx, dy) = (p.x_m - f64::from(r.x_m), p.y_m - f64::from(r.y_m));
-            let (cos, sin, free_to) = (f64::from(r.cos), f64::from(r.sin), f64::from(r.free_to_m));
-            let ahead = dx * cos + dy * sin;
-            let left = dy * cos - dx * sin;
-            ahead > 0.0
-                && ahead * ahead + left * left < free_to * free_to
-                && libm::fabs(left) <= ahead * tan_half
-        })
+        let tan_half = tan_inside(half_beam_rad);
+        self.young(now).any(|r| r.sees(p, tan_half))
     }
 
     /// Bit k set for each of `samples` (at most 16) that no recent reading saw free: the same
@@ -112,19 +130,14 @@ impl FreeEvidence {
             points.iter().map(|p| p.y_m).sum::<f64>() / n,
         );
         let radius = points.iter().map(|p| p.distance_to(centre)).fold(0.0, f64::max);
-        let tan_half = libm::tan((half_beam_rad - INSIDE_CONE_RAD).max(0.0));
-        let now_ms = millis(now);
-        let young = |r: &&Reading| u64::from(now_ms.wrapping_sub(r.stamp_ms)) * 1_000 <= MAX_AGE_US;
+        let tan_half = tan_inside(half_beam_rad);
         let mut mask: u16 = if count == 16 { u16::MAX } else { (1u16 << count) - 1 };
-        for r in self.readings.iter().rev().take_while(young) {
+        for r in self.young(now) {
             if mask == 0 {
                 break;
             }
-            let (x, y) = (f64::from(r.x_m), f64::from(r.y_m));
-            let (cos, sin, free_to) = (f64::from(r.cos), f64::from(r.sin), f64::from(r.free_to_m));
-            let (dx, dy) = (centre.x_m - x, centre.y_m - y);
-            let (ahead, left) = (dx * cos + dy * sin, dy * cos - dx * sin);
-            let reach = free_to + radius;
+            let (ahead, left) = r.frame(centre);
+            let reach = f64::from(r.free_to_m) + radius;
             if ahead + radius <= 0.0
                 || ahead * ahead + left * left >= reach * reach
                 || libm::fabs(left) - radius > (ahead + radius) * tan_half
@@ -132,12 +145,7 @@ impl FreeEvidence {
                 continue;
             }
             for (k, p) in points.iter().enumerate() {
-                if mask & (1 << k) == 0 {
-                    continue;
-                }
-                let (dx, dy) = (p.x_m - x, p.y_m - y);
-                let (ahead, left) = (dx * cos + dy * sin, dy * cos - dx * sin);
-                if ahead > 0.0 && ahead * ahead + left * left < free_to * free_to && libm::fabs(left) <= ahead * tan_half {
+                if mask & (1 << k) != 0 && r.sees(*p, tan_half) {
                     mask &= !(1 << k);
                 }
             }

@@ -21,6 +21,25 @@ fn twist(v_mps: f64, omega_radps: f64) -> Twist {
     Twist { v_mps, omega_radps }
 }
 
+/// Sensor `i` reading −Inf at 10 Hz from 10 ms to `until` on a robot standing at `pose`, asked
+/// each 10 ms to drive `ask` (the situation `lag_us` after the tick): the twists it gets.
+fn asked_while_minus_inf(
+    a: &mut Avoider,
+    c: &AvoidanceConfig,
+    pose: Pose,
+    (i, until, lag_us): (u8, Stamp, Stamp),
+    ask: Twist,
+) -> Vec<Twist> {
+    let mut out = Vec::new();
+    for now in (10_000..=until).step_by(10_000) {
+        if now % 100_000 == 10_000 {
+            a.on_range(c, pose, now, i, f64::NEG_INFINITY, &mut |_: Stamp, _: Event| {});
+        }
+        out.push(a.protect(c, &situation(now + lag_us, 0.0), ask));
+    }
+    out
+}
+
 /// Readings that saw free every sample of sensor `i`'s cone near region on a robot at `pose`
 /// (no echo, from 1 m before each sample, looking at it), as a robot that drove up to it has.
 fn seen_free(a: &mut Avoider, c: &AvoidanceConfig, pose: Pose, i: usize) {
@@ -76,23 +95,13 @@ fn a_front_sensor_too_close_to_range_brakes_a_moving_robot_and_lets_a_standing_o
 fn held_by_a_side_sensor_too_close_to_range_the_robot_turns_away_from_it() {
     let c = config();
     let pose = Pose::new(AT.x_m, AT.y_m, 0.0);
-    let mut events = |_: Stamp, _: Event| {};
     // Sensor 10 looks 67.5° left and reads −Inf every 100 ms (10 Hz), nothing remembered to
     // explain it. Its cone starts on the footprint's edge ahead of the axle, so any forward arc
     // sweeps it: the robot is held.
     let ahead = twist(0.2, 0.0);
     let held = 10_000 + HELD_BEFORE_TURNING_AWAY_US;
-    let mut run = |sensor: u8| {
-        let mut a = Avoider::new(&c, AT);
-        let mut out = Vec::new();
-        for now in (10_000..=held).step_by(10_000) {
-            if now % 100_000 == 10_000 {
-                a.on_range(&c, pose, now, sensor, f64::NEG_INFINITY, &mut events);
-            }
-            out.push(a.protect(&c, &situation(now, 0.0), ahead));
-        }
-        out
-    };
+    let run =
+        |sensor: u8| asked_while_minus_inf(&mut Avoider::new(&c, AT), &c, pose, (sensor, held, 0), ahead);
     let left = run(10);
     // Held, standing, until `HELD_BEFORE_TURNING_AWAY_US` has passed...
     assert!(left[..left.len() - 1].iter().all(|t| *t == twist(0.0, 0.0)), "{left:?}");
@@ -194,14 +203,9 @@ fn an_explained_minus_inf_is_braked_for_where_no_reading_saw_its_cone_free() {
     // stand until the retry time ran out.
     let mut a = Avoider::new(&c, AT);
     a.vfh.grid_mut().set(cell, 15);
-    let mut last = twist(0.2, 0.0);
-    for now in (10_000..=10_000 + HELD_BEFORE_TURNING_AWAY_US + 10_000).step_by(10_000) {
-        if now % 100_000 == 10_000 {
-            a.on_range(&c, pose, now, 10, f64::NEG_INFINITY, &mut |_: Stamp, _: Event| {});
-        }
-        last = a.protect(&c, &situation(now + 5_000, 0.0), twist(0.2, 0.0));
-    }
-    assert_eq!(last, twist(0.0, -recovery::SPIN_RADPS));
+    let until = 10_000 + HELD_BEFORE_TURNING_AWAY_US + 10_000;
+    let twists = asked_while_minus_inf(&mut a, &c, pose, (10, until, 5_000), twist(0.2, 0.0));
+    assert_eq!(twists.last(), Some(&twist(0.0, -recovery::SPIN_RADPS)));
     // Evidence for all but the samples nearest the rim (0.03 m out, on the axis and the cone's
     // edges) is not enough: the sweep reaches the one on the axis at once (67.5° left, 0.33 m
     // from the centre: on the swept disc's rim, ρ = 0.33 m, and ahead of the centre).
@@ -411,15 +415,9 @@ fn turned_away_from_a_side_minus_inf_the_robot_goes_straight_on_before_it_steers
     // The avoiding command: forward, turning left, back toward what held it (VFH+ does not see
     // a −Inf). Sensor 10 (67.5° left) reads −Inf, nothing explains it: held, then turned away.
     let ask = twist(0.2, 0.5);
-    let mut last = ask;
     let until = 10_000 + HELD_BEFORE_TURNING_AWAY_US + 10_000;
-    for now in (10_000..=until).step_by(10_000) {
-        if now % 100_000 == 10_000 {
-            a.on_range(&c, pose, now, 10, f64::NEG_INFINITY, &mut |_: Stamp, _: Event| {});
-        }
-        last = a.protect(&c, &situation(now + 5_000, 0.0), ask);
-    }
-    assert_eq!(last, twist(0.0, -recovery::SPIN_RADPS));
+    let twists = asked_while_minus_inf(&mut a, &c, pose, (10, until, 5_000), ask);
+    assert_eq!(twists.last(), Some(&twist(0.0, -recovery::SPIN_RADPS)));
     // Turned 0.6 rad right, the cone's near region (read from the old pose) lies behind the
     // straight sweep: the robot goes straight at the squeeze speed, not where it is asked.
     let at =
