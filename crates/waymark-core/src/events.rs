@@ -71,6 +71,15 @@ pub enum MagnetRejection {
         /// The magnets' learnt extent, m.
         extent_m: f64,
     },
+    /// The robot turned too sharply while the bar crossed the magnet (turning on the spot over
+    /// it): the bar swept the field rather than passing over it, which the crossing's model
+    /// does not describe.
+    Turning {
+        /// The heading change from first to last pattern, rad.
+        turn_rad: f64,
+        /// The travel from first to last pattern, m.
+        travel_m: f64,
+    },
 }
 
 /// Why a heading fix from two crossings was not made.

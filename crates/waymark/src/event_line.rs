@@ -31,6 +31,7 @@ pub enum RejectReason {
     Garbled,
     NoPoseAtCrossing,
     TooLong,
+    Turning,
 }
 
 /// The events, tagged by `event`.
@@ -65,6 +66,9 @@ pub enum EventBody {
         travel_m: Option<f64>,
         #[serde(skip_serializing_if = "Option::is_none")]
         extent_m: Option<f64>,
+        /// `turning`: the heading change over the crossing, degrees (its travel is `travel_m`).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        turn_deg: Option<f64>,
     },
     HeadingFixed {
         from: Option<String>,
@@ -242,7 +246,7 @@ impl EventNamer<'_> {
 
     fn rejected(&self, offset_m: f64, reason: MagnetRejection) -> EventBody {
         let offset_m = metres(offset_m);
-        let mut lengths = (None, None);
+        let (mut lengths, mut turn_deg) = ((None, None), None);
         let (reason, nearest, mahalanobis2, second) = match reason {
             MagnetRejection::OutsideGate { nearest, mahalanobis2 } => (
                 RejectReason::OutsideGate,
@@ -259,9 +263,23 @@ impl EventNamer<'_> {
                 lengths = (metres(travel_m), metres(extent_m));
                 (RejectReason::TooLong, None, None, None)
             }
+            MagnetRejection::Turning { turn_rad, travel_m } => {
+                lengths = (metres(travel_m), None);
+                turn_deg = degrees(turn_rad);
+                (RejectReason::Turning, None, None, None)
+            }
         };
         let (travel_m, extent_m) = lengths;
-        EventBody::MagnetRejected { reason, offset_m, nearest, mahalanobis2, second, travel_m, extent_m }
+        EventBody::MagnetRejected {
+            reason,
+            offset_m,
+            nearest,
+            mahalanobis2,
+            second,
+            travel_m,
+            extent_m,
+            turn_deg,
+        }
     }
 }
 

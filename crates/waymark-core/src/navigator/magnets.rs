@@ -9,6 +9,10 @@
 //! unless a second one is also inside the gate (ambiguous). The innovation, formed at the
 //! crossing's pose, corrects the current state: the few centimetres driven since the crossing
 //! are a rigid shift to first order (the small-lag approximation of a delayed measurement).
+//! A crossing is rejected before association when it is far longer than the magnets'
+//! (`too_long`), or when the heading turned more over it than [`CROSSING_MAX_TURN_PER_M`] times
+//! its travel plus [`CROSSING_TURN_SLACK_RAD`] (`turning`: the bar swept the magnet turning on
+//! the spot; the crossing's model is a bar passing over it).
 //!
 //! R of a fix (diagonal, m²): along-track (v·T)²/24 + floor², the bar's sampling at speed v and
 //! period T; lateral the chord fit's variance + floor² where the crossing has a fit that agrees
@@ -47,6 +51,23 @@ const FIT_OWN_R_MAX_STEP_PITCHES: f64 = 0.75;
 /// pitches (the centroid's error is bounded by half a pitch; a spurious or missing firing moves
 /// a chord, not the centroid).
 pub const CHORD_FIT_AGREEMENT_PITCHES: f64 = 0.5;
+
+/// A crossing is used only where the heading turned by at most this much per metre of its
+/// travel, plus [`CROSSING_TURN_SLACK_RAD`], 1/m: a turning radius of 0.1 m, a tenth of the
+/// tightest route arc the suites drive. Turning on the spot over a magnet, the bar sweeps the
+/// field round its centre instead of passing over it, and the fix it gives moves the heading
+/// and the wheel scales (`docs/estimation.md`, "Crossings made while turning on the spot").
+pub const CROSSING_MAX_TURN_PER_M: f64 = 10.0;
+/// …and the heading may change by this much over any crossing (the gyro's noise and the
+/// wheels' jitter over a few samples), rad.
+pub const CROSSING_TURN_SLACK_RAD: f64 = 0.02;
+
+/// The heading change over a crossing from `first` to `last` pattern, when it is more than its
+/// `travel_m` allows (a sharp turn over the magnet); `None` when the crossing may be used.
+fn turned_while_crossing(first: Pose, last: Pose, travel_m: f64) -> Option<f64> {
+    let turn_rad = libm::fabs(angle_diff(last.heading_rad, first.heading_rad));
+    (turn_rad > CROSSING_MAX_TURN_PER_M * travel_m + CROSSING_TURN_SLACK_RAD).then_some(turn_rad)
+}
 
 /// A widened filter puts an isolated crossing's d² at this fraction of the gate.
 const WIDENED_TARGET: f64 = 0.5;
@@ -204,7 +225,10 @@ impl Estimator<'_> {
                 let extent_m = extent.mean_m().unwrap_or(f64::NAN);
                 rejected(MagnetRejection::TooLong { travel_m, extent_m })
             }
-            (Some(first), Some(last)) => self.associate(midpoint(first, last), offset_m, &noise),
+            (Some(first), Some(last)) => match turned_while_crossing(first, last, travel_m) {
+                Some(turn_rad) => rejected(MagnetRejection::Turning { turn_rad, travel_m }),
+                None => self.associate(midpoint(first, last), offset_m, &noise),
+            },
             _ => rejected(MagnetRejection::NoPoseAtCrossing),
         };
         if let Some(scored) = association.outcome.as_ref().ok().or(association.isolated.as_ref()) {

@@ -519,3 +519,41 @@ fn a_robot_behind_its_reference_is_held_to_the_profile_speed_where_it_is() {
 }
 
 mod gyro;
+
+/// A robot turning on the spot at `rate_radps` over a magnet at the origin: gyro, encoders
+/// (wheels ±rate·b/2) and the bar's pattern 10 mm left of its centre for the first 30 ms.
+fn spin_over_a_magnet(rate_radps: f64) -> (Navigator<'static>, Log) {
+    let route: &'static Route = std::boxed::Box::leak(std::boxed::Box::new(straight().0));
+    let magnets: &'static [Point] = std::boxed::Box::leak(std::boxed::Box::new([Point::new(0.0, 0.0)]));
+    let mut nav = Navigator::new(config(EstimatorMode::EncoderImuHall), route, straight().1, magnets);
+    let mut log = Log::default();
+    let per_count = core::f64::consts::PI * 0.15 / 4096.0;
+    for k in 0..6u64 {
+        let stamp = k * 10_000;
+        nav.handle(Reading::Gyro { stamp, yaw_rate_radps: rate_radps }, &mut log);
+        let wheel_m = rate_radps * 0.5 * 0.47 * k as f64 * 0.01;
+        let counts = (wheel_m / per_count).round() as i64;
+        nav.handle(Reading::Encoders { stamp, left_ticks: -counts, right_ticks: counts }, &mut log);
+        nav.handle(Reading::HallBar { stamp, pattern: if k < 4 { 0b11 << 8 } else { 0 } }, &mut log);
+    }
+    (nav, log)
+}
+
+#[test]
+fn a_magnet_crossed_while_turning_on_the_spot_is_rejected() {
+    // First to last pattern is 30 ms with no travel: at 1.6 rad/s (the spin that crossed M7 in
+    // `faults-45-straight` on the way to the magnet hold) the heading turns 0.048 rad there,
+    // over `CROSSING_TURN_SLACK_RAD` (0.02); at 0.5 rad/s, 0.015 rad, under it.
+    let (spun, log) = spin_over_a_magnet(1.6);
+    assert_eq!((spun.counters().magnets_accepted, spun.counters().magnets_rejected), (0, 1));
+    let turning = log.0.iter().find_map(|(_, e)| match e {
+        Event::MagnetRejected { reason: MagnetRejection::Turning { turn_rad, travel_m }, .. } => {
+            Some((*turn_rad, *travel_m))
+        }
+        _ => None,
+    });
+    let (turn_rad, travel_m) = turning.expect("rejected as turning");
+    assert!((turn_rad - 0.048).abs() < 0.005 && travel_m < 0.001, "{turn_rad} {travel_m}");
+    let (slow, _) = spin_over_a_magnet(0.5);
+    assert_eq!((slow.counters().magnets_accepted, slow.counters().magnets_rejected), (1, 0));
+}
