@@ -19,7 +19,9 @@
 //! with the centroid, else the centroid's pitch²/(12·n) over its n patterns + floor². Where the
 //! bar steps more than [`FIT_OWN_R_MAX_STEP_PITCHES`] a sample, and while the gyro is found
 //! implausible (the heading is the encoders', the filter's consistency in doubt), the lateral R
-//! is at least the centroid's. Measured against the truth, the fit's
+//! is at least the centroid's. A crossing that reached the bar's outermost sensor has its
+//! lateral σ at least [`EDGE_LATERAL_STD_PITCHES`] pitches: its magnet may lie beyond the bar,
+//! where no sensor sees how far. Measured against the truth, the fit's
 //! variance is what the offsets' errors show (`docs/estimation.md`); the floors stand for what
 //! the model leaves out (field asymmetry, mounting, the map's survey).
 //!
@@ -68,6 +70,10 @@ fn turned_while_crossing(first: Pose, last: Pose, travel_m: f64) -> Option<f64> 
     let turn_rad = libm::fabs(angle_diff(last.heading_rad, first.heading_rad));
     (turn_rad > CROSSING_MAX_TURN_PER_M * travel_m + CROSSING_TURN_SLACK_RAD).then_some(turn_rad)
 }
+
+/// A crossing that reached the bar's outermost sensor has its lateral standard deviation at
+/// least this many pitches: its magnet may lie beyond the bar by up to the field's reach.
+pub const EDGE_LATERAL_STD_PITCHES: f64 = 1.0;
 
 /// A widened filter puts an isolated crossing's d² at this fraction of the gate.
 const WIDENED_TARGET: f64 = 0.5;
@@ -210,6 +216,12 @@ impl Estimator<'_> {
             let fine_steps = libm::fabs(self.speed_mps()) * period_s <= FIT_OWN_R_MAX_STEP_PITCHES * pitch_m;
             let own_r = fine_steps && !self.gyro_implausible();
             noise[(1, 1)] = if own_r { fit_var } else { noise[(1, 1)].max(fit_var) };
+        }
+        // A crossing whose patterns reach the bar's outermost sensor may have had its magnet
+        // beyond it: the offset is then a bound, not a measurement (`at_bar_edge`).
+        let edge_bits = 1 | (1u32 << self.bar.count.saturating_sub(1).min(31));
+        if crossing.spans.fired & edge_bits != 0 {
+            noise[(1, 1)] = noise[(1, 1)].max(sq(EDGE_LATERAL_STD_PITCHES * pitch_m));
         }
         let rejected = |reason| Association { outcome: Err(reason), isolated: None, at: None };
         let (first, last) = (self.crossing.first_pose.take(), self.crossing.last_pose.take());

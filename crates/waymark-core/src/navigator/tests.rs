@@ -167,6 +167,23 @@ fn a_crossing_of_a_mapped_magnet_corrects_the_position() {
 }
 
 #[test]
+fn a_crossing_at_the_bars_outermost_sensor_is_a_weak_lateral_fix() {
+    let (route, profile) = straight();
+    // The magnet lies 80 mm left of where the robot believes it is, 5 mm beyond the bar's last
+    // sensor (bit 15, 75 mm left): only that sensor fires, so the bar reads 75 mm. The robot
+    // is 5 mm left of its belief; the fix moves y by +5 mm·K with K = P/(P + R), P = 25e-6 and
+    // R one pitch squared (1e-4, `EDGE_LATERAL_STD_PITCHES`) instead of pitch²/12 + floor².
+    let magnets = [Point::new(0.0, 0.08)];
+    let mut nav = Navigator::new(config(EstimatorMode::EncoderImuHall), &route, profile, &magnets);
+    let mut log = Log::default();
+    nav.handle(Reading::HallBar { stamp: 0, pattern: 1 << 15 }, &mut log);
+    nav.handle(Reading::HallBar { stamp: 10_000, pattern: 0 }, &mut log);
+    assert_eq!(nav.counters().magnets_accepted, 1);
+    let y = nav.estimate().pose().y_m;
+    assert!((y - 0.005 * 25e-6 / (25e-6 + 1e-4)).abs() < 1e-9, "y {y}");
+}
+
+#[test]
 fn a_fix_that_moves_the_estimate_re_times_the_reference_to_it() {
     let (route, profile) = straight();
     // A magnet the robot crosses 5 mm later than its odometry says.
