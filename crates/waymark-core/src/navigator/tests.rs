@@ -128,6 +128,12 @@ fn stale_encoders_stop_the_robot_and_say_why() {
     assert!(log.any(|e| *e == Event::Stopped { reason: StopReason::EncodersStale }));
 }
 
+/// A crossing of one `pattern` at stamp 0, ended by an empty one 10 ms later.
+fn cross_once(nav: &mut Navigator<'_>, log: &mut Log, pattern: u32) {
+    nav.handle(Reading::HallBar { stamp: 0, pattern }, log);
+    nav.handle(Reading::HallBar { stamp: 10_000, pattern: 0 }, log);
+}
+
 #[test]
 fn a_crossing_far_from_every_mapped_magnet_is_rejected() {
     let (route, profile) = straight();
@@ -136,8 +142,7 @@ fn a_crossing_far_from_every_mapped_magnet_is_rejected() {
     let mut nav = Navigator::new(config(EstimatorMode::EncoderImuHall), &route, profile, &magnets);
     let mut log = Log::default();
     let before = *nav.estimate();
-    nav.handle(Reading::HallBar { stamp: 0, pattern: 0b1_1000_0000 }, &mut log);
-    nav.handle(Reading::HallBar { stamp: 10_000, pattern: 0 }, &mut log);
+    cross_once(&mut nav, &mut log, 0b1_1000_0000);
     assert_eq!(nav.counters().crossings_detected, 1);
     assert_eq!(nav.counters().magnets_rejected, 1);
     assert_eq!(*nav.estimate(), before);
@@ -156,8 +161,7 @@ fn a_crossing_of_a_mapped_magnet_corrects_the_position() {
     let mut log = Log::default();
     // Bits 8 and 9: centroid at (8.5 − 7.5)·0.01 = 10 mm left of the bar centre.
     let pattern = 0b11 << 8;
-    nav.handle(Reading::HallBar { stamp: 0, pattern }, &mut log);
-    nav.handle(Reading::HallBar { stamp: 10_000, pattern: 0 }, &mut log);
+    cross_once(&mut nav, &mut log, pattern);
     assert_eq!(nav.counters().magnets_accepted, 1);
     let y = nav.estimate().pose().y_m;
     // K = P/(P + R) on the lateral axis, with P = 25e-6 and R from the physics of one pattern:
@@ -176,8 +180,7 @@ fn a_crossing_at_the_bars_outermost_sensor_is_a_weak_lateral_fix() {
     let magnets = [Point::new(0.0, 0.08)];
     let mut nav = Navigator::new(config(EstimatorMode::EncoderImuHall), &route, profile, &magnets);
     let mut log = Log::default();
-    nav.handle(Reading::HallBar { stamp: 0, pattern: 1 << 15 }, &mut log);
-    nav.handle(Reading::HallBar { stamp: 10_000, pattern: 0 }, &mut log);
+    cross_once(&mut nav, &mut log, 1 << 15);
     assert_eq!(nav.counters().magnets_accepted, 1);
     let y = nav.estimate().pose().y_m;
     assert!((y - 0.005 * 25e-6 / (25e-6 + 1e-4)).abs() < 1e-9, "y {y}");
