@@ -55,11 +55,12 @@ const FIT_OWN_R_MAX_STEP_PITCHES: f64 = 0.75;
 pub const CHORD_FIT_AGREEMENT_PITCHES: f64 = 0.5;
 
 /// A crossing is used only where the heading turned by at most this much per metre of its
-/// travel, plus [`CROSSING_TURN_SLACK_RAD`], 1/m: a turning radius of 0.1 m, a tenth of the
-/// tightest route arc the suites drive. Turning on the spot over a magnet, the bar sweeps the
+/// travel, plus [`CROSSING_TURN_SLACK_RAD`], 1/m: a turning radius of 0.05 m, half that of the
+/// spin found (40 rad/m); VFH+'s sharpest turns during a detour, up to about 12 rad/m, give good
+/// fixes (`docs/estimation.md`). Turning on the spot over a magnet, the bar sweeps the
 /// field round its centre instead of passing over it, and the fix it gives moves the heading
 /// and the wheel scales (`docs/estimation.md`, "Crossings made while turning on the spot").
-pub const CROSSING_MAX_TURN_PER_M: f64 = 10.0;
+pub const CROSSING_MAX_TURN_PER_M: f64 = 20.0;
 /// …and the heading may change by this much over any crossing (the gyro's noise and the
 /// wheels' jitter over a few samples), rad.
 pub const CROSSING_TURN_SLACK_RAD: f64 = 0.02;
