@@ -219,7 +219,7 @@ impl Estimator<'_> {
             noise[(1, 1)] = if own_r { fit_var } else { noise[(1, 1)].max(fit_var) };
         }
         // A crossing whose patterns reach the bar's outermost sensor may have had its magnet
-        // beyond it: the offset is then a bound, not a measurement (`at_bar_edge`).
+        // beyond it: the offset is then a bound, not a measurement.
         let edge_bits = 1 | (1u32 << self.bar.count.saturating_sub(1).min(31));
         if crossing.spans.fired & edge_bits != 0 {
             noise[(1, 1)] = noise[(1, 1)].max(sq(EDGE_LATERAL_STD_PITCHES * pitch_m));

@@ -540,11 +540,9 @@ fn a_robot_behind_its_reference_is_held_to_the_profile_speed_where_it_is() {
 
 mod gyro;
 
-/// A robot turning on the spot at `rate_radps` over a magnet at the origin: gyro, encoders
+/// A robot turning on the spot at `rate_radps` over `magnets` (one at the origin): gyro, encoders
 /// (wheels ±rate·b/2) and the bar's pattern 10 mm left of its centre for the first 30 ms.
-fn spin_over_a_magnet(rate_radps: f64) -> (Navigator<'static>, Log) {
-    let route: &'static Route = std::boxed::Box::leak(std::boxed::Box::new(straight().0));
-    let magnets: &'static [Point] = std::boxed::Box::leak(std::boxed::Box::new([Point::new(0.0, 0.0)]));
+fn spin_over_a_magnet<'a>(route: &'a Route, magnets: &'a [Point], rate_radps: f64) -> (Navigator<'a>, Log) {
     let mut nav = Navigator::new(config(EstimatorMode::EncoderImuHall), route, straight().1, magnets);
     let mut log = Log::default();
     let per_count = core::f64::consts::PI * 0.15 / 4096.0;
@@ -564,7 +562,8 @@ fn a_magnet_crossed_while_turning_on_the_spot_is_rejected() {
     // First to last pattern is 30 ms with no travel: at 1.6 rad/s (the spin that crossed M7 in
     // `faults-45-straight` on the way to the magnet hold) the heading turns 0.048 rad there,
     // over `CROSSING_TURN_SLACK_RAD` (0.02); at 0.5 rad/s, 0.015 rad, under it.
-    let (spun, log) = spin_over_a_magnet(1.6);
+    let (route, magnets) = (straight().0, [Point::new(0.0, 0.0)]);
+    let (spun, log) = spin_over_a_magnet(&route, &magnets, 1.6);
     assert_eq!((spun.counters().magnets_accepted, spun.counters().magnets_rejected), (0, 1));
     let turning = log.0.iter().find_map(|(_, e)| match e {
         Event::MagnetRejected { reason: MagnetRejection::Turning { turn_rad, travel_m }, .. } => {
@@ -574,6 +573,6 @@ fn a_magnet_crossed_while_turning_on_the_spot_is_rejected() {
     });
     let (turn_rad, travel_m) = turning.expect("rejected as turning");
     assert!((turn_rad - 0.048).abs() < 0.005 && travel_m < 0.001, "{turn_rad} {travel_m}");
-    let (slow, _) = spin_over_a_magnet(0.5);
+    let (slow, _) = spin_over_a_magnet(&route, &magnets, 0.5);
     assert_eq!((slow.counters().magnets_accepted, slow.counters().magnets_rejected), (1, 0));
 }
