@@ -58,7 +58,12 @@ impl Pose {
 
     /// The point `forward_m` ahead of and `left_m` to the left of this pose.
     pub fn transform_point(self, forward_m: f64, left_m: f64) -> Point {
-        let (s, c) = libm::sincos(self.heading_rad);
+        self.transform_point_with(libm::sincos(self.heading_rad), forward_m, left_m)
+    }
+
+    /// [`Self::transform_point`] with the (sin, cos) of the heading given, for a caller that
+    /// holds them.
+    pub fn transform_point_with(self, (s, c): (f64, f64), forward_m: f64, left_m: f64) -> Point {
         Point::new(self.x_m + forward_m * c - left_m * s, self.y_m + forward_m * s + left_m * c)
     }
 

@@ -337,15 +337,11 @@ pub fn cone_samples(sensors: &RangeSensors, sensor: Pose, nearest_m: f64) -> imp
     // Two sines and cosines a call (this runs for every −Inf each tick): the edges' are the
     // same but for the sign of the sine, and the heading's serves every point.
     let (s_half, c_half) = libm::sincos(0.5 * sensors.beam_width_rad);
-    let (s_heading, c_heading) = libm::sincos(sensor.heading_rad);
+    let heading = libm::sincos(sensor.heading_rad);
     [(-s_half, c_half), (0.0, 1.0), (s_half, c_half)].into_iter().flat_map(move |(s, c)| {
-        [nearest_m, 0.5 * min, min].into_iter().map(move |t| {
-            let (forward, left) = (t * c, t * s);
-            Point::new(
-                sensor.x_m + forward * c_heading - left * s_heading,
-                sensor.y_m + forward * s_heading + left * c_heading,
-            )
-        })
+        [nearest_m, 0.5 * min, min]
+            .into_iter()
+            .map(move |t| sensor.transform_point_with(heading, t * c, t * s))
     })
 }
 

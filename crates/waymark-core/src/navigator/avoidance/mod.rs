@@ -104,8 +104,9 @@ const PLAN_GOAL_OFFSET_COST: u16 = 30;
 const PLAN_MAX_DETOUR_RATIO: f64 = 3.0;
 /// −Inf readings' sensor poses kept for the squeeze rule, at most (the oldest goes)…
 const TOO_CLOSE_KEPT: usize = 128;
-/// …one a sensor, until it has moved this far from the last kept, m.
+/// …one a sensor, until it has moved this far from the last kept, m, or turned this far, rad.
 const TOO_CLOSE_MOVED_M: f64 = 0.02;
+const TOO_CLOSE_TURNED_RAD: f64 = 0.02;
 /// The protective field remembers near echoes this long, µs.
 pub(super) const ECHO_MEMORY_US: u64 = 5_000_000;
 
@@ -154,7 +155,8 @@ pub(super) struct Avoider {
     /// Escaping a −Inf beside the robot that held it (`guard.rs`).
     escaping: Option<guard::Escape>,
     /// The sensor poses of recent −Inf readings (one a sensor until it has moved
-    /// `TOO_CLOSE_MOVED_M`), for the squeeze rule after the −Inf has ended (`guard.rs`).
+    /// `TOO_CLOSE_MOVED_M` or turned `TOO_CLOSE_TURNED_RAD`), for the squeeze rule after the
+    /// −Inf has ended (`guard.rs`).
     too_close_seen: heapless::Deque<(Pose, Stamp), TOO_CLOSE_KEPT>,
     /// Until when each sensor's −Inf, once braked for as unexplained, stays so while its
     /// latest reading stays a fresh −Inf (`guard.rs`), µs.
@@ -257,11 +259,11 @@ impl Avoider {
     }
 
     /// Keeps a −Inf reading's sensor pose, unless one kept lies within `TOO_CLOSE_MOVED_M` of
-    /// it, facing the same way.
+    /// it, facing within `TOO_CLOSE_TURNED_RAD` of its way.
     fn keep_too_close(&mut self, sensor: Pose, stamp: Stamp) {
         let same = |&(kept, _): &(Pose, Stamp)| {
             kept.position().distance_to(sensor.position()) < TOO_CLOSE_MOVED_M
-                && libm::fabs(wrap_angle(kept.heading_rad - sensor.heading_rad)) < TOO_CLOSE_MOVED_M
+                && libm::fabs(wrap_angle(kept.heading_rad - sensor.heading_rad)) < TOO_CLOSE_TURNED_RAD
         };
         if let Some(kept) = self.too_close_seen.iter_mut().find(|k| same(k)) {
             kept.1 = stamp;
