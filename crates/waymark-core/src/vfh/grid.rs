@@ -18,6 +18,14 @@
 //! from the cone's edge, which HIMM puts on the axis, is cleared by the next reading whose cone
 //! holds it nearer than that reading's range; a cell echoed twice (`CONE_KEEPS_CERTAINTY`) is
 //! left to the axes, as a small obstacle just outside a cone shares cells with its edge rays.
+//! The cone's interior, where that holds for certain: every cell lying wholly within the cone
+//! (all four corners within ±half-beam of the axis) and wholly nearer than the echo by
+//! `INTERIOR_SHORT_CELLS` (every corner; out to `INTERIOR_TO_M`, or that far with no echo) is
+//! set to 0, whatever its certainty: had any surface been in it, the nearest echo would have
+//! come from it. This is what removes the phantoms HIMM's axis placement leaves, however many
+//! readings built them; a cell that the cone's edge passes through keeps the edge rays' rule.
+//! The cone is `beam_width_deg` as configured: on a real sonar, the width within which it
+//! reliably echoes a thin post.
 //! With the cone, −Inf changes nothing: its obstacle
 //! is somewhere in the cone within the minimum range, and putting it on the axis would only
 //! make a phantom (the protective stop handles −Inf, `navigator::avoidance::protective`).
@@ -44,6 +52,14 @@ const CONE_SHORT_CELLS: f64 = 2.0;
 /// The cone's other rays leave cells of at least this certainty alone (echoed at least twice):
 /// a small obstacle just outside a cone shares cells with its edge rays.
 const CONE_KEEPS_CERTAINTY: u8 = 6;
+
+/// A cell wholly within the cone and wholly nearer than the echo by this many cells is empty
+/// (it would have echoed).
+const INTERIOR_SHORT_CELLS: f64 = 1.0;
+/// The interior is emptied out to at most this far, m.
+pub const INTERIOR_TO_M: f64 = 2.5;
+/// The most cells one interior scan empties (a bound, not a tuning: a 2.5 m cone holds ~120).
+const INTERIOR_MAX: usize = 512;
 
 /// ⌊x⌋ as an integer, without a call into `libm` (this runs for every cell a ray crosses).
 fn floor_to_i32(x: f64) -> i32 {
@@ -217,17 +233,25 @@ impl HistogramGrid {
     }
 
     fn scan_window(&self, bits: &RowBits, centre: (i32, i32), half: i32, mut f: impl FnMut(i32, i32, u8)) {
+        let rows = (centre.0.saturating_sub(half), centre.0.saturating_add(half));
+        let columns = (centre.1.saturating_sub(half), centre.1.saturating_add(half));
+        self.scan_rectangle(bits, rows, columns, |i, j, c| f(i - centre.0, j - centre.1, c));
+    }
+
+    /// Calls `f(i, j, certainty)` for every cell of `bits` in world rows `rows` and columns
+    /// `columns` (inclusive ranges) that lies in the grid, in world row then column order.
+    fn scan_rectangle(
+        &self,
+        bits: &RowBits,
+        rows: (i32, i32),
+        columns: (i32, i32),
+        mut f: impl FnMut(i32, i32, u8),
+    ) {
         let n = self.n;
         let h = n / 2;
-        // The part of the window inside the grid, in world cells.
-        let (i0, i1) = (
-            centre.0.saturating_sub(half).max(self.centre.0 - h),
-            centre.0.saturating_add(half).min(self.centre.0 + h),
-        );
-        let (j0, j1) = (
-            centre.1.saturating_sub(half).max(self.centre.1 - h),
-            centre.1.saturating_add(half).min(self.centre.1 + h),
-        );
+        // The part of the rectangle inside the grid, in world cells.
+        let (i0, i1) = (rows.0.max(self.centre.0 - h), rows.1.min(self.centre.0 + h));
+        let (j0, j1) = (columns.0.max(self.centre.1 - h), columns.1.min(self.centre.1 + h));
         if i0 > i1 || j0 > j1 {
             return;
         }
@@ -247,7 +271,7 @@ impl HistogramGrid {
                 for (mask, start, j_start) in &columns {
                     bits.for_each_in(row, mask, |column| {
                         let j = j_start + (column as i32 - start);
-                        f(i - centre.0, j - centre.1, self.cells[base + column]);
+                        f(i, j, self.cells[base + column]);
                     });
                 }
             });
@@ -416,6 +440,68 @@ impl HistogramGrid {
         out
     }
 
+    /// Empties every cell that lies wholly within `reach_m` of the sensor and wholly within
+    /// ±`half_rad` of its axis: had anything been there, the sonar's nearest echo would have
+    /// come from it (Moravec & Elfes 1985's empty region, taken where it is certain).
+    fn empty_interior(&mut self, sensor: Pose, reach_m: f64, half_rad: f64) {
+        if !(reach_m > 0.0 && half_rad > 0.0 && half_rad < core::f64::consts::FRAC_PI_2) {
+            return;
+        }
+        let (s, c) = libm::sincos(sensor.heading_rad);
+        let (sin_half, cos_half) = libm::sincos(half_rad);
+        let tan_half = sin_half / cos_half;
+        let (cell, reach2) = (self.cell_m, reach_m * reach_m);
+        let (rows, columns) = self.sector_cells(sensor, (s, c), reach_m, (sin_half, cos_half));
+        let mut emptied: heapless::Vec<(i32, i32), INTERIOR_MAX> = heapless::Vec::new();
+        let inside = |p: Point| {
+            let (fwd, left) = sensor.to_body_with((s, c), p);
+            fwd > 0.0 && libm::fabs(left) <= fwd * tan_half && fwd * fwd + left * left <= reach2
+        };
+        self.scan_rectangle(&self.occupied, rows, columns, |i, j, _| {
+            let (x0, y0) = (i as f64 * cell, j as f64 * cell);
+            let corners = [(x0, y0), (x0 + cell, y0), (x0, y0 + cell), (x0 + cell, y0 + cell)];
+            if corners.iter().all(|&(x, y)| inside(Point::new(x, y))) {
+                let _ = emptied.push((i, j));
+            }
+        });
+        for cell in emptied {
+            self.set(cell, 0);
+        }
+    }
+
+    /// The world rows and columns (inclusive) of the box round the sector of `reach_m` and
+    /// ±`half` (< 90°, its sine and cosine) from `sensor` (its heading's sine and cosine): its
+    /// apex, its arc's two ends, and the arc's points due east, north, west or south of the apex
+    /// where the arc passes them.
+    fn sector_cells(
+        &self,
+        sensor: Pose,
+        heading: (f64, f64),
+        reach_m: f64,
+        (sin_half, cos_half): (f64, f64),
+    ) -> ((i32, i32), (i32, i32)) {
+        let apex = sensor.position();
+        let (mut low, mut high) = (apex, apex);
+        let mut take = |p: Point| {
+            low = Point::new(low.x_m.min(p.x_m), low.y_m.min(p.y_m));
+            high = Point::new(high.x_m.max(p.x_m), high.y_m.max(p.y_m));
+        };
+        let (forward, aside) = (reach_m * cos_half, reach_m * sin_half);
+        take(sensor.transform_point_with(heading, forward, aside));
+        take(sensor.transform_point_with(heading, forward, -aside));
+        // The unit vectors east, north, west, south in the sensor's frame: (cos, −sin) of the
+        // heading turned by quarters; the arc passes one when it lies within the cone.
+        let (s, c) = heading;
+        for (x, y) in [(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0)] {
+            let (along, across) = (x * c + y * s, y * c - x * s);
+            if along > 0.0 && libm::fabs(across) <= along * sin_half / cos_half {
+                take(Point::new(apex.x_m + reach_m * x, apex.y_m + reach_m * y));
+            }
+        }
+        let (a, b) = (self.cell_of(low), self.cell_of(high));
+        ((a.0, b.0), (a.1, b.1))
+    }
+
     /// The HIMM update of one reading from a sensor at `sensor` (position and acoustic axis).
     pub fn update(&mut self, sensor: Pose, range: Range, min_range_m: f64, max_range_m: f64) {
         self.update_cone(sensor, range, (min_range_m, max_range_m), 0.0, 0.0);
@@ -448,6 +534,12 @@ impl HistogramGrid {
                 Range::Echo(r) => Some(self.cell_of(echo_ray.transform_point(r, 0.0))),
                 _ => None,
             };
+            let interior_to = match range {
+                Range::Echo(r) => r - INTERIOR_SHORT_CELLS * self.cell_m,
+                _ => max_range_m,
+            }
+            .min(INTERIOR_TO_M);
+            self.empty_interior(sensor, interior_to, half_beam_rad);
             let half = (CONE_RAYS / 2) as i32;
             for k in (-half..=half).filter(|&k| k != 0) {
                 let offset = half_beam_rad * k as f64 / half as f64;

@@ -492,3 +492,40 @@ fn a_ray_along_a_row_visits_the_cells_it_crosses_and_none_past_its_end() {
     assert!(diagonal.contains(&(0, 0)) && diagonal.contains(&(1, 1)), "{diagonal:?}");
     assert!(diagonal.iter().all(|&(i, j)| (0..=1).contains(&i) && (0..=1).contains(&j)));
 }
+
+#[test]
+fn a_cell_wholly_inside_the_cone_and_nearer_than_the_echo_is_emptied_at_once() {
+    // A sensor at (0.05, 0.05) looking along +x, a 25° cone (±12.5°), an echo at 2.0 m.
+    let sensor = Pose::new(0.05, 0.05, 0.0);
+    let fresh = || {
+        let mut grid = HistogramGrid::new(81, 0.1, Point::new(0.05, 0.05));
+        for cell in [(7, 0), (10, 2), (18, 0), (19, 0), (24, 0), (26, 0)] {
+            grid.set(cell, 15);
+        }
+        grid
+    };
+    let mut grid = fresh();
+    grid.update_cone(sensor, Range::Echo(2.0), (0.3, 4.0), deg_to_rad(12.5), 0.0);
+    // (7, 0): corners 0.65-0.75 m ahead, ±0.05 m aside: at most atan(0.05/0.65) = 4.4° off the
+    // axis and 0.752 m away, inside the cone and nearer than 2.0 − 0.1 m: empty.
+    assert_eq!(grid.get((7, 0)), 0);
+    // (18, 0): its far corners at hypot(1.85, 0.05) = 1.851 m < 1.9 m: empty.
+    assert_eq!(grid.get((18, 0)), 0);
+    // (19, 0): its far corners at 1.95 m, within a cell of the echo: HIMM's −1 of the axis only.
+    assert_eq!(grid.get((19, 0)), 14);
+    // (10, 2): its far-left corner (1.05, 0.25) from the sensor is atan(0.25/0.95) = 14.7° off
+    // the axis, partly outside the cone (a post there need not have echoed): kept, and the
+    // edge ray leaves a cell this certain alone.
+    assert_eq!(grid.get((10, 2)), 15);
+    // The echo's cell, (20, 0).
+    assert_eq!(grid.get((20, 0)), 3);
+    // No echo within 4 m: emptied out to 2.5 m (24, 0: 2.35-2.45 m), not beyond (26, 0: 2.55 m,
+    // the axis's −1).
+    let mut grid = fresh();
+    grid.update_cone(sensor, Range::NoEcho, (0.3, 4.0), deg_to_rad(12.5), 0.0);
+    assert_eq!((grid.get((24, 0)), grid.get((26, 0))), (0, 14));
+    // Without a cone (HIMM alone), nothing but the axis changes.
+    let mut grid = fresh();
+    grid.update(sensor, Range::Echo(2.0), 0.3, 4.0);
+    assert_eq!((grid.get((7, 0)), grid.get((18, 0)), grid.get((10, 2))), (14, 14, 15));
+}
