@@ -18,8 +18,8 @@
 //! robot may be treated as a point (Ulrich & Borenstein 1998, Sect. 2.1); here a cell of
 //! certainty ≥ `blocking_certainty` also blocks its whole enlarged interval [β − γ, β + γ] in
 //! H^m, whatever the sum: one certain cell blocks the directions that would bring the
-//! robot within r of it, as a wall does. Only cells within `blocking_reach_m` (default 1.6 m,
-//! the inscribed circle of the paper's window) do so; farther ones count in H^p, as in VFH+,
+//! robot within r of it, as a wall does. Only cells within `blocking_reach_m` (default 0.9 m;
+//! 1.6 m, the inscribed circle of the paper's window, at first) do so; farther ones count in H^p, as in VFH+,
 //! where the distance weighting (a − b·d²) already makes them matter less: a certain cell
 //! anywhere in the square window (up to 2.26 m in its corners) closed all but a few sectors in
 //! BARN's clutter (`docs/avoidance.md`).

@@ -80,8 +80,8 @@ impl Default for VfhConfig {
             safety_distance_m: 0.1,
             threshold_low: 2000.0,
             threshold_high: 7000.0,
-            blocking_certainty: 3,
-            blocking_reach_m: 1.0,
+            blocking_certainty: 4,
+            blocking_reach_m: 0.9,
             b_per_m2: 1.0,
             max_turn_rate_radps: 120f64.to_radians(),
         }
