@@ -160,7 +160,13 @@ fn straight_contact(x: f64, y: f64, rho: f64) -> Option<f64> {
 /// Turning left on radius `r` about C = (0, r): the arc length to contact (module docs).
 fn circle_contact(x: f64, y: f64, r: f64, rho: f64) -> Option<f64> {
     let (cx, cy) = (x, y - r);
-    let d = libm::hypot(cx, cy);
+    let d2 = cx * cx + cy * cy;
+    // Farther than ρ from the whole circle, outside or inside it (|d − r| > ρ), before any
+    // root or angle: most cells the field checks are.
+    if d2 > (r + rho) * (r + rho) || (r > rho && d2 < (r - rho) * (r - rho)) {
+        return None;
+    }
+    let d = libm::sqrt(d2);
     if d + r <= rho {
         // Within ρ of the whole circle: as on a straight, closing while it lies ahead.
         return (x > 0.0).then_some(0.0);
