@@ -473,7 +473,7 @@ impl HistogramGrid {
     /// ±`half` (< 90°, its sine and cosine) from `sensor` (its heading's sine and cosine): its
     /// apex, its arc's two ends, and the arc's points due east, north, west or south of the apex
     /// where the arc passes them.
-    fn sector_cells(
+    pub(super) fn sector_cells(
         &self,
         sensor: Pose,
         heading: (f64, f64),

@@ -529,3 +529,27 @@ fn a_cell_wholly_inside_the_cone_and_nearer_than_the_echo_is_emptied_at_once() {
     grid.update(sensor, Range::Echo(2.0), 0.3, 4.0);
     assert_eq!((grid.get((7, 0)), grid.get((18, 0)), grid.get((10, 2))), (14, 14, 15));
 }
+
+proptest::proptest! {
+    #[test]
+    fn the_box_round_a_cone_holds_every_point_of_the_cone(
+        x in -3.0f64..3.0, y in -3.0f64..3.0, heading in -7.0f64..7.0,
+        reach in 0.05f64..2.5, half in 0.01f64..1.5,
+    ) {
+        let grid = HistogramGrid::new(81, 0.1, Point::new(0.0, 0.0));
+        let sensor = Pose::new(x, y, heading);
+        let (rows, columns) =
+            grid.sector_cells(sensor, libm::sincos(heading), reach, libm::sincos(half));
+        // Points of the sector on a polar lattice, its arc and its edges included.
+        for a in 0..=20 {
+            let bearing = -half + 2.0 * half * a as f64 / 20.0;
+            for k in 0..=10 {
+                let r = reach * k as f64 / 10.0;
+                let p = sensor.transform_point(r * bearing.cos(), r * bearing.sin());
+                let (i, j) = grid.cell_of(p);
+                proptest::prop_assert!(rows.0 <= i && i <= rows.1, "row {i} outside {rows:?}");
+                proptest::prop_assert!(columns.0 <= j && j <= columns.1, "column {j} outside {columns:?}");
+            }
+        }
+    }
+}
