@@ -77,3 +77,37 @@ fn the_speed_limit_brakes_to_zero_at_the_margin_with_no_floor() {
     // Within the limit and not braking, the command stands.
     assert_eq!(limit_speed(ahead(0.2, 2.0), 0.3, 0.1), ahead(0.2, 2.0));
 }
+
+proptest::proptest! {
+    /// The closed form against a disc stepped along the arc 1 mm at a time, for points that
+    /// start outside the disc: the first arc length at which the point lies within ρ, or none in
+    /// a full turn (the early rejection of far points included).
+    #[test]
+    fn an_arcs_contact_is_where_a_stepped_disc_first_reaches_the_point(
+        radius in 0.05f64..3.0, left in proptest::bool::ANY,
+        px in -3.0f64..3.0, py in -3.0f64..3.0,
+    ) {
+        let rho = FIELD.swept_radius_m;
+        proptest::prop_assume!(libm::hypot(px, py) > rho + 0.002);
+        let side = if left { 1.0 } else { -1.0 };
+        let twist = ahead(0.5, side * 0.5 / radius);
+        let got = FIELD.contact_distance(Pose::new(0.0, 0.0, 0.0), twist, Point::new(px, py));
+        let full_turn = 2.0 * core::f64::consts::PI * radius;
+        let steps = (full_turn / 0.001) as usize;
+        let stepped = (0..=steps).map(|k| k as f64 * 0.001).find(|&s| {
+            let a = s / radius;
+            let (cx, cy) = (radius * libm::sin(a), side * radius * (1.0 - libm::cos(a)));
+            libm::hypot(px - cx, py - cy) <= rho
+        });
+        match (got, stepped) {
+            (Some(s), Some(t)) => proptest::prop_assert!((s - t).abs() <= 0.0015, "{s} vs {t}"),
+            (None, None) => {}
+            // Grazing within the step's reach of ρ either way.
+            (a, b) => {
+                let (cx, cy) = (0.0, side * radius);
+                let graze = (libm::hypot(px - cx, py - cy) - radius).abs() - rho;
+                proptest::prop_assert!(graze.abs() < 1e-3, "{a:?} vs {b:?}, graze {graze}");
+            }
+        }
+    }
+}
