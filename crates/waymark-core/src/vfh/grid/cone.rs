@@ -109,6 +109,12 @@ impl HistogramGrid {
         if half_beam_rad > 0.0 && range == Range::TooClose {
             return; // the cone model: somewhere within the minimum range, place unknown
         }
+        let (clear_to, hit) = match range {
+            Range::Echo(r) => (r, Some(r)),
+            Range::NoEcho => (max_range_m, None),
+            Range::TooClose => (0.0, Some(min_range_m)),
+        };
+        let hit_cell = hit.map(|r| self.cell_of(echo_ray.transform_point(r, 0.0)));
         if half_beam_rad > 0.0 {
             let side_to = match range {
                 Range::Echo(r) => r - CONE_SHORT_CELLS * self.cell_m,
@@ -116,10 +122,6 @@ impl HistogramGrid {
                 Range::TooClose => 0.0,
             }
             .min(CONE_CLEARS_TO_M);
-            let hit_cell = match range {
-                Range::Echo(r) => Some(self.cell_of(echo_ray.transform_point(r, 0.0))),
-                _ => None,
-            };
             let interior_to = match range {
                 Range::Echo(r) => r - INTERIOR_SHORT_CELLS * self.cell_m,
                 _ => max_range_m,
@@ -138,12 +140,6 @@ impl HistogramGrid {
                 });
             }
         }
-        let (clear_to, hit) = match range {
-            Range::Echo(r) => (r, Some(r)),
-            Range::NoEcho => (max_range_m, None),
-            Range::TooClose => (0.0, Some(min_range_m)),
-        };
-        let hit_cell = hit.map(|r| self.cell_of(echo_ray.transform_point(r, 0.0)));
         let mut before = |grid: &mut Self, cell, k: usize| {
             if Some(cell) != hit_cell {
                 grid.store(k, grid.cells[k] - 1);
