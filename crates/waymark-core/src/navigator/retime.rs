@@ -12,11 +12,16 @@ use crate::Stamp;
 
 impl Navigator<'_> {
     /// The re-times of this control step at `now`, the robot estimated at `pose`: a transition's
-    /// (to the robot's projection on the whole route, beginning a rejoin), the rejoin's own, and
-    /// a magnet fix's.
+    /// (to the robot's projection, beginning a rejoin), the rejoin's own, and a magnet fix's.
+    /// A transition's projection is searched about the avoider's progress when there is one
+    /// (a detour may end nearer another stretch of the route: the other leg of a U), else on
+    /// the whole route (without avoidance the robot is on its route).
     pub(super) fn retime(&mut self, now: Stamp, pose: Pose) {
         if self.supervisor.take_retime() {
-            let here = self.route.project(pose.position(), 0.0, self.route.length_m());
+            let whole = (0.0, self.route.length_m());
+            let (from, to) =
+                self.avoider.as_ref().map_or(whole, |a| a.progress_window(&self.config.avoidance));
+            let here = self.route.project(pose.position(), from, to);
             self.clock.retime(now, self.profile.time_at(here.s_m));
             self.rejoin.begin(here.s_m);
         }

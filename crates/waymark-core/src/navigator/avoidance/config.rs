@@ -1,6 +1,7 @@
 //! Avoidance's parameters and the range sensors' nominal geometry, with their defaults (part of
 //! the one table of defaults, [`crate::navigator::NavigatorConfig::default`]).
 
+use crate::geometry::{Point, Pose};
 use crate::vfh::VfhConfig;
 
 /// Most range sensors the navigator knows of.
@@ -130,6 +131,15 @@ pub struct AvoidanceConfig {
     /// With no way through, the robot retries (looks round, re-plans) this long without progress
     /// along its route, then gives up: the run ends `stopped`, `blocked`, µs.
     pub blocked_retry_us: u64,
+}
+
+impl AvoidanceConfig {
+    /// The sample points of a −Inf's cone ([`super::health::cone_samples`]) from a sensor at
+    /// `sensor`: nearest the rim at the least gap and at the protective margin, the band the
+    /// swept footprint must keep clear.
+    pub fn cone_samples(&self, sensor: Pose) -> impl Iterator<Item = Point> {
+        super::health::cone_samples(&self.sensors, sensor, [self.min_gap_m, self.protective_margin_m])
+    }
 }
 
 impl Default for AvoidanceConfig {

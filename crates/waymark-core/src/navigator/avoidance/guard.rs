@@ -187,13 +187,12 @@ impl Avoider {
         let field = Self::field(config);
         let turning = field.sweep(at.pose, twist);
         let straight = field.sweep(at.pose, Twist { omega_radps: 0.0, ..twist });
-        let sensors = &config.sensors;
         for (_, echo) in self.health.fresh_echoes_of(at.now, config.stale_after_us) {
             let bearing = wrap_angle(echo.sensor.heading_rad - at.pose.heading_rad);
             if !echo.too_close || libm::fabs(bearing) <= AHEAD_RAD || bearing * twist.omega_radps <= 0.0 {
                 continue;
             }
-            let sooner = health::cone_samples(sensors, echo.sensor, config.min_gap_m).any(|p| {
+            let sooner = config.cone_samples(echo.sensor).any(|p| {
                 let into = turning.contact(p).unwrap_or(f64::INFINITY);
                 into < TURN_INTO_REACH_M
                     && into + TURN_INTO_MARGIN_M < straight.contact(p).unwrap_or(f64::INFINITY)
@@ -261,7 +260,6 @@ impl Avoider {
             hit(e.at);
             squeezed |= e.at.distance_to(here) < squeeze_reach;
         }
-        let sensors = &config.sensors;
         let mut unexplained_side = None;
         let (mut braked, mut too_close) = (0u32, 0u32);
         for (i, echo) in self.health.fresh_echoes_of(now, config.stale_after_us) {
@@ -286,7 +284,8 @@ impl Avoider {
             if brake_for != 0 && libm::fabs(bearing) > AHEAD_RAD {
                 unexplained_side = Some(bearing);
             }
-            health::cone_samples(sensors, echo.sensor, config.min_gap_m)
+            config
+                .cone_samples(echo.sensor)
                 .enumerate()
                 .filter(|(k, _)| brake_for & (1 << k) != 0)
                 .for_each(|(_, p)| hit(p));
@@ -295,8 +294,7 @@ impl Avoider {
         // safety distance once the reading has ended (passed, behind the sensors).
         squeezed |= self.too_close_seen.iter().any(|&(sensor, stamp)| {
             now.saturating_sub(stamp) <= TOO_CLOSE_SQUEEZE_US
-                && health::cone_samples(sensors, sensor, config.min_gap_m)
-                    .any(|p| p.distance_to(here) < squeeze_reach)
+                && config.cone_samples(sensor).any(|p| p.distance_to(here) < squeeze_reach)
         });
         let mut limit = field.speed_limit(free, at.speed_mps);
         if squeezed {

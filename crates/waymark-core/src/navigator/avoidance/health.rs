@@ -331,15 +331,18 @@ pub fn arc_samples(sensors: &RangeSensors, sensor: Pose, range_m: f64) -> impl I
 }
 
 /// Points of a sensor's cone within its minimum range, where a −Inf reading's obstacle may be:
-/// both edges and the axis, at `nearest_m`, half the minimum range and the minimum range.
-pub fn cone_samples(sensors: &RangeSensors, sensor: Pose, nearest_m: f64) -> impl Iterator<Item = Point> {
+/// both edges and the axis, each at the two radii of `rim_m` (nearest the rim: the avoider
+/// gives its least gap and its protective margin, so that the band the footprint must keep
+/// clear is sampled at both of its edges), half the minimum range and the minimum range.
+/// Twelve points, ray by ray.
+pub fn cone_samples(sensors: &RangeSensors, sensor: Pose, rim_m: [f64; 2]) -> impl Iterator<Item = Point> {
     let min = sensors.min_range_m;
     // Two sines and cosines a call (this runs for every −Inf each tick): the edges' are the
     // same but for the sign of the sine, and the heading's serves every point.
     let (s_half, c_half) = libm::sincos(0.5 * sensors.beam_width_rad);
     let heading = libm::sincos(sensor.heading_rad);
     [(-s_half, c_half), (0.0, 1.0), (s_half, c_half)].into_iter().flat_map(move |(s, c)| {
-        [nearest_m, 0.5 * min, min]
+        [rim_m[0], rim_m[1], 0.5 * min, min]
             .into_iter()
             .map(move |t| sensor.transform_point_with(heading, t * c, t * s))
     })
@@ -433,11 +436,13 @@ mod tests {
         // 30° is not; 0.43 m on the axis is in, 0.44 m is not.
         assert!(in_cone(&s, sensor, at(15.0, 0.25), 0.07) && !in_cone(&s, sensor, at(30.0, 0.25), 0.07));
         assert!(in_cone(&s, sensor, at(0.0, 0.43), 0.07) && !in_cone(&s, sensor, at(0.0, 0.44), 0.07));
-        // Nine samples: three rays at 0.03, 0.15 and 0.3 m.
-        let samples: Vec<Point> = cone_samples(&s, sensor, 0.03).collect();
-        assert_eq!(samples.len(), 9);
+        // Twelve samples: three rays at 0.03, 0.05, 0.15 and 0.3 m.
+        let samples: Vec<Point> = cone_samples(&s, sensor, [0.03, 0.05]).collect();
+        assert_eq!(samples.len(), 12);
         assert!(samples.iter().all(|p| in_cone(&s, sensor, *p, 1e-9)));
-        assert!((samples[8].distance_to(at(12.5, 0.3))) < 1e-12);
+        assert!((samples[1].distance_to(at(-12.5, 0.05))) < 1e-12);
+        assert!((samples[5].distance_to(at(0.0, 0.05))) < 1e-12);
+        assert!((samples[11].distance_to(at(12.5, 0.3))) < 1e-12);
     }
 
     #[test]

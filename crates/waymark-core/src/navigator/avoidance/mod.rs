@@ -209,6 +209,13 @@ impl Avoider {
         self.last_check = None;
     }
 
+    /// Where on the route a re-time may put the robot, s from and to (m): within the window
+    /// `decide` searches about the progress it tracked, so that a robot leaving a detour nearer
+    /// another stretch of the route (a U's other leg) rejoins the stretch it was passing.
+    pub(super) fn progress_window(&self, config: &AvoidanceConfig) -> (f64, f64) {
+        (self.progress_s_m - config.progress_behind_m, self.progress_s_m + config.progress_ahead_m)
+    }
+
     /// Whether avoidance acts in `mode`.
     pub(super) fn acts_in(mode: Mode) -> bool {
         matches!(
@@ -247,7 +254,7 @@ impl Avoider {
                 self.vfh.integrate(robot.position(), pose, range, limits, (half_beam, bearing));
                 if range == Range::TooClose {
                     self.keep_too_close(pose, stamp);
-                    let samples = health::cone_samples(s, pose, config.min_gap_m);
+                    let samples = config.cone_samples(pose);
                     if let Some(mask) = self.unseen_too_close.get_mut(sensor as usize) {
                         *mask = self.free.unseen(samples, half_beam, stamp);
                     }

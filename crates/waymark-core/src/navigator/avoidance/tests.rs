@@ -44,7 +44,7 @@ fn asked_while_minus_inf(
 /// (no echo, from 1 m before each sample, looking at it), as a robot that drove up to it has.
 fn seen_free(a: &mut Avoider, c: &AvoidanceConfig, pose: Pose, i: usize) {
     let sensor = Avoider::sensor_pose(c, pose, i);
-    for p in health::cone_samples(&c.sensors, sensor, c.min_gap_m) {
+    for p in c.cone_samples(sensor) {
         a.free.record(Pose::new(p.x_m - 1.0, p.y_m, 0.0), crate::vfh::grid::Range::NoEcho, 4.0, 0);
     }
 }
@@ -206,9 +206,10 @@ fn an_explained_minus_inf_is_braked_for_where_no_reading_saw_its_cone_free() {
     let until = 10_000 + HELD_BEFORE_TURNING_AWAY_US + 10_000;
     let twists = asked_while_minus_inf(&mut a, &c, pose, (10, until, 5_000), twist(0.2, 0.0));
     assert_eq!(twists.last(), Some(&twist(0.0, -recovery::SPIN_RADPS)));
-    // Evidence for all but the samples nearest the rim (0.03 m out, on the axis and the cone's
-    // edges) is not enough: the sweep reaches the one on the axis at once (67.5° left, 0.33 m
-    // from the centre: on the swept disc's rim, ρ = 0.33 m, and ahead of the centre).
+    // Evidence for all but the samples nearest the rim (0.03 and 0.05 m out, on the axis and
+    // the cone's edges) is not enough: the sweep reaches the one 0.03 m out on the axis at once
+    // (67.5° left, 0.33 m from the centre: on the swept disc's rim, ρ = 0.33 m, and ahead of the
+    // centre).
     // Each reading looks inward at its sample from 0.1 m outside it and echoes 0.16 m off, so
     // it sees free the sample and nothing 0.11 m or more inward.
     let mut a = Avoider::new(&c, AT);
@@ -218,16 +219,63 @@ fn an_explained_minus_inf_is_braked_for_where_no_reading_saw_its_cone_free() {
     let angle = 67.5f64.to_radians();
     assert!((left - 0.33 * libm::sin(angle)).abs() < 1e-9 && left < 0.33 && ahead > 0.0);
     let inward = sensor.heading_rad + core::f64::consts::PI;
-    for p in health::cone_samples(&c.sensors, sensor, c.min_gap_m).filter(|p| p.distance_to(near_rim) > 0.05)
-    {
+    for p in c.cone_samples(sensor).filter(|p| p.distance_to(near_rim) > 0.05) {
         let (s, co) = libm::sincos(sensor.heading_rad);
         let from = Pose::new(p.x_m + 0.1 * co, p.y_m + 0.1 * s, inward);
         a.free.record(from, crate::vfh::grid::Range::Echo(0.16), 4.0, 0);
     }
     a.vfh.grid_mut().set(cell, 15);
     a.on_range(&c, pose, 10_000, 10, f64::NEG_INFINITY, &mut |_: Stamp, _: Event| {});
-    assert_eq!(a.unseen_too_close[10].count_ones(), 3, "{:b}", a.unseen_too_close[10]);
+    assert_eq!(a.unseen_too_close[10].count_ones(), 6, "{:b}", a.unseen_too_close[10]);
     assert_eq!(a.protect(&c, &situation(20_000, 0.0), twist(0.2, 0.0)), twist(0.0, 0.0));
+}
+
+/// Readings that saw free the samples of sensor `i`'s cone near region on a robot at `pose` but
+/// those `skip` names: each from 0.08 m behind its sample, looking out along the sensor's
+/// heading, echoing 0.135 m off, so that it sees free up to 0.085 m ahead: its sample, and not
+/// the sample 0.02 m further out on the same ray (0.1 m ahead) nor any behind it.
+fn seen_free_but(a: &mut Avoider, c: &AvoidanceConfig, pose: Pose, i: usize, skip: impl Fn(usize) -> bool) {
+    let sensor = Avoider::sensor_pose(c, pose, i);
+    let (s, co) = libm::sincos(sensor.heading_rad);
+    for (_, p) in c.cone_samples(sensor).enumerate().filter(|(k, _)| !skip(*k)) {
+        let from = Pose::new(p.x_m - 0.08 * co, p.y_m - 0.08 * s, sensor.heading_rad);
+        a.free.record(from, crate::vfh::grid::Range::Echo(0.135), 4.0, 0);
+    }
+}
+
+#[test]
+fn an_explained_minus_inf_is_braked_for_where_its_cone_was_not_seen_free_at_the_margins_edge() {
+    // Sensor 9 (52.5° left) reads −Inf, explained by a certain cell out of the forward sweep
+    // (found with every sample of the cone seen free: the squeeze speed). Seen free but for the
+    // three samples at the protective margin (0.05 m out, the second of each ray's four), the
+    // robot is held: the one on the axis lies 0.27 + 0.05 = 0.35 m from the centre at 52.5°,
+    // ahead 0.2131 m and left 0.2777 m, and the swept disc (ρ = 0.33 m) going straight reaches
+    // it after 0.2131 − √(0.33² − 0.2777²) = 0.0348 m, short of the 0.05 m margin. The
+    // samples 0.03 m out, seen free, would not hold it: a post 0.04 m out between them and the
+    // margin's edge is what the robot would otherwise creep up to (BARN world 4,
+    // `docs/avoidance.md`).
+    let c = config();
+    let pose = Pose::new(AT.x_m, AT.y_m, 0.0);
+    let robot = Avoider::new(&c, AT).vfh.grid().cell_of(AT);
+    let run = |cell: (i32, i32), skip: &dyn Fn(usize) -> bool| {
+        let mut a = Avoider::new(&c, AT);
+        seen_free_but(&mut a, &c, pose, 9, skip);
+        a.vfh.grid_mut().set(cell, 15);
+        a.on_range(&c, pose, 10_000, 9, f64::NEG_INFINITY, &mut |_: Stamp, _: Event| {});
+        (a.protect(&c, &situation(20_000, 0.0), twist(0.2, 0.0)), a.unseen_too_close[9])
+    };
+    let cell = (-6..=6)
+        .flat_map(|i| (-6..=6).map(move |j| (robot.0 + i, robot.1 + j)))
+        .find(|&cell| run(cell, &|_| false) == (twist(c.squeeze_speed_mps, 0.0), 0))
+        .expect("a cell that explains the reading and is out of the sweep");
+    let at_margin = |k: usize| k % 4 == 1;
+    assert_eq!(run(cell, &at_margin), (twist(0.0, 0.0), 0b0010_0010_0010));
+    // The margin's edge sampled by hand: 0.05 m out on the axis.
+    let sensor = Avoider::sensor_pose(&c, pose, 9);
+    let on_axis = c.cone_samples(sensor).nth(5).expect("twelve samples");
+    let (ahead, left) = pose.to_body(on_axis);
+    let angle = 52.5f64.to_radians();
+    assert!((ahead - 0.35 * libm::cos(angle)).abs() < 1e-9 && (left - 0.35 * libm::sin(angle)).abs() < 1e-9);
 }
 
 #[test]
