@@ -10,7 +10,8 @@
 //! its neighbour); no forward turn toward a side
 //! sensor's −Inf that would sweep its cone's near region within `TURN_INTO_REACH_M`, and
 //! `TURN_INTO_MARGIN_M` sooner than going straight (the turn is straightened); the squeeze
-//! rule; and, when a
+//! rule (a −Inf counts unless its cone's band within the safety distance, [`band_depth_m`],
+//! was seen free: its obstacle then lies beyond); and, when a
 //! −Inf beside the robot that nothing explains, or whose cone was not seen free, has held it
 //! still for
 //! `HELD_BEFORE_TURNING_AWAY_US`, a turn on the spot away from it (safe for a round footprint:
@@ -27,6 +28,7 @@ use super::{half_diagonal, health, recovery, AvoidanceConfig, Avoider, Situation
 use crate::angle::wrap_angle;
 use crate::geometry::{Point, Pose};
 use crate::kinematics::Twist;
+use crate::Stamp;
 
 /// Held this long by a −Inf beside it that nothing explains, the robot turns away from it, µs.
 pub(super) const HELD_BEFORE_TURNING_AWAY_US: u64 = 500_000;
@@ -55,6 +57,29 @@ const ESCAPE_US: u64 = 3_000_000;
 
 /// A −Inf's cone keeps the squeeze rule on while within its reach for this long after, µs.
 const TOO_CLOSE_SQUEEZE_US: u64 = 2_000_000;
+/// The band of a −Inf's cone that must be seen free for the squeeze rule to pass it by reaches
+/// this much beyond the safety distance: the robot's travel between two readings of a sensor
+/// (0.1 s) at 0.5 m/s, m.
+const BAND_SLACK_M: f64 = 0.05;
+
+/// The depth of a −Inf's cone band that, seen free, puts its obstacle beyond the safety
+/// distance of the footprint (a point t out on a ray α off the sensor's axis is at least
+/// t·cos α from the rim), plus `BAND_SLACK_M`, m.
+pub(super) fn band_depth_m(config: &AvoidanceConfig) -> f64 {
+    let half = 0.5 * config.sensors.beam_width_rad;
+    (config.vfh.safety_distance_m + BAND_SLACK_M) / libm::cos(half)
+}
+
+/// A −Inf reading kept for the squeeze rule after it has ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct TooCloseSeen {
+    /// The sensor's pose (m, rad).
+    pub sensor: Pose,
+    /// When, µs.
+    pub stamp: Stamp,
+    /// Whether its cone's band within [`band_depth_m`] was seen free.
+    pub band_free: bool,
+}
 
 /// An escape from a −Inf beside the robot that held it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -115,7 +140,7 @@ impl Avoider {
         while self
             .too_close_seen
             .front()
-            .is_some_and(|&(_, t)| at.now.saturating_sub(t) > TOO_CLOSE_SQUEEZE_US)
+            .is_some_and(|seen| at.now.saturating_sub(seen.stamp) > TOO_CLOSE_SQUEEZE_US)
         {
             self.too_close_seen.pop_front();
         }
@@ -267,8 +292,9 @@ impl Avoider {
                 echo.arc.iter().for_each(|p| hit(*p));
                 continue;
             }
-            // Something within the minimum range of the rim may be within the safety distance.
-            squeezed = true;
+            // Something within the minimum range of the rim may be within the safety distance,
+            // unless recent readings saw free the cone's band that deep.
+            squeezed |= !self.band_free_too_close[i];
             too_close |= 1 << i;
             let bearing = wrap_angle(echo.sensor.heading_rad - pose.heading_rad);
             // −Inf that nothing remembered explains: something may be anywhere in the cone
@@ -292,9 +318,15 @@ impl Avoider {
         }
         // What a −Inf read in the last `TOO_CLOSE_SQUEEZE_US` was near may still be within the
         // safety distance once the reading has ended (passed, behind the sensors).
-        squeezed |= self.too_close_seen.iter().any(|&(sensor, stamp)| {
-            now.saturating_sub(stamp) <= TOO_CLOSE_SQUEEZE_US
-                && config.cone_samples(sensor).any(|p| p.distance_to(here) < squeeze_reach)
+        let band_m = band_depth_m(config);
+        squeezed |= self.too_close_seen.iter().any(|seen| {
+            let near = |p: Point| p.distance_to(here) < squeeze_reach;
+            now.saturating_sub(seen.stamp) <= TOO_CLOSE_SQUEEZE_US
+                && if seen.band_free {
+                    health::beyond_band_samples(&config.sensors, seen.sensor, band_m).any(near)
+                } else {
+                    config.cone_samples(seen.sensor).any(near)
+                }
         });
         let mut limit = field.speed_limit(free, at.speed_mps);
         if squeezed {

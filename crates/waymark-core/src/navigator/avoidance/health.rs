@@ -330,6 +330,37 @@ pub fn arc_samples(sensors: &RangeSensors, sensor: Pose, range_m: f64) -> impl I
     })
 }
 
+/// Points of a sensor's cone nearer than `depth_m` to it: five bearings (the edges, the axis and
+/// half-way between) at five radii (`depth_m`/5 to `depth_m`), 25 points, ray by ray. Seen free,
+/// they say that a −Inf's obstacle lies beyond `depth_m` (`guard.rs`, the squeeze rule); an
+/// obstacle that reaches into the band and holds none of them must pass between points 0.011 m
+/// apart across and 0.02 m along (with a 0.1 m depth).
+pub fn band_samples(sensors: &RangeSensors, sensor: Pose, depth_m: f64) -> impl Iterator<Item = Point> {
+    let half = 0.5 * sensors.beam_width_rad;
+    let heading = libm::sincos(sensor.heading_rad);
+    [-1.0, -0.5, 0.0, 0.5, 1.0].into_iter().flat_map(move |f: f64| {
+        let (s, c) = libm::sincos(f * half);
+        (1..=5).map(move |k| {
+            let t = depth_m * f64::from(k) / 5.0;
+            sensor.transform_point_with(heading, t * c, t * s)
+        })
+    })
+}
+
+/// Points of a sensor's cone from `from_m` to its minimum range, where a −Inf reading's
+/// obstacle may be once its band nearer than `from_m` was seen free: both edges and the axis at
+/// `from_m`, half-way to the minimum range, and the minimum range.
+pub fn beyond_band_samples(sensors: &RangeSensors, sensor: Pose, from_m: f64) -> impl Iterator<Item = Point> {
+    let min = sensors.min_range_m.max(from_m);
+    let (s_half, c_half) = libm::sincos(0.5 * sensors.beam_width_rad);
+    let heading = libm::sincos(sensor.heading_rad);
+    [(-s_half, c_half), (0.0, 1.0), (s_half, c_half)].into_iter().flat_map(move |(s, c)| {
+        [from_m, 0.5 * (from_m + min), min]
+            .into_iter()
+            .map(move |t| sensor.transform_point_with(heading, t * c, t * s))
+    })
+}
+
 /// Points of a sensor's cone within its minimum range, where a −Inf reading's obstacle may be:
 /// both edges and the axis, each at the two radii of `rim_m` (nearest the rim: the avoider
 /// gives its least gap and its protective margin, so that the band the footprint must keep
@@ -443,6 +474,26 @@ mod tests {
         assert!((samples[1].distance_to(at(-12.5, 0.05))) < 1e-12);
         assert!((samples[5].distance_to(at(0.0, 0.05))) < 1e-12);
         assert!((samples[11].distance_to(at(12.5, 0.3))) < 1e-12);
+    }
+
+    #[test]
+    fn a_cones_band_is_five_bearings_at_five_depths_and_beyond_it_three_at_three() {
+        let s = sensors();
+        let sensor = Pose::new(0.0, 0.0, 0.0);
+        let at = |deg: f64, r: f64| Point::new(r * deg.to_radians().cos(), r * deg.to_radians().sin());
+        let band: Vec<Point> = band_samples(&s, sensor, 0.15).collect();
+        assert_eq!(band.len(), 25);
+        // Ray by ray from the −12.5° edge: 0.03, 0.06, …, 0.15 m out.
+        assert!(band[0].distance_to(at(-12.5, 0.03)) < 1e-12);
+        assert!(band[12].distance_to(at(0.0, 0.09)) < 1e-12);
+        assert!(band[19].distance_to(at(6.25, 0.15)) < 1e-12);
+        assert!(band[24].distance_to(at(12.5, 0.15)) < 1e-12);
+        assert!(band.iter().all(|p| in_cone(&s, sensor, *p, 1e-9)));
+        let beyond: Vec<Point> = beyond_band_samples(&s, sensor, 0.15).collect();
+        assert_eq!(beyond.len(), 9);
+        assert!(beyond[0].distance_to(at(-12.5, 0.15)) < 1e-12);
+        assert!(beyond[4].distance_to(at(0.0, 0.225)) < 1e-12);
+        assert!(beyond[8].distance_to(at(12.5, 0.3)) < 1e-12);
     }
 
     #[test]

@@ -157,7 +157,7 @@ pub(super) struct Avoider {
     /// The sensor poses of recent −Inf readings (one a sensor until it has moved
     /// `TOO_CLOSE_MOVED_M` or turned `TOO_CLOSE_TURNED_RAD`), for the squeeze rule after the
     /// −Inf has ended (`guard.rs`).
-    too_close_seen: heapless::Deque<(Pose, Stamp), TOO_CLOSE_KEPT>,
+    too_close_seen: heapless::Deque<guard::TooCloseSeen, TOO_CLOSE_KEPT>,
     /// Until when each sensor's −Inf, once braked for as unexplained, stays so while its
     /// latest reading stays a fresh −Inf (`guard.rs`), µs.
     braked_too_close_until: [Stamp; MAX_RANGE_SENSORS],
@@ -167,6 +167,10 @@ pub(super) struct Avoider {
     /// For each sensor whose latest reading is −Inf, its cone's samples
     /// ([`health::cone_samples`]) that no recent reading saw free, bit k for sample k.
     unseen_too_close: [u16; MAX_RANGE_SENSORS],
+    /// For each sensor whose latest reading is −Inf, whether recent readings saw free its
+    /// cone's band within the safety distance ([`guard::band_depth_m`]): its obstacle then lies
+    /// beyond, and the squeeze rule does not need it.
+    band_free_too_close: [bool; MAX_RANGE_SENSORS],
 }
 
 impl Avoider {
@@ -190,6 +194,7 @@ impl Avoider {
             overlap: ConeOverlap::default(),
             free: FreeEvidence::default(),
             unseen_too_close: [0; MAX_RANGE_SENSORS],
+            band_free_too_close: [false; MAX_RANGE_SENSORS],
         }
     }
 
@@ -253,10 +258,15 @@ impl Avoider {
                 let limits = (s.min_range_m, s.max_range_m);
                 self.vfh.integrate(robot.position(), pose, range, limits, (half_beam, bearing));
                 if range == Range::TooClose {
-                    self.keep_too_close(pose, stamp);
+                    let band = health::band_samples(s, pose, guard::band_depth_m(config));
+                    let band_free = self.free.all_seen(band, half_beam, stamp);
+                    self.keep_too_close(pose, stamp, band_free);
                     let samples = config.cone_samples(pose);
                     if let Some(mask) = self.unseen_too_close.get_mut(sensor as usize) {
                         *mask = self.free.unseen(samples, half_beam, stamp);
+                    }
+                    if let Some(free) = self.band_free_too_close.get_mut(sensor as usize) {
+                        *free = band_free;
                     }
                 }
                 self.free.record(pose, range, s.max_range_m, stamp);
@@ -266,20 +276,22 @@ impl Avoider {
     }
 
     /// Keeps a −Inf reading's sensor pose, unless one kept lies within `TOO_CLOSE_MOVED_M` of
-    /// it, facing within `TOO_CLOSE_TURNED_RAD` of its way.
-    fn keep_too_close(&mut self, sensor: Pose, stamp: Stamp) {
-        let same = |&(kept, _): &(Pose, Stamp)| {
-            kept.position().distance_to(sensor.position()) < TOO_CLOSE_MOVED_M
-                && libm::fabs(wrap_angle(kept.heading_rad - sensor.heading_rad)) < TOO_CLOSE_TURNED_RAD
+    /// it, facing within `TOO_CLOSE_TURNED_RAD` of its way (that one then takes this reading's
+    /// stamp and band evidence).
+    fn keep_too_close(&mut self, sensor: Pose, stamp: Stamp, band_free: bool) {
+        let same = |kept: &guard::TooCloseSeen| {
+            kept.sensor.position().distance_to(sensor.position()) < TOO_CLOSE_MOVED_M
+                && libm::fabs(wrap_angle(kept.sensor.heading_rad - sensor.heading_rad)) < TOO_CLOSE_TURNED_RAD
         };
+        let seen = guard::TooCloseSeen { sensor, stamp, band_free };
         if let Some(kept) = self.too_close_seen.iter_mut().find(|k| same(k)) {
-            kept.1 = stamp;
+            *kept = guard::TooCloseSeen { sensor: kept.sensor, ..seen };
             return;
         }
         if self.too_close_seen.is_full() {
             self.too_close_seen.pop_front();
         }
-        let _ = self.too_close_seen.push_back((sensor, stamp));
+        let _ = self.too_close_seen.push_back(seen);
     }
 
     /// Sensors with no good reading for `stale_after_us` at `now` (`start`: since the run

@@ -123,6 +123,24 @@ impl FreeEvidence {
             points[count] = p;
             count += 1;
         }
+        self.unseen_of(&points[..count], half_beam_rad, now)
+    }
+
+    /// Whether recent readings saw free every one of `samples` (at most 32; the same test as
+    /// [`Self::unseen`], 16 at a time, stopping at the first group with one unseen).
+    pub fn all_seen(&self, samples: impl Iterator<Item = Point>, half_beam_rad: f64, now: Stamp) -> bool {
+        let mut points = [Point::new(0.0, 0.0); 32];
+        let mut count = 0;
+        for p in samples.take(32) {
+            points[count] = p;
+            count += 1;
+        }
+        points[..count].chunks(16).all(|group| self.unseen_of(group, half_beam_rad, now) == 0)
+    }
+
+    /// [`Self::unseen`] of at most 16 points.
+    fn unseen_of(&self, points: &[Point], half_beam_rad: f64, now: Stamp) -> u16 {
+        let count = points.len().min(16);
         let points = &points[..count];
         let n = count.max(1) as f64;
         let centre = Point::new(
@@ -164,6 +182,19 @@ mod tests {
     use super::*;
 
     const HALF: f64 = 0.2181661564992912; // 12.5°
+
+    #[test]
+    fn all_of_more_than_sixteen_points_are_seen_only_when_each_is() {
+        let mut e = FreeEvidence::default();
+        e.record(Pose::new(0.0, 0.0, 0.0), Range::Echo(1.0), 4.0, 0);
+        // 25 points on the axis, 0.02 m apart from 0.02 m: all short of 0.95 m but the last.
+        let points = |n: usize| (1..=n).map(|k| Point::new(0.02 * k as f64 + 0.4, 0.0));
+        assert!(e.all_seen(points(25), HALF, 0), "0.42-0.90 m: all seen");
+        let far = |n: usize| (1..=n).map(|k| Point::new(0.02 * k as f64 + 0.46, 0.0));
+        // 0.48 … 0.96 m: the 25th (0.96 m) is within the margin, in the second group of 16.
+        assert!(!e.all_seen(far(25), HALF, 0));
+        assert!(e.all_seen(far(24), HALF, 0));
+    }
 
     #[test]
     fn a_reading_sees_free_what_its_cone_holds_short_of_its_range() {

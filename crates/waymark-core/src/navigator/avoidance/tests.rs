@@ -40,9 +40,19 @@ fn asked_while_minus_inf(
     out
 }
 
-/// Readings that saw free every sample of sensor `i`'s cone near region on a robot at `pose`
-/// (no echo, from 1 m before each sample, looking at it), as a robot that drove up to it has.
+/// Readings that saw free every sample of sensor `i`'s cone near region on a robot at `pose`,
+/// but not its whole band within the safety distance (from 0.08 m behind each sample, as
+/// `seen_free_but` records them: the band's point 0.061 m out on the axis is 0.011 m beyond what
+/// any of them sees). Explained by a cell out of the sweep, such a −Inf leaves the robot the
+/// squeeze speed.
 fn seen_free(a: &mut Avoider, c: &AvoidanceConfig, pose: Pose, i: usize) {
+    seen_free_but(a, c, pose, i, |_| false);
+}
+
+/// Readings that saw free all of sensor `i`'s cone near region on a robot at `pose`, its band
+/// within the safety distance too (no echo, from 1 m before each sample, looking at it), as a
+/// robot that drove up to it from afar has.
+fn seen_free_from_afar(a: &mut Avoider, c: &AvoidanceConfig, pose: Pose, i: usize) {
     let sensor = Avoider::sensor_pose(c, pose, i);
     for p in c.cone_samples(sensor) {
         a.free.record(Pose::new(p.x_m - 1.0, p.y_m, 0.0), crate::vfh::grid::Range::NoEcho, 4.0, 0);
@@ -276,6 +286,52 @@ fn an_explained_minus_inf_is_braked_for_where_its_cone_was_not_seen_free_at_the_
     let (ahead, left) = pose.to_body(on_axis);
     let angle = 52.5f64.to_radians();
     assert!((ahead - 0.35 * libm::cos(angle)).abs() < 1e-9 && (left - 0.35 * libm::sin(angle)).abs() < 1e-9);
+}
+
+#[test]
+fn a_minus_inf_whose_band_within_the_safety_distance_was_seen_free_does_not_squeeze() {
+    // Sensor 10 (67.5° left) reads −Inf, explained by a certain cell out of the forward sweep
+    // and beyond the squeeze reach r + d_s = 0.4 m (found with the cone's samples seen free but
+    // not its band: the squeeze speed). The band is 25 points of the cone nearer than
+    // (d_s + 0.05)/cos 12.5° = 0.1536 m. Seen free from afar, as by a robot that drove up to
+    // it, it puts the obstacle at least 0.1536·cos 12.5° = 0.15 m from the rim: the command
+    // passes, and passes still once the reading has gone stale (the kept cone's points beyond
+    // the band lie 0.3 + 0.1536 = 0.45 m from the centre, outside the reach; without the band,
+    // those 0.03 m out lie 0.33 m from it, inside).
+    let c = config();
+    let depth = (c.vfh.safety_distance_m + 0.05) / libm::cos(0.5 * c.sensors.beam_width_rad);
+    assert!((guard::band_depth_m(&c) - depth).abs() < 1e-12 && (depth - 0.15364).abs() < 1e-5);
+    let pose = Pose::new(AT.x_m, AT.y_m, 0.0);
+    let robot = Avoider::new(&c, AT).vfh.grid().cell_of(AT);
+    let run = |cell: (i32, i32), afar: bool| {
+        let mut a = Avoider::new(&c, AT);
+        if afar {
+            seen_free_from_afar(&mut a, &c, pose, 10);
+        } else {
+            seen_free(&mut a, &c, pose, 10);
+        }
+        a.vfh.grid_mut().set(cell, 15);
+        a.on_range(&c, pose, 10_000, 10, f64::NEG_INFINITY, &mut |_: Stamp, _: Event| {});
+        let fresh = a.protect(&c, &situation(20_000, 0.0), twist(0.2, 0.0));
+        let stale = a.protect(&c, &situation(10_000 + c.stale_after_us + 10_000, 0.0), twist(0.2, 0.0));
+        (fresh, stale)
+    };
+    let reach = c.vfh.enlargement_radius_m();
+    // Out of the straight sweep: more than ρ = 0.33 + 0.1/√2 = 0.401 m left of the robot's line.
+    let rho = 0.33 + 0.1 * core::f64::consts::FRAC_1_SQRT_2;
+    let centre =
+        |(i, j): (i32, i32)| Point::new((i as f64 + 0.5) * c.vfh.cell_m, (j as f64 + 0.5) * c.vfh.cell_m);
+    let squeezed = twist(c.squeeze_speed_mps, 0.0);
+    let cell = (-6..=6)
+        .flat_map(|i| (-6..=6).map(move |j| (robot.0 + i, robot.1 + j)))
+        .find(|&cell| {
+            let (_, left) = pose.to_body(centre(cell));
+            left > rho + 0.01
+                && centre(cell).distance_to(AT) > reach + 0.01
+                && run(cell, false) == (squeezed, squeezed)
+        })
+        .expect("a cell that explains the reading, out of the sweep and the squeeze reach");
+    assert_eq!(run(cell, true), (twist(0.2, 0.0), twist(0.2, 0.0)));
 }
 
 #[test]
