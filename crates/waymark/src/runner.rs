@@ -149,6 +149,9 @@ const STILL_V_MPS: f64 = 0.01;
 const STILL_OMEGA_RADPS: f64 = 0.01;
 const STILL_FOR_US: u64 = 500_000;
 const ARRIVED_WITHIN_M: f64 = 0.02;
+/// Obstacles farther than this from the footprint are not searched for the least clearance
+/// (the start's is measured whatever the distance), m.
+const CLEARANCE_REACH_M: f64 = 1.0;
 
 /// Runs `prepared` with its scenario's seed, keeping every row and event asked for.
 pub fn run(prepared: &Prepared, options: RunOptions) -> RunOutput {
@@ -324,7 +327,11 @@ pub fn run_into(
             robot.step(commands.send(now, step.wheels, faults.command_delay_us(now)), dt_s);
             hall.track_crossings(robot.pose());
             if !world.is_empty() {
-                let clearance = world.distance(robot.pose().position(), radius + 1.0) - radius;
+                // Only an obstacle nearer than the least clearance so far can lower it (or
+                // touch): the search reaches no farther (the world's buckets under a 2.5 m box
+                // each tick cost 13 % of a run).
+                let reach_m = radius + min_clearance.clamp(0.0, CLEARANCE_REACH_M);
+                let clearance = world.distance(robot.pose().position(), reach_m) - radius;
                 min_clearance = min_clearance.min(clearance);
                 if clearance <= 0.0 {
                     // The bumper: the robot stops at once, and the run ends on the next tick.
