@@ -38,74 +38,131 @@ pub struct SonarSample {
     pub range_m: f64,
 }
 
-/// Range from the apex (origin, axis +x) to the nearest point of `o` inside the cone of
-/// half-angle `half`, with `o` given in the sensor's frame by `to_local`.
-fn cone_range(o: &Obstacle, sensor: Pose, half: f64) -> Option<f64> {
-    let local = |p: Point| {
-        let (x, y) = sensor.to_body(p);
-        Point::new(x, y)
-    };
-    let inside_cone = |p: Point| p.x_m > 0.0 && p.y_m.atan2(p.x_m).abs() <= half;
-    let edges = [(half.cos(), half.sin()), (half.cos(), -half.sin())];
-    match *o {
-        Obstacle::Circle { centre, radius_m } => {
-            let c = local(centre);
-            let d = c.x_m.hypot(c.y_m);
-            if d <= radius_m {
-                return Some(0.0);
-            }
-            if inside_cone(c) {
-                return Some(d - radius_m);
-            }
-            edges
-                .iter()
-                .filter_map(|&(ux, uy)| {
-                    let t0 = c.x_m * ux + c.y_m * uy;
-                    let perp2 = d * d - t0 * t0;
-                    (t0 > 0.0 && perp2 <= radius_m * radius_m)
-                        .then(|| t0 - (radius_m * radius_m - perp2).sqrt())
-                })
-                .reduce(f64::min)
-        }
-        Obstacle::Box { .. } => {
-            let corners = o.corners()?.map(local);
-            let origin = Point::new(0.0, 0.0);
-            if o.distance(sensor.position()) == 0.0 {
-                return Some(0.0);
-            }
-            let mut best: Option<f64> = None;
-            let mut keep = |t: f64| best = Some(best.map_or(t, |b: f64| b.min(t)));
-            for k in 0..4 {
-                let (a, b) = (corners[k], corners[(k + 1) % 4]);
-                let (ex, ey) = (b.x_m - a.x_m, b.y_m - a.y_m);
-                let len2 = ex * ex + ey * ey;
-                let s = (-(a.x_m * ex + a.y_m * ey) / len2).clamp(0.0, 1.0);
-                let nearest = Point::new(a.x_m + s * ex, a.y_m + s * ey);
-                if inside_cone(nearest) {
-                    keep(nearest.distance_to(origin));
-                }
-                for &(ux, uy) in &edges {
-                    // Solve t·u = a + s·e for t > 0, s in [0, 1].
-                    let det = ux * (-ey) + uy * ex;
-                    if det.abs() < 1e-15 {
-                        continue;
-                    }
-                    let t = (a.x_m * (-ey) + a.y_m * ex) / det;
-                    let s = (ux * a.y_m - uy * a.x_m) / det;
-                    if t > 0.0 && (0.0..=1.0).contains(&s) {
-                        keep(t);
-                    }
-                }
-            }
-            best
+/// One firing's cone: the sensor's pose with its heading's sine and cosine, and the half-angle's
+/// sine, cosine and tangent, worked out once for every obstacle the reading looks at.
+struct Cone {
+    sensor: Pose,
+    heading: (f64, f64),
+    half: (f64, f64),
+    tan_half: f64,
+}
+
+impl Cone {
+    fn new(sensor: Pose, half_rad: f64) -> Self {
+        let (sin_half, cos_half) = (half_rad.sin(), half_rad.cos());
+        Self {
+            sensor,
+            heading: libm::sincos(sensor.heading_rad),
+            half: (sin_half, cos_half),
+            tan_half: sin_half / cos_half,
         }
     }
+
+    fn local(&self, p: Point) -> Point {
+        let (x, y) = self.sensor.to_body_with(self.heading, p);
+        Point::new(x, y)
+    }
+
+    /// Whether a point of the sensor's frame lies inside the cone (|atan2(y, x)| ≤ half).
+    fn contains(&self, p: Point) -> bool {
+        p.x_m > 0.0 && p.y_m.abs() <= p.x_m * self.tan_half
+    }
+
+    /// The world-frame corners (inclusive) of the box round the cone out to `reach_m`: its
+    /// apex, the ends of its edges, and the arc's points due east, north, west or south of the
+    /// apex where the arc passes them.
+    fn bounds(&self, reach_m: f64) -> (Point, Point) {
+        let apex = self.sensor.position();
+        let (mut low, mut high) = (apex, apex);
+        let mut take = |p: Point| {
+            low = Point::new(low.x_m.min(p.x_m), low.y_m.min(p.y_m));
+            high = Point::new(high.x_m.max(p.x_m), high.y_m.max(p.y_m));
+        };
+        let (sin_half, cos_half) = self.half;
+        let (forward, aside) = (reach_m * cos_half, reach_m * sin_half);
+        take(self.sensor.transform_point_with(self.heading, forward, aside));
+        take(self.sensor.transform_point_with(self.heading, forward, -aside));
+        for (x, y) in [(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0)] {
+            let direction = self.local(Point::new(apex.x_m + x, apex.y_m + y));
+            if self.contains(direction) {
+                take(Point::new(apex.x_m + reach_m * x, apex.y_m + reach_m * y));
+            }
+        }
+        (low, high)
+    }
+
+    /// Range from the apex to the nearest point of `o` inside the cone (module docs).
+    fn range_to(&self, o: &Obstacle) -> Option<f64> {
+        let (sin_half, cos_half) = self.half;
+        let edges = [(cos_half, sin_half), (cos_half, -sin_half)];
+        match *o {
+            Obstacle::Circle { centre, radius_m } => {
+                let c = self.local(centre);
+                let d = c.x_m.hypot(c.y_m);
+                if d <= radius_m {
+                    return Some(0.0);
+                }
+                if self.contains(c) {
+                    return Some(d - radius_m);
+                }
+                edges
+                    .iter()
+                    .filter_map(|&(ux, uy)| {
+                        let t0 = c.x_m * ux + c.y_m * uy;
+                        let perp2 = d * d - t0 * t0;
+                        (t0 > 0.0 && perp2 <= radius_m * radius_m)
+                            .then(|| t0 - (radius_m * radius_m - perp2).sqrt())
+                    })
+                    .reduce(f64::min)
+            }
+            Obstacle::Box { .. } => {
+                let corners = o.corners()?.map(|p| self.local(p));
+                if o.distance(self.sensor.position()) == 0.0 {
+                    return Some(0.0);
+                }
+                let mut best: Option<f64> = None;
+                let mut keep = |t: f64| best = Some(best.map_or(t, |b: f64| b.min(t)));
+                for k in 0..4 {
+                    let (a, b) = (corners[k], corners[(k + 1) % 4]);
+                    let (ex, ey) = (b.x_m - a.x_m, b.y_m - a.y_m);
+                    let len2 = ex * ex + ey * ey;
+                    let s = (-(a.x_m * ex + a.y_m * ey) / len2).clamp(0.0, 1.0);
+                    let nearest = Point::new(a.x_m + s * ex, a.y_m + s * ey);
+                    if self.contains(nearest) {
+                        keep(nearest.distance_to(Point::new(0.0, 0.0)));
+                    }
+                    for &(ux, uy) in &edges {
+                        // Solve t·u = a + s·e for t > 0, s in [0, 1].
+                        let det = ux * (-ey) + uy * ex;
+                        if det.abs() < 1e-15 {
+                            continue;
+                        }
+                        let t = (a.x_m * (-ey) + a.y_m * ex) / det;
+                        let s = (ux * a.y_m - uy * a.x_m) / det;
+                        if t > 0.0 && (0.0..=1.0).contains(&s) {
+                            keep(t);
+                        }
+                    }
+                }
+                best
+            }
+        }
+    }
+}
+
+/// Range from the apex (origin, axis +x) to the nearest point of `o` inside the cone of
+/// half-angle `half` of the sensor at `sensor`.
+#[cfg(test)]
+fn cone_range(o: &Obstacle, sensor: Pose, half: f64) -> Option<f64> {
+    Cone::new(sensor, half).range_to(o)
 }
 
 /// The ring of range sensors.
 #[derive(Clone, Debug)]
 pub struct Sonars {
     model: SonarModel,
+    /// Each sensor's position in the body frame (forward, left), m.
+    mounts: Vec<(f64, f64)>,
     schedules: Vec<Schedule>,
     noise: Stream,
     faults: Stream,
@@ -115,8 +172,11 @@ impl Sonars {
     pub fn new(model: SonarModel, seed: u64) -> Self {
         let count = model.angles_rad.len() as u64;
         let schedules = (0..count).map(|i| Schedule::with_phase(model.rate_hz, i, count)).collect();
+        let radius = model.mount_radius_m;
+        let mounts = model.angles_rad.iter().map(|a| (radius * a.cos(), radius * a.sin())).collect();
         Self {
             model,
+            mounts,
             schedules,
             noise: Stream::new(seed, Source::Sonar),
             faults: Stream::new(seed, Source::SonarFaults),
@@ -129,29 +189,19 @@ impl Sonars {
 
     /// The pose of sensor `i` (position and acoustic axis) on a robot at `robot`.
     pub fn sensor_pose(&self, robot: Pose, i: usize) -> Pose {
-        let a = self.model.angles_rad[i];
-        let p =
-            robot.transform_point(self.model.mount_radius_m * a.cos(), self.model.mount_radius_m * a.sin());
-        Pose::new(p.x_m, p.y_m, robot.heading_rad + a)
+        let (forward, left) = self.mounts[i];
+        let p = robot.transform_point(forward, left);
+        Pose::new(p.x_m, p.y_m, robot.heading_rad + self.model.angles_rad[i])
     }
 
     /// The true distance to the nearest echo of sensor `i`, if any lies within `max_range_m`.
     pub fn true_range(&self, robot: Pose, world: &World, i: usize) -> Option<f64> {
-        let sensor = self.sensor_pose(robot, i);
-        let half = 0.5 * self.model.beam_width_rad;
+        let cone = Cone::new(self.sensor_pose(robot, i), 0.5 * self.model.beam_width_rad);
         let mut best: Option<f64> = None;
-        // Only the buckets under the cone's bounding box: its apex and the ends of its edges
-        // and axis at the maximum range.
-        let reach = self.model.max_range_m;
-        let ends = [0.0, -half, half]
-            .map(|a| Pose::new(sensor.x_m, sensor.y_m, sensor.heading_rad + a).transform_point(reach, 0.0));
-        let (mut low, mut high) = (sensor.position(), sensor.position());
-        for c in ends {
-            low = Point::new(low.x_m.min(c.x_m), low.y_m.min(c.y_m));
-            high = Point::new(high.x_m.max(c.x_m), high.y_m.max(c.y_m));
-        }
+        // Only the buckets under the cone's bounding box.
+        let (low, high) = cone.bounds(self.model.max_range_m);
         world.within(low, high, |o| {
-            if let Some(r) = cone_range(o, sensor, half) {
+            if let Some(r) = cone.range_to(o) {
                 best = Some(best.map_or(r, |b: f64| b.min(r)));
             }
         });
@@ -238,6 +288,19 @@ mod tests {
         let tilted = Obstacle::Box { pose: Pose::new(1.2, 0.4, 0.7), width_m: 0.5, depth_m: 0.3 };
         let exact = cone_range(&tilted, sensor, HALF).unwrap();
         assert!((exact - brute(&tilted, sensor).unwrap()).abs() < 1e-3, "{exact}");
+    }
+
+    #[test]
+    fn the_cones_box_holds_its_arc_where_the_arc_bulges_past_its_ends() {
+        // Axis 6° left of east, half-angle 12.5°: the arc passes due east of the apex, at
+        // x = 1 + 3 m, beyond its ends (x = 1 + 3·cos 6.5° and 1 + 3·cos 18.5°); north of
+        // the apex it does not pass, so the top is the left end's y, 2 + 3·sin 18.5°.
+        let cone = Cone::new(Pose::new(1.0, 2.0, 6f64.to_radians()), HALF);
+        let (low, high) = cone.bounds(3.0);
+        assert!((high.x_m - 4.0).abs() < 1e-12, "{high:?}");
+        assert!((high.y_m - (2.0 + 3.0 * 18.5f64.to_radians().sin())).abs() < 1e-12, "{high:?}");
+        assert!((low.x_m - 1.0).abs() < 1e-12, "the apex is the box's west side: {low:?}");
+        assert!((low.y_m - (2.0 - 3.0 * 6.5f64.to_radians().sin())).abs() < 1e-12, "{low:?}");
     }
 
     #[test]

@@ -50,7 +50,7 @@ impl HistogramGrid {
                 let _ = emptied.push((i, j));
             }
         });
-        for cell in emptied {
+        for &cell in &emptied {
             self.set(cell, 0);
         }
     }
