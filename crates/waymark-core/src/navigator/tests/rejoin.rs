@@ -1,0 +1,116 @@
+//! The re-time after a detour and the rejoin that follows it: where the reference is put back
+//! on the route, and the speed the robot comes back at.
+
+use super::*;
+
+/// A U: 2 m east, a half turn left of radius 0.4 m, 2 m back west 0.8 m north of the first
+/// leg. A robot 0.45 m north of the first leg at x = 1 m (as a detour leaves it) is 0.35 m from
+/// the second leg: re-timed on the whole route it would skip the turn and most of the route
+/// (s = 2 + 0.4·π + 1 = 4.257 m). The avoider tracked its progress on the first leg (s = 1 m),
+/// and a re-time searches about that.
+#[test]
+fn a_re_time_after_a_detour_keeps_to_the_stretch_of_the_route_the_robot_was_passing() {
+    let segments = [
+        SegmentSpec::Line { length_m: 2.0 },
+        SegmentSpec::Arc { radius_m: 0.4, turn_rad: core::f64::consts::PI },
+        SegmentSpec::Line { length_m: 2.0 },
+    ];
+    let route = Route::new(Pose::new(0.0, 0.0, 0.0), &segments).unwrap();
+    let profile = SpeedProfile::new(&route, &profile_spec()).unwrap();
+    let mut config = config(EstimatorMode::Encoder);
+    config.avoidance.enabled = true;
+    let mut nav = Navigator::new(config, &route, profile, &[]);
+    let mut log = Log::default();
+    nav.relocalise(0, Pose::new(1.0, 0.0, 0.0), 0.002, 0.01, &mut log);
+    // The wheels turn the robot 90° left on the spot, then drive it 0.45 m north, whatever the
+    // navigator asks; the sonars see nothing (+Inf).
+    let per_count = core::f64::consts::PI * 0.15 / 4096.0;
+    let quarter = 0.5 * core::f64::consts::FRAC_PI_2 * 0.47;
+    let wheels = |k: u64| {
+        let f = |k: u64, n: u64| (k.min(n) as f64) / n as f64;
+        let turn = quarter * f(k, 100);
+        let ahead = 0.45 * f(k.saturating_sub(100), 100);
+        ((ahead - turn) / per_count, (ahead + turn) / per_count)
+    };
+    for k in 0..=200u64 {
+        let stamp = 10_000 + k * 10_000;
+        let (left, right) = wheels(k);
+        nav.handle(
+            Reading::Encoders { stamp, left_ticks: left.round() as i64, right_ticks: right.round() as i64 },
+            &mut log,
+        );
+        if k % 10 == 0 {
+            for sensor in 0..12u8 {
+                nav.handle(Reading::Range { stamp, sensor, range_m: f64::INFINITY }, &mut log);
+            }
+        }
+        nav.control(stamp, &mut log);
+    }
+    let p = nav.estimate().pose();
+    assert!((p.x_m - 1.0).abs() < 0.01 && (p.y_m - 0.45).abs() < 0.01, "{p:?}");
+    // A pause and a resume re-time the reference to where the robot is.
+    nav.pause(2_020_000, &mut log);
+    nav.resume(2_030_000, &mut log);
+    let step = nav.control(2_030_000, &mut log);
+    assert!((step.reference.s_m - 1.0).abs() < 0.01, "reference at s = {}", step.reference.s_m);
+}
+
+/// A robot put 0.5 m beside the straight, heading 45° toward it, the reference re-timed to its
+/// projection: Kanayama's v = v_r·cos e3 + k1·e1 would ask 0.2·cos 45° + 1·0.354 = 0.495 m/s
+/// (e1 = 0.5·sin 45°). The rejoin caps it at the cruise speed and runs the reference slower by
+/// the same ratio, and the robot still arrives.
+#[test]
+fn a_rejoin_from_beside_the_route_never_exceeds_the_cruise_speed() {
+    let (route, profile) = straight();
+    let mut nav = Navigator::new(config(EstimatorMode::Encoder), &route, profile, &[]);
+    let mut log = Log::default();
+    tick(&mut nav, &mut log, 0);
+    let mut pose = Pose::new(1.0, 0.5, -core::f64::consts::FRAC_PI_4);
+    nav.relocalise(10_000, pose, 0.002, 0.01, &mut log);
+    let per_count = core::f64::consts::PI * 0.15 / 4096.0;
+    let (mut left_m, mut right_m) = (0.0f64, 0.0f64);
+    let (mut max_v, mut max_off_route_v, mut first_v) = (0.0f64, 0.0f64, None);
+    let mut early_s = (0.0f64, 0.0f64);
+    for k in 1..6_000u64 {
+        let stamp = k * 10_000;
+        let counts = |m: f64| (m / per_count).floor() as i64;
+        nav.handle(
+            Reading::Encoders { stamp, left_ticks: counts(left_m), right_ticks: counts(right_m) },
+            &mut log,
+        );
+        let step = nav.control(stamp, &mut log);
+        if step.mode == Mode::Arrived {
+            // Capped while off the route; after it, the tracker's own k1·e1 (issue #10: 5 %).
+            assert!(max_off_route_v <= 0.2 + 1e-12, "max v off the route {max_off_route_v}");
+            assert!(max_v <= 1.05 * 0.2, "max v {max_v}");
+            // The reference over the first 0.5 s: 0.1 m at its own 0.2 m/s; the cap's ratio is
+            // 0.2 / 0.495 = 0.40 at first and rises as e1 shrinks (0.045 m measured).
+            let first_half_second = early_s.1 - early_s.0;
+            assert!(first_half_second < 0.6 * 0.1, "{first_half_second} m in the first 0.5 s");
+            let first: f64 = first_v.unwrap_or(0.0);
+            assert!((first - 0.2).abs() < 1e-9, "the cap binds at once: {first}");
+            // Settling accepts an estimate within 2·goal_tolerance_m of the goal (the tracker's
+            // lateral convergence with these gains is over-damped: 0.5 m → 0.02 m over 2 m).
+            let reach = 2.0 * ControllerConfig::default().goal_tolerance_m;
+            let off = libm::hypot(pose.x_m - 3.0, pose.y_m);
+            assert!(off <= reach + 0.002, "{pose:?}");
+            return;
+        }
+        first_v.get_or_insert(step.twist.v_mps);
+        if k == 1 {
+            early_s.0 = step.reference.s_m;
+        }
+        if k == 51 {
+            early_s.1 = step.reference.s_m;
+        }
+        max_v = max_v.max(step.twist.v_mps.abs());
+        if pose.y_m.abs() > 0.02 {
+            max_off_route_v = max_off_route_v.max(step.twist.v_mps.abs());
+        }
+        let (l, r) = (step.wheels.left_mps * 0.01, step.wheels.right_mps * 0.01);
+        left_m += l;
+        right_m += r;
+        pose = crate::kinematics::integrate_arc(pose, 0.5 * (l + r), (r - l) / 0.47);
+    }
+    panic!("no arrival; mode {:?}", nav.mode());
+}
