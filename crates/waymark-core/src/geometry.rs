@@ -3,6 +3,10 @@
 
 use crate::angle::wrap_angle;
 
+/// Where a squared distance may disagree in its comparison with the exact one's square,
+/// relative (both round to ~1e-16).
+const SQUARED_ROUNDING: f64 = 1e-12;
+
 /// A point in the world frame, metres.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Point {
@@ -21,6 +25,34 @@ impl Point {
     /// Euclidean distance to `other`, metres.
     pub fn distance_to(self, other: Point) -> f64 {
         libm::hypot(other.x_m - self.x_m, other.y_m - self.y_m)
+    }
+
+    /// Whether `other` lies nearer than `reach_m` (`distance_to(other) < reach_m`, the same
+    /// answer): from the squared distance, with the exact distance only where the two could
+    /// disagree (a relative 1e-12 of the square, far beyond either's rounding). For tests run
+    /// on many points a tick, where `hypot` is the cost.
+    pub fn is_nearer_than(self, other: Point, reach_m: f64) -> bool {
+        self.compare_distance(other, reach_m).unwrap_or_else(|| self.distance_to(other) < reach_m)
+    }
+
+    /// Whether `other` lies within `reach_m` (`distance_to(other) <= reach_m`, the same answer),
+    /// as [`Self::is_nearer_than`].
+    pub fn is_within(self, other: Point, reach_m: f64) -> bool {
+        self.compare_distance(other, reach_m).unwrap_or_else(|| self.distance_to(other) <= reach_m)
+    }
+
+    /// `Some(nearer)` where the squared distance settles whether `other` is nearer than
+    /// `reach_m`; `None` within the rounding band about it.
+    fn compare_distance(self, other: Point, reach_m: f64) -> Option<bool> {
+        let (dx, dy) = (other.x_m - self.x_m, other.y_m - self.y_m);
+        let (d2, reach2) = (dx * dx + dy * dy, reach_m * reach_m);
+        if d2 < reach2 * (1.0 - SQUARED_ROUNDING) {
+            Some(true)
+        } else if d2 > reach2 * (1.0 + SQUARED_ROUNDING) {
+            Some(false)
+        } else {
+            None
+        }
     }
 
     /// The direction from this point to `other`, rad (world frame, counter-clockwise from +x).
@@ -98,5 +130,20 @@ mod tests {
         assert!((p.x_m - 0.75).abs() < 1e-12 && (p.y_m - 2.5).abs() < 1e-12);
         let (f, l) = pose.to_body(p);
         assert!((f - 0.5).abs() < 1e-12 && (l - 0.25).abs() < 1e-12);
+    }
+
+    #[test]
+    fn nearer_and_within_answer_as_the_exact_distance_does() {
+        // A 3-4-5 triangle: exactly 5 m apart.
+        let (a, b) = (Point::new(1.0, 1.0), Point::new(4.0, 5.0));
+        assert!(!a.is_nearer_than(b, 5.0) && a.is_within(b, 5.0), "at the reach: within, not nearer");
+        assert!(a.is_nearer_than(b, 5.0 + 1e-9) && !a.is_within(b, 5.0 - 1e-9));
+        assert!(a.is_nearer_than(b, 6.0) && !a.is_within(b, 4.0));
+        // Against distance_to on points across the rounding band, both ways round.
+        for k in -50..=50 {
+            let reach = 5.0 * (1.0 + f64::from(k) * 1e-15);
+            assert_eq!(a.is_nearer_than(b, reach), a.distance_to(b) < reach, "{reach}");
+            assert_eq!(b.is_within(a, reach), b.distance_to(a) <= reach, "{reach}");
+        }
     }
 }

@@ -344,7 +344,7 @@ fn the_navigator_is_the_size_the_docs_state() {
     std::println!("size_of::<Navigator>() = {size}");
     let grid = crate::vfh::grid::MAX_GRID_CELLS * crate::vfh::grid::MAX_GRID_CELLS;
     assert!(size > grid, "the grid is held inline");
-    assert!(size < 270_000, "{size} bytes");
+    assert!(size < 300_000, "{size} bytes");
 }
 
 /// Ticks with fresh encoders (standing still) and returns the last step's mode.

@@ -70,6 +70,9 @@ pub(super) fn band_depth_m(config: &AvoidanceConfig) -> f64 {
     (config.vfh.safety_distance_m + BAND_SLACK_M) / libm::cos(half)
 }
 
+/// The most points a kept −Inf's squeeze test looks at (its cone's samples).
+const SQUEEZE_SAMPLES: usize = 12;
+
 /// A −Inf reading kept for the squeeze rule after it has ended.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct TooCloseSeen {
@@ -79,6 +82,34 @@ pub(super) struct TooCloseSeen {
     pub stamp: Stamp,
     /// Whether its cone's band within [`band_depth_m`] was seen free.
     pub band_free: bool,
+    /// Where its obstacle may be, world frame (m): the cone's samples, or those beyond the band
+    /// when the band was seen free; worked out once, as the pose is fixed.
+    samples: [Point; SQUEEZE_SAMPLES],
+    sample_count: usize,
+}
+
+impl TooCloseSeen {
+    pub(super) fn new(config: &AvoidanceConfig, sensor: Pose, stamp: Stamp, band_free: bool) -> Self {
+        let mut samples = [Point::new(0.0, 0.0); SQUEEZE_SAMPLES];
+        let mut sample_count = 0;
+        let mut keep = |p: Point| {
+            if let Some(slot) = samples.get_mut(sample_count) {
+                *slot = p;
+                sample_count += 1;
+            }
+        };
+        if band_free {
+            health::beyond_band_samples(&config.sensors, sensor, band_depth_m(config)).for_each(&mut keep);
+        } else {
+            config.cone_samples(sensor).for_each(&mut keep);
+        }
+        Self { sensor, stamp, band_free, samples, sample_count }
+    }
+
+    /// Whether any of its samples lies nearer than `reach_m` to `p`.
+    fn near(&self, p: Point, reach_m: f64) -> bool {
+        self.samples[..self.sample_count].iter().any(|q| q.is_nearer_than(p, reach_m))
+    }
 }
 
 /// An escape from a −Inf beside the robot that held it.
@@ -246,14 +277,13 @@ impl Avoider {
         let differs = libm::fabs(current.omega_radps - sweep.omega_radps) > SAME_TURN_RADPS
             || libm::fabs(current.v_mps - sweep.v_mps) > SAME_SPEED_MPS;
         let count = if differs { 2 } else { 1 };
-        let arcs_of = |f: ProtectiveField| [f.sweep(pose, sweep), f.sweep(pose, current)];
-        let arcs = arcs_of(field);
+        let commanded = field.sweep(pose, sweep);
+        let arcs = [commanded, if differs { field.sweep(pose, current) } else { commanded }];
         let arcs = &arcs[..count];
         // A certain cell is a square: what it holds may reach its corners, half a diagonal from
         // the centre the grid gives.
         let half_diagonal_m = half_diagonal(config);
-        let cell_arcs =
-            arcs_of(ProtectiveField { swept_radius_m: field.swept_radius_m + half_diagonal_m, ..field });
+        let cell_arcs = [arcs[0].widened(half_diagonal_m), arcs[count - 1].widened(half_diagonal_m)];
         let cell_arcs = &cell_arcs[..count];
         let here = pose.position();
         let mut hit_with = |p: Point, arcs: &[super::protective::Sweep], near: f64| {
@@ -269,7 +299,7 @@ impl Avoider {
         let squeeze_reach = config.vfh.enlargement_radius_m();
         let mut squeezed = false;
         self.certain(config).near(here, near + half_diagonal_m, |c| {
-            squeezed |= c.distance_to(here) <= squeeze_reach;
+            squeezed |= c.is_within(here, squeeze_reach);
             hit_with(c, cell_arcs, near + half_diagonal_m);
         });
         let mut hit = |p: Point| hit_with(p, arcs, near);
@@ -283,7 +313,7 @@ impl Avoider {
         // An echo's obstacle lies somewhere on the arc across the cone at its range.
         for e in recent() {
             hit(e.at);
-            squeezed |= e.at.distance_to(here) < squeeze_reach;
+            squeezed |= e.at.is_nearer_than(here, squeeze_reach);
         }
         let mut unexplained_side = None;
         let (mut braked, mut too_close) = (0u32, 0u32);
@@ -318,15 +348,8 @@ impl Avoider {
         }
         // What a −Inf read in the last `TOO_CLOSE_SQUEEZE_US` was near may still be within the
         // safety distance once the reading has ended (passed, behind the sensors).
-        let band_m = band_depth_m(config);
         squeezed |= self.too_close_seen.iter().any(|seen| {
-            let near = |p: Point| p.distance_to(here) < squeeze_reach;
-            now.saturating_sub(seen.stamp) <= TOO_CLOSE_SQUEEZE_US
-                && if seen.band_free {
-                    health::beyond_band_samples(&config.sensors, seen.sensor, band_m).any(near)
-                } else {
-                    config.cone_samples(seen.sensor).any(near)
-                }
+            now.saturating_sub(seen.stamp) <= TOO_CLOSE_SQUEEZE_US && seen.near(here, squeeze_reach)
         });
         let mut limit = field.speed_limit(free, at.speed_mps);
         if squeezed {

@@ -260,7 +260,7 @@ impl Avoider {
                 if range == Range::TooClose {
                     let band = health::band_samples(s, pose, guard::band_depth_m(config));
                     let band_free = self.free.all_seen(band, half_beam, stamp);
-                    self.keep_too_close(pose, stamp, band_free);
+                    self.keep_too_close(config, pose, stamp, band_free);
                     let samples = config.cone_samples(pose);
                     if let Some(mask) = self.unseen_too_close.get_mut(sensor as usize) {
                         *mask = self.free.unseen(samples, half_beam, stamp);
@@ -278,16 +278,20 @@ impl Avoider {
     /// Keeps a −Inf reading's sensor pose, unless one kept lies within `TOO_CLOSE_MOVED_M` of
     /// it, facing within `TOO_CLOSE_TURNED_RAD` of its way (that one then takes this reading's
     /// stamp and band evidence).
-    fn keep_too_close(&mut self, sensor: Pose, stamp: Stamp, band_free: bool) {
+    fn keep_too_close(&mut self, config: &AvoidanceConfig, sensor: Pose, stamp: Stamp, band_free: bool) {
         let same = |kept: &guard::TooCloseSeen| {
             kept.sensor.position().distance_to(sensor.position()) < TOO_CLOSE_MOVED_M
                 && libm::fabs(wrap_angle(kept.sensor.heading_rad - sensor.heading_rad)) < TOO_CLOSE_TURNED_RAD
         };
-        let seen = guard::TooCloseSeen { sensor, stamp, band_free };
         if let Some(kept) = self.too_close_seen.iter_mut().find(|k| same(k)) {
-            *kept = guard::TooCloseSeen { sensor: kept.sensor, ..seen };
+            if kept.band_free == band_free {
+                kept.stamp = stamp;
+            } else {
+                *kept = guard::TooCloseSeen::new(config, kept.sensor, stamp, band_free);
+            }
             return;
         }
+        let seen = guard::TooCloseSeen::new(config, sensor, stamp, band_free);
         if self.too_close_seen.is_full() {
             self.too_close_seen.pop_front();
         }

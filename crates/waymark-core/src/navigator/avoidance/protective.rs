@@ -62,6 +62,11 @@ pub struct Sweep {
 }
 
 impl Sweep {
+    /// The same sweep of a disc `by_m` wider in radius.
+    pub fn widened(self, by_m: f64) -> Self {
+        Self { rho_m: self.rho_m + by_m, ..self }
+    }
+
     /// The arc length after which the swept disc contains `p` (module docs); `None` if it never
     /// does within one turn.
     pub fn contact(&self, p: Point) -> Option<f64> {
