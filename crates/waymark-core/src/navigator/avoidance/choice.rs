@@ -39,6 +39,63 @@ pub fn choose(vfh: &mut Vfh, pose: Pose, speed_mps: f64, target_rad: f64, max_de
     vfh.select_among(&bounded[..n], pose, target_rad)
 }
 
+/// How much less offset one side must need than the other for the detour to keep to it, m.
+const SIDE_MARGIN_M: f64 = 0.05;
+
+/// The side the obstacle blocking the route from `progress_s_m` to the avoider's target is
+/// passed on with less offset, if the way round on it is free (`CertainCells::easier_side`);
+/// `None` leaves the choice to VFH+ alone (in clutter, or when neither side is clearly nearer).
+pub(super) fn easier_side(
+    certain: &super::corridor::CertainCells<'_>,
+    route: &crate::route::Route,
+    (progress_s_m, target_s_m): (f64, f64),
+    radius_m: f64,
+) -> Option<f64> {
+    certain.easier_side(route, (progress_s_m, target_s_m), radius_m, SIDE_MARGIN_M)
+}
+
+/// The side kept while the robot is less than this off its route, m: it sets the way the
+/// detour leaves; once the robot is that far to one side, VFH+ goes on alone.
+const SIDE_UNTIL_OFF_M: f64 = 0.2;
+
+/// `side` while the robot, `lateral_m` left of its route, has not yet left it by
+/// `SIDE_UNTIL_OFF_M` to either side; `None` from then on.
+pub(super) fn side_until_committed(side: Option<f64>, lateral_m: f64) -> Option<f64> {
+    side.filter(|_| libm::fabs(lateral_m) < SIDE_UNTIL_OFF_M)
+}
+
+/// [`choose`], kept to the `side` of the target's direction (+1 left, −1 right) the obstacle
+/// is passed on with less offset (`corridor::CertainCells::easier_side`): a choice on the other
+/// side is made again among the free sectors on this one, within the dead-end bound; VFH+'s
+/// own choice stands when none is free there.
+pub fn choose_on_side(
+    vfh: &mut Vfh,
+    pose: Pose,
+    speed_mps: f64,
+    target_rad: f64,
+    max_detour_rad: f64,
+    side: Option<f64>,
+) -> Steering {
+    let steering = choose(vfh, pose, speed_mps, target_rad, max_detour_rad);
+    let (Some(side), Steering::Direction { sector }) = (side, steering) else { return steering };
+    if wrap_angle(vfh.sector_heading(sector) - target_rad) * side >= 0.0 {
+        return steering;
+    }
+    let n = vfh.sectors();
+    let alpha = 2.0 * core::f64::consts::PI / n.max(1) as f64;
+    let mut kept = within_detour(vfh.masked().as_slice(), target_rad, max_detour_rad);
+    for (k, closed) in kept.iter_mut().enumerate().take(n) {
+        *closed |= wrap_angle(k as f64 * alpha - target_rad) * side < 0.0;
+    }
+    if kept[..n].iter().all(|&closed| closed) {
+        return steering;
+    }
+    match vfh.select_among(&kept[..n], pose, target_rad) {
+        Steering::NoFreeDirection => steering,
+        on_side => on_side,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     extern crate std;
@@ -97,5 +154,46 @@ mod tests {
         assert!((vfh.sector_heading(sector).to_degrees() - 75.0).abs() < 1e-9);
         // Bound 50°: no free sector within it, a dead end.
         assert_eq!(choose(&mut vfh, pose, 0.0, 0.0, 50f64.to_radians()), Steering::NoFreeDirection);
+    }
+
+    #[test]
+    fn a_choice_is_kept_to_the_easier_side_when_that_side_is_free_and_left_alone_when_not() {
+        // A ring of certain cells 1.2 m out with two openings, 40°..100° and 250°..320°
+        // (−110°..−40°), each narrower than s_max after enlargement; the target straight
+        // ahead (0°) is closed. Heading 0°.
+        let at = Point::new(0.05, 0.05);
+        let mut vfh = Vfh::new(VfhConfig { blocking_reach_m: 1.6, ..VfhConfig::default() }, at);
+        let robot = vfh.grid().cell_of(at);
+        let open = |deg: f64| (40.0..=100.0).contains(&deg) || (250.0..=320.0).contains(&deg);
+        for step in 0..720 {
+            let deg = step as f64 * 0.5;
+            if open(deg) {
+                continue;
+            }
+            let (s, c) = libm::sincos(deg.to_radians());
+            vfh.grid_mut()
+                .set((robot.0 + (12.0 * c).round() as i32, robot.1 + (12.0 * s).round() as i32), 15);
+        }
+        let pose = Pose::new(0.05, 0.05, 0.0);
+        let bound = 150f64.to_radians();
+        let side_of = |vfh: &Vfh, steering: Steering| match steering {
+            Steering::Direction { sector } => libm::copysign(1.0, wrap_angle(vfh.sector_heading(sector))),
+            Steering::NoFreeDirection => panic!("both openings are free"),
+        };
+        for side in [1.0, -1.0] {
+            let steering = choose_on_side(&mut vfh, pose, 0.0, 0.0, bound, Some(side));
+            assert_eq!(side_of(&vfh, steering), side, "kept to side {side}");
+        }
+        // Close the right opening: the right side has nothing free, so VFH+'s left choice stands.
+        for step in 500..=640 {
+            let (s, c) = libm::sincos((step as f64 * 0.5).to_radians());
+            vfh.grid_mut()
+                .set((robot.0 + (12.0 * c).round() as i32, robot.1 + (12.0 * s).round() as i32), 15);
+        }
+        let steering = choose_on_side(&mut vfh, pose, 0.0, 0.0, bound, Some(-1.0));
+        assert_eq!(side_of(&vfh, steering), 1.0, "the only free side");
+        // Off the route by 0.2 m or more the side is dropped.
+        assert_eq!(side_until_committed(Some(-1.0), 0.19), Some(-1.0));
+        assert_eq!(side_until_committed(Some(-1.0), -0.2), None);
     }
 }

@@ -11,7 +11,7 @@
 //! - Only the part of the grid that can matter is read: a square around the query.
 
 use crate::geometry::{Point, Pose};
-use crate::route::Route;
+use crate::route::{Projection, Route};
 use crate::vfh::grid::HistogramGrid;
 
 /// The grid's cells of at least `certainty`.
@@ -37,22 +37,82 @@ impl CertainCells<'_> {
 
     /// The first arc length in [from, to] where the corridor of half-width `radius_m` is blocked.
     pub fn first_blocked(&self, route: &Route, from: f64, to: f64, radius_m: f64) -> Option<f64> {
-        let half_cell = 0.5 * self.grid.cell_m();
-        let (a, b) = (route.pose_at(from).position(), route.pose_at(to).position());
-        let middle = Point::new(0.5 * (a.x_m + b.x_m), 0.5 * (a.y_m + b.y_m));
-        let reach = 0.5 * (to - from) + radius_m + 2.0 * half_cell;
         let mut first: Option<f64> = None;
-        self.near(middle, reach, |centre| {
-            let projection = route.project(centre, from, to);
-            let behind = to > from && projection.s_m <= from;
-            if !behind
-                && projection.distance_m <= radius_m + half_cell
-                && first.is_none_or(|f| projection.s_m < f)
-            {
+        self.for_each_blocking(route, from, to, radius_m, |projection| {
+            if first.is_none_or(|f| projection.s_m < f) {
                 first = Some(projection.s_m);
             }
         });
         first
+    }
+
+    /// The side of the route (+1 left, −1 right) on which the cells blocking the corridor of
+    /// half-width `radius_m` in [from, to] are passed with the smaller lateral offset (left:
+    /// the greatest lateral l plus the radius; right: the radius less the least l), if the way
+    /// round on it is free: no other certain cell lies on that side, along the blocking cells
+    /// and a radius either way, nearer the route than the offset plus the radius. `None` when
+    /// nothing blocks, the two offsets differ by `margin_m` or less, or the way is not free.
+    pub fn easier_side(
+        &self,
+        route: &Route,
+        (from, to): (f64, f64),
+        radius_m: f64,
+        margin_m: f64,
+    ) -> Option<f64> {
+        let (mut least, mut greatest) = (f64::INFINITY, f64::NEG_INFINITY);
+        let (mut first_s, mut last_s) = (f64::INFINITY, f64::NEG_INFINITY);
+        self.for_each_blocking(route, from, to, radius_m, |projection| {
+            least = least.min(projection.lateral_m);
+            greatest = greatest.max(projection.lateral_m);
+            first_s = first_s.min(projection.s_m);
+            last_s = last_s.max(projection.s_m);
+        });
+        let (left, right) = (greatest + radius_m, radius_m - least);
+        let (side, offset) = if least > greatest {
+            return None;
+        } else if left + margin_m < right {
+            (1.0, left)
+        } else if right + margin_m < left {
+            (-1.0, right)
+        } else {
+            return None;
+        };
+        let blocking_within = radius_m + 0.5 * self.grid.cell_m();
+        let (pass_from, pass_to) = (first_s - radius_m, last_s + radius_m);
+        let (a, b) = (route.pose_at(pass_from).position(), route.pose_at(pass_to).position());
+        let middle = Point::new(0.5 * (a.x_m + b.x_m), 0.5 * (a.y_m + b.y_m));
+        let mut free = true;
+        self.near(middle, 0.5 * (pass_to - pass_from) + offset + radius_m, |centre| {
+            let projection = route.project(centre, pass_from, pass_to);
+            let aside = side * projection.lateral_m;
+            if projection.distance_m > blocking_within && aside > 0.0 && aside < offset + radius_m {
+                free = false;
+            }
+        });
+        free.then_some(side)
+    }
+
+    /// Calls `f` with the projection of every certain cell that blocks the corridor of
+    /// half-width `radius_m` in [from, to] (module docs).
+    fn for_each_blocking(
+        &self,
+        route: &Route,
+        from: f64,
+        to: f64,
+        radius_m: f64,
+        mut f: impl FnMut(Projection),
+    ) {
+        let half_cell = 0.5 * self.grid.cell_m();
+        let (a, b) = (route.pose_at(from).position(), route.pose_at(to).position());
+        let middle = Point::new(0.5 * (a.x_m + b.x_m), 0.5 * (a.y_m + b.y_m));
+        let reach = 0.5 * (to - from) + radius_m + 2.0 * half_cell;
+        self.near(middle, reach, |centre| {
+            let projection = route.project(centre, from, to);
+            let behind = to > from && projection.s_m <= from;
+            if !behind && projection.distance_m <= radius_m + half_cell {
+                f(projection);
+            }
+        });
     }
 
     /// No certain cell within `reach_m` of the segment from `a` to `b`.
@@ -131,5 +191,34 @@ mod tests {
         let pose = Pose::new(2.5, 0.5, 0.0);
         assert!(!cells(&grid).rear_clear(pose, 0.6) && cells(&grid).rear_clear(pose, 0.4));
         assert!(cells(&grid).rear_clear(Pose::new(1.5, 0.5, 0.0), 0.6), "ahead of it does not count");
+    }
+
+    #[test]
+    fn the_easier_side_is_the_one_needing_less_offset_when_its_way_is_free() {
+        let mut grid = HistogramGrid::new(81, 0.1, Point::new(0.0, 0.0));
+        let certain = |g: &HistogramGrid| {
+            CertainCells { grid: g, certainty: 3 }.easier_side(&straight(), (0.0, 4.0), 0.4, 0.05)
+        };
+        // A box face across the straight at x = 2.05: cells centred y = −0.15 … 0.25. Left it
+        // needs 0.25 + 0.4 = 0.65 m, right 0.4 + 0.15 = 0.55 m: right, by more than 0.05 m.
+        for j in -2..=2 {
+            grid.set((20, j), 9);
+        }
+        assert_eq!(certain(&grid), Some(-1.0));
+        // A post 0.75 m right of the route beside it (not blocking: beyond 0.4 + 0.05) is in the
+        // way of the right pass (nearer than 0.55 + 0.4 = 0.95 m): no side.
+        grid.set((21, -8), 9);
+        assert_eq!(certain(&grid), None);
+        // 1.05 m right, beyond 0.95 m: the way is free again.
+        grid.set((21, -8), 0);
+        grid.set((21, -11), 9);
+        assert_eq!(certain(&grid), Some(-1.0));
+        // Symmetric (y = −0.15 … 0.15): both 0.55 m, no side; nothing blocking: none either.
+        grid.set((20, 2), 0);
+        assert_eq!(certain(&grid), None);
+        for j in -2..=1 {
+            grid.set((20, j), 0);
+        }
+        assert_eq!(certain(&grid), None);
     }
 }

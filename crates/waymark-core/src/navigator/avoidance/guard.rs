@@ -57,6 +57,10 @@ const ESCAPE_US: u64 = 3_000_000;
 
 /// A −Inf's cone keeps the squeeze rule on while within its reach for this long after, µs.
 const TOO_CLOSE_SQUEEZE_US: u64 = 2_000_000;
+/// A −Inf's sensor pose is kept one a sensor, until it has moved this far from the last kept,
+/// m, or turned this far, rad.
+const TOO_CLOSE_MOVED_M: f64 = 0.02;
+const TOO_CLOSE_TURNED_RAD: f64 = 0.02;
 /// The band of a −Inf's cone that must be seen free for the squeeze rule to pass it by reaches
 /// this much beyond the safety distance: the robot's travel between two readings of a sensor
 /// (0.1 s) at 0.5 m/s, m.
@@ -386,5 +390,36 @@ impl Avoider {
             explained |= health::in_cone(sensors, echo.sensor, c, cell_slack);
         });
         explained
+    }
+}
+
+impl Avoider {
+    /// Keeps a −Inf reading's sensor pose, unless one kept lies within `TOO_CLOSE_MOVED_M` of
+    /// it, facing within `TOO_CLOSE_TURNED_RAD` of its way (that one then takes this reading's
+    /// stamp and band evidence).
+    pub(super) fn keep_too_close(
+        &mut self,
+        config: &AvoidanceConfig,
+        sensor: Pose,
+        stamp: Stamp,
+        band_free: bool,
+    ) {
+        let same = |kept: &TooCloseSeen| {
+            kept.sensor.position().distance_to(sensor.position()) < TOO_CLOSE_MOVED_M
+                && libm::fabs(wrap_angle(kept.sensor.heading_rad - sensor.heading_rad)) < TOO_CLOSE_TURNED_RAD
+        };
+        if let Some(kept) = self.too_close_seen.iter_mut().find(|k| same(k)) {
+            if kept.band_free == band_free {
+                kept.stamp = stamp;
+            } else {
+                *kept = TooCloseSeen::new(config, kept.sensor, stamp, band_free);
+            }
+            return;
+        }
+        let seen = TooCloseSeen::new(config, sensor, stamp, band_free);
+        if self.too_close_seen.is_full() {
+            self.too_close_seen.pop_front();
+        }
+        let _ = self.too_close_seen.push_back(seen);
     }
 }

@@ -102,11 +102,9 @@ const PLAN_GOAL_OFFSET_COST: u16 = 30;
 /// behind (the planner's dead-end rule: such a way round goes through space the sensors have
 /// not seen, such as the far side of a wall): it is not taken.
 const PLAN_MAX_DETOUR_RATIO: f64 = 3.0;
-/// −Inf readings' sensor poses kept for the squeeze rule, at most (the oldest goes)…
+/// −Inf readings' sensor poses kept for the squeeze rule, at most (the oldest goes; one a
+/// sensor until it has moved or turned, `guard::keep_too_close`).
 const TOO_CLOSE_KEPT: usize = 128;
-/// …one a sensor, until it has moved this far from the last kept, m, or turned this far, rad.
-const TOO_CLOSE_MOVED_M: f64 = 0.02;
-const TOO_CLOSE_TURNED_RAD: f64 = 0.02;
 /// The protective field remembers near echoes this long, µs.
 pub(super) const ECHO_MEMORY_US: u64 = 5_000_000;
 
@@ -149,6 +147,8 @@ pub(super) struct Avoider {
     blocked_s_m: f64,
     last_check: Option<Stamp>,
     target_s_m: f64,
+    /// The side (+1 left, −1 right) the obstacle is passed on with less offset, if clearly so.
+    side: Option<f64>,
     recovery: Recovery,
     /// Since when the protective stop has held the robot still against its command.
     held_since: Option<Stamp>,
@@ -186,6 +186,7 @@ impl Avoider {
             blocked_s_m: 0.0,
             last_check: None,
             target_s_m: 0.0,
+            side: None,
             recovery: Recovery::default(),
             held_since: None,
             escaping: None,
@@ -275,29 +276,6 @@ impl Avoider {
         }
     }
 
-    /// Keeps a −Inf reading's sensor pose, unless one kept lies within `TOO_CLOSE_MOVED_M` of
-    /// it, facing within `TOO_CLOSE_TURNED_RAD` of its way (that one then takes this reading's
-    /// stamp and band evidence).
-    fn keep_too_close(&mut self, config: &AvoidanceConfig, sensor: Pose, stamp: Stamp, band_free: bool) {
-        let same = |kept: &guard::TooCloseSeen| {
-            kept.sensor.position().distance_to(sensor.position()) < TOO_CLOSE_MOVED_M
-                && libm::fabs(wrap_angle(kept.sensor.heading_rad - sensor.heading_rad)) < TOO_CLOSE_TURNED_RAD
-        };
-        if let Some(kept) = self.too_close_seen.iter_mut().find(|k| same(k)) {
-            if kept.band_free == band_free {
-                kept.stamp = stamp;
-            } else {
-                *kept = guard::TooCloseSeen::new(config, kept.sensor, stamp, band_free);
-            }
-            return;
-        }
-        let seen = guard::TooCloseSeen::new(config, sensor, stamp, band_free);
-        if self.too_close_seen.is_full() {
-            self.too_close_seen.pop_front();
-        }
-        let _ = self.too_close_seen.push_back(seen);
-    }
-
     /// Sensors with no good reading for `stale_after_us` at `now` (`start`: since the run
     /// began); each that goes stale or recovers is reported once.
     pub(super) fn faulty_sensors(
@@ -348,6 +326,8 @@ impl Avoider {
             };
             self.blocked_s_m = blocked_s;
             self.target_s_m = self.free_target(config, route);
+            let stretch = (projection.s_m, self.target_s_m);
+            self.side = choice::easier_side(&self.certain(config), route, stretch, radius);
             // A new obstacle: the manoeuvres are available again; the retry clock runs on
             // unless the robot has made progress since it started (re-entering at once, as a
             // robot held in place does, does not reset it).
@@ -555,7 +535,10 @@ impl Avoider {
         let waiting = supervisor.mode() == Mode::Stopped(StopReason::Blocked);
         let target = route.pose_at(self.target_s_m).position();
         let target_rad = pose.position().bearing_to(target);
-        match choice::choose(&mut self.vfh, pose, at.speed_mps, target_rad, config.max_detour_rad) {
+        let lateral_m = route.pose_at(self.progress_s_m).to_body(pose.position()).1;
+        self.side = choice::side_until_committed(self.side, lateral_m);
+        let bound = config.max_detour_rad;
+        match choice::choose_on_side(&mut self.vfh, pose, at.speed_mps, target_rad, bound, self.side) {
             Steering::Direction { sector } => {
                 if waiting {
                     supervisor.apply(now, Cause::WayFound, events);
