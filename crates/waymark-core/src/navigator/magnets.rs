@@ -108,6 +108,8 @@ pub(super) struct CrossingTrack {
     first_pose: Option<Pose>,
     last_pose: Option<Pose>,
     previous: Option<AcceptedFix>,
+    /// The magnet of the last accepted fix, detour or not.
+    last_fixed: Option<u16>,
     travel_since_m: f64,
     /// The path since the last fix, dead-reckoned from the predictions alone in that fix's
     /// heading frame: the shape of the drive, which a heading error does not change.
@@ -244,6 +246,16 @@ impl Estimator<'_> {
             },
             _ => rejected(MagnetRejection::NoPoseAtCrossing),
         };
+        // The gate refusing a crossing of the magnet last fixed, within the bar's span of travel
+        // since, says the bar lingered at the field's edge (a robot standing or creeping over
+        // it), not that the filter was more uncertain than it believed: no widening, no count
+        // toward relocalising, and nothing for the adaptive noise.
+        let bar_span_m = f64::from(self.bar.count) * pitch_m;
+        let last_fixed = self.crossing.last_fixed;
+        let lingering = association.outcome.is_err()
+            && association.isolated.as_ref().is_some_and(|c| Some(c.magnet) == last_fixed)
+            && self.crossing.travel_since_m < bar_span_m;
+        let association = if lingering { Association { isolated: None, ..association } } else { association };
         if let Some(scored) = association.outcome.as_ref().ok().or(association.isolated.as_ref()) {
             self.adapt(&scored.scored);
         }
@@ -262,6 +274,7 @@ impl Estimator<'_> {
                 self.recovery.accepted();
                 let mahalanobis2 = self.ekf.apply(&candidate.scored, [true; crate::ekf::N]).mahalanobis2;
                 self.counters.magnets_accepted += 1;
+                self.crossing.last_fixed = Some(candidate.magnet);
                 self.crossing.extent.learn(travel_m);
                 let magnet = candidate.magnet;
                 let (along_std_m, lateral_std_m) = (libm::sqrt(noise[(0, 0)]), libm::sqrt(noise[(1, 1)]));

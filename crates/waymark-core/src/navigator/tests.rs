@@ -171,6 +171,29 @@ fn a_crossing_of_a_mapped_magnet_corrects_the_position() {
 }
 
 #[test]
+fn a_magnet_fixed_and_crossed_again_without_travel_outside_the_gate_does_not_widen_the_filter() {
+    let (route, profile) = straight();
+    let magnets = [Point::new(0.0, 0.0)];
+    let mut nav = Navigator::new(config(EstimatorMode::EncoderImuHall), &route, profile, &magnets);
+    let mut log = Log::default();
+    cross_once(&mut nav, &mut log, 0b11 << 8);
+    assert_eq!(nav.counters().magnets_accepted, 1);
+    let fixed = *nav.estimate();
+    // The bar lingers at the field's edge of the same magnet, the robot not having moved: bit 11
+    // alone says the magnet is (11 − 7.5)·0.01 = 35 mm left, 25 mm from where the fix put it,
+    // outside the gate. Widened, the filter would take it (d² 13.7 once widened) and move the
+    // pose by a centimetre and more.
+    nav.handle(Reading::HallBar { stamp: 20_000, pattern: 1 << 11 }, &mut log);
+    nav.handle(Reading::HallBar { stamp: 30_000, pattern: 0 }, &mut log);
+    assert_eq!(nav.counters().magnets_accepted, 1, "the lingering crossing is not a fix");
+    assert_eq!(*nav.estimate(), fixed, "and changes nothing");
+    assert!(
+        log.any(|e| matches!(e, Event::MagnetRejected { reason: MagnetRejection::OutsideGate { .. }, .. }))
+    );
+    assert!(!log.any(|e| matches!(e, Event::LocalisationLost { .. })));
+}
+
+#[test]
 fn a_crossing_at_the_bars_outermost_sensor_is_a_weak_lateral_fix() {
     let (route, profile) = straight();
     // The magnet lies 80 mm left of where the robot believes it is, 5 mm beyond the bar's last

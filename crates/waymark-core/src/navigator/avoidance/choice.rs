@@ -56,7 +56,7 @@ pub(super) fn easier_side(
 
 /// The side kept while the robot is less than this off its route, m: it sets the way the
 /// detour leaves; once the robot is that far to one side, VFH+ goes on alone.
-const SIDE_UNTIL_OFF_M: f64 = 0.2;
+pub(super) const SIDE_UNTIL_OFF_M: f64 = 0.2;
 
 /// `side` while the robot, `lateral_m` left of its route, has not yet left it by
 /// `SIDE_UNTIL_OFF_M` to either side; `None` from then on.

@@ -367,6 +367,11 @@ impl Avoider {
             if let Some(s) = certain.first_blocked(route, projection.s_m, corridor_end, radius) {
                 self.blocked_s_m = self.blocked_s_m.max(s);
                 self.target_s_m = self.free_target(config, route);
+                // No side yet (too little of the obstacle seen): decided while still leaving.
+                if self.side.is_none() && libm::fabs(projection.lateral_m) < choice::SIDE_UNTIL_OFF_M {
+                    let stretch = (projection.s_m, self.target_s_m);
+                    self.side = choice::easier_side(&self.certain(config), route, stretch, radius);
+                }
             } else if passed
                 && certain.segment_clear(at.pose.position(), rejoin_at, radius)
                 && !self.health.fresh_echoes(now, config.stale_after_us).any(|e| e.too_close)
