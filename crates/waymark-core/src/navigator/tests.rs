@@ -315,20 +315,24 @@ fn resumed_says_which_stop_ended() {
     assert!(log.any(|e| *e == Event::Resumed { from: StopReason::EncodersStale }));
 }
 
+/// The test wheels' travel per encoder count (0.15 m wheels, 4,096 counts a turn), m.
+const PER_COUNT_M: f64 = core::f64::consts::PI * 0.15 / 4096.0;
+
+/// Encoder readings at `stamp` of wheels that have travelled `left_m` and `right_m`.
+fn feed_encoders(nav: &mut Navigator<'_>, log: &mut Log, stamp: Stamp, (left_m, right_m): (f64, f64)) {
+    let counts = |m: f64| (m / PER_COUNT_M).floor() as i64;
+    nav.handle(Reading::Encoders { stamp, left_ticks: counts(left_m), right_ticks: counts(right_m) }, log);
+}
+
 /// Closed loop on perfect kinematics: wheels do what they are told, encoders count exactly.
 fn drive_to_rest(mut nav: Navigator<'_>, max_s: u64) -> (Pose, Log) {
     let mut log = Log::default();
     let mut pose = Pose::new(0.0, 0.0, 0.0);
-    let per_count = core::f64::consts::PI * 0.15 / 4096.0;
     let (mut left_m, mut right_m) = (0.0f64, 0.0f64);
     let dt_us = 10_000u64;
     for k in 0..(max_s * 100) {
         let stamp = k * dt_us;
-        let counts = |m: f64| (m / per_count).floor() as i64;
-        nav.handle(
-            Reading::Encoders { stamp, left_ticks: counts(left_m), right_ticks: counts(right_m) },
-            &mut log,
-        );
+        feed_encoders(&mut nav, &mut log, stamp, (left_m, right_m));
         let step = nav.control(stamp, &mut log);
         if step.mode == Mode::Arrived {
             return (pose, log);

@@ -67,17 +67,12 @@ fn a_rejoin_from_beside_the_route_never_exceeds_the_cruise_speed() {
     tick(&mut nav, &mut log, 0);
     let mut pose = Pose::new(1.0, 0.5, -core::f64::consts::FRAC_PI_4);
     nav.relocalise(10_000, pose, 0.002, 0.01, &mut log);
-    let per_count = core::f64::consts::PI * 0.15 / 4096.0;
     let (mut left_m, mut right_m) = (0.0f64, 0.0f64);
     let (mut max_v, mut max_off_route_v, mut first_v) = (0.0f64, 0.0f64, None);
     let mut early_s = (0.0f64, 0.0f64);
     for k in 1..6_000u64 {
         let stamp = k * 10_000;
-        let counts = |m: f64| (m / per_count).floor() as i64;
-        nav.handle(
-            Reading::Encoders { stamp, left_ticks: counts(left_m), right_ticks: counts(right_m) },
-            &mut log,
-        );
+        feed_encoders(&mut nav, &mut log, stamp, (left_m, right_m));
         let step = nav.control(stamp, &mut log);
         if step.mode == Mode::Arrived {
             // Capped while off the route; after it, the tracker's own k1·e1 (issue #10: 5 %).
