@@ -15,6 +15,7 @@ use crate::record::{Recorder, TrajectoryRow};
 use crate::report::frames::{Frame, LatestRanges};
 use crate::scenario::Prepared;
 use waymark_core::events::{Event, EventSink};
+use waymark_core::geometry::Point;
 use waymark_core::navigator::{Mode, Navigator, Reading};
 use waymark_core::vfh::Steering;
 use waymark_core::Stamp;
@@ -152,6 +153,11 @@ const ARRIVED_WITHIN_M: f64 = 0.02;
 /// Obstacles farther than this from the footprint are not searched for the least clearance
 /// (the start's is measured whatever the distance), m.
 const CLEARANCE_REACH_M: f64 = 1.0;
+/// The clearance search reaches this much beyond the least clearance so far, so that the robot
+/// may move this far before the next is needed, m.
+const CLEARANCE_AHEAD_M: f64 = 0.1;
+/// A clearance bound is trusted only this far above the least clearance (rounding), m.
+const CLEARANCE_SLACK_M: f64 = 1e-9;
 
 /// Runs `prepared` with its scenario's seed, keeping every row and event asked for.
 pub fn run(prepared: &Prepared, options: RunOptions) -> RunOutput {
@@ -187,6 +193,8 @@ pub fn run_into(
     let radius = s.robot.radius_m;
     let mut min_clearance = world.distance(start.position(), f64::INFINITY) - radius;
     let mut collided = min_clearance <= 0.0;
+    // Where the clearance was last searched, and a bound it was at least there.
+    let mut clearance_seen = None;
     let mut histograms = None;
     let mut navigator =
         Navigator::new(prepared.navigator, &prepared.route, prepared.profile, &prepared.magnets);
@@ -326,12 +334,21 @@ pub fn run_into(
         if tick < last_tick {
             robot.step(commands.send(now, step.wheels, faults.command_delay_us(now)), dt_s);
             hall.track_crossings(robot.pose());
-            if !world.is_empty() {
+            let here = robot.pose().position();
+            // The clearance moves by at most the distance the robot moved: while what was found
+            // last, less that, stays above the least clearance so far, neither it nor a touch
+            // can change and the world is not searched.
+            let unchanged = clearance_seen.is_some_and(|(at, bound): (Point, f64)| {
+                bound - at.distance_to(here) > min_clearance + CLEARANCE_SLACK_M
+            });
+            if !world.is_empty() && !unchanged {
                 // Only an obstacle nearer than the least clearance so far can lower it (or
                 // touch): the search reaches no farther (the world's buckets under a 2.5 m box
-                // each tick cost 13 % of a run).
-                let reach_m = radius + min_clearance.clamp(0.0, CLEARANCE_REACH_M);
-                let clearance = world.distance(robot.pose().position(), reach_m) - radius;
+                // each tick cost 13 % of a run), but for `CLEARANCE_AHEAD_M`, which spares the
+                // searches of the next ticks.
+                let reach_m = radius + min_clearance.clamp(0.0, CLEARANCE_REACH_M) + CLEARANCE_AHEAD_M;
+                let clearance = world.distance(here, reach_m) - radius;
+                clearance_seen = Some((here, clearance.min(reach_m - radius)));
                 min_clearance = min_clearance.min(clearance);
                 if clearance <= 0.0 {
                     // The bumper: the robot stops at once, and the run ends on the next tick.
