@@ -1,13 +1,16 @@
 //! Direction choice: VFH+'s direction toward the target, within the dead-end bound.
 //!
 //! Inputs: the VFH+ state, the robot's pose and speed (m, rad, m/s), the target's direction and
-//! the dead-end bound `max_detour_rad` (rad, world frame). Output: a [`Steering`].
+//! the dead-end bound `max_detour_rad` (rad, world frame), and the side of the route the detour
+//! keeps to (+1 left, −1 right, or none). Output: a [`Steering`].
 //!
 //! The rule (`docs/avoidance.md`): VFH+ chooses among every free sector of its masked
 //! histogram. If its choice lies within `max_detour_rad` of the target's direction, it stands.
 //! If not, the choice is made again among the free sectors within the bound only; there is no
 //! way through (a dead end: the way round would leave the route behind) only when no free
-//! sector lies within the bound.
+//! sector lies within the bound. With a side (`corridor::CertainCells::easier_side`, while the
+//! robot is within `SIDE_UNTIL_OFF_M` of its route), a choice on the other side of the target's
+//! direction is made again among the free sectors on that side, and stands only if one is free.
 
 use crate::angle::wrap_angle;
 use crate::geometry::Pose;

@@ -2,12 +2,17 @@
 //!
 //! Inputs: the certainty grid, the certainty from which a cell counts as an obstacle, the route,
 //! points and poses (world frame, m, rad). Outputs: whether and where the route's corridor is
-//! blocked, whether a segment or the way behind is clear, and the clearance from the footprint.
+//! blocked, on which side its blocking cells are passed with less lateral offset, whether a
+//! segment or the way behind is clear, and the clearance from the footprint.
 //!
 //! - A cell counts by its centre; the corridor of half-width r (robot radius + safety distance)
 //!   is blocked at arc length s when a certain cell's nearest route point in [from, to] is s and
 //!   it lies within r + half a cell of it (a cell whose nearest point is the corridor's start
 //!   lies behind it and does not count).
+//! - The easier side ([`CertainCells::easier_side`]): with l the lateral offset (left +) of the
+//!   blocking cells at their nearest route points, passing left needs max l + r, right
+//!   r − min l; the smaller by more than a margin, if no other certain cell lies on that side
+//!   within the offset plus r along the blocking stretch (± r).
 //! - Only the part of the grid that can matter is read: a square around the query.
 
 use crate::geometry::{Point, Pose};
