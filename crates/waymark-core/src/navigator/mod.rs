@@ -207,6 +207,9 @@ pub struct Navigator<'a> {
     /// How far magnet fixes have moved the estimate along its heading since the last control
     /// step, m.
     fix_shift_m: f64,
+    /// The next re-time searches the whole route (a new route, a relocalisation): the robot may
+    /// be anywhere on it.
+    retime_anywhere: bool,
     avoider: Option<Avoider>,
     estop_engaged: bool,
     /// The faults in force, each reported once when it begins and ends.
@@ -234,6 +237,7 @@ impl<'a> Navigator<'a> {
             clock: ReferenceClock::default(),
             rejoin: Rejoin::default(),
             fix_shift_m: 0.0,
+            retime_anywhere: false,
             avoider: config.avoidance.enabled.then(|| Avoider::new(&config.avoidance, start.position())),
             estop_engaged: false,
             faults: health::FaultSet::default(),
@@ -492,6 +496,7 @@ impl<'a> Navigator<'a> {
         events: &mut impl EventSink,
     ) {
         self.estimator.relocalise(pose, position_std_m, heading_std_rad);
+        self.retime_anywhere = true;
         if let Some(avoider) = self.avoider.as_mut() {
             avoider.relocate(self.route, pose.position());
         }
@@ -554,6 +559,7 @@ impl<'a> Navigator<'a> {
         }
         self.route = route;
         self.profile = profile;
+        self.retime_anywhere = true;
         if let Some(avoider) = self.avoider.as_mut() {
             avoider.relocate(route, self.estimator.pose().position());
         }

@@ -14,13 +14,22 @@ impl Navigator<'_> {
     /// The re-times of this control step at `now`, the robot estimated at `pose`: a transition's
     /// (to the robot's projection, beginning a rejoin), the rejoin's own, and a magnet fix's.
     /// A transition's projection is searched about the avoider's progress when there is one
-    /// (a detour may end nearer another stretch of the route: the other leg of a U), else on
-    /// the whole route (without avoidance the robot is on its route).
+    /// (a detour may end nearer another stretch of the route: the other leg of a U; the avoider
+    /// is moved to a new route or a relocalised pose first); without avoidance, on the whole
+    /// route after a new route or a relocalisation, else within `REJOIN_SEARCH_M` of the
+    /// reference, which stood with the robot (a resume: on a route that crosses itself the
+    /// nearest point may be another pass).
     pub(super) fn retime(&mut self, now: Stamp, pose: Pose) {
+        let anywhere = core::mem::take(&mut self.retime_anywhere);
         if self.supervisor.take_retime() {
-            let whole = (0.0, self.route.length_m());
-            let (from, to) =
-                self.avoider.as_ref().map_or(whole, |a| a.progress_window(&self.config.avoidance));
+            let (from, to) = match self.avoider.as_ref() {
+                Some(avoider) => avoider.progress_window(&self.config.avoidance),
+                None if anywhere => (0.0, self.route.length_m()),
+                None => {
+                    let reference_s_m = self.profile.at(self.clock.t_s(now)).s_m;
+                    (reference_s_m - clock::REJOIN_SEARCH_M, reference_s_m + clock::REJOIN_SEARCH_M)
+                }
+            };
             let here = self.route.project(pose.position(), from, to);
             self.clock.retime(now, self.profile.time_at(here.s_m));
             self.rejoin.begin(here.s_m);

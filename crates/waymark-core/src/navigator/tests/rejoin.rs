@@ -55,6 +55,41 @@ fn a_re_time_after_a_detour_keeps_to_the_stretch_of_the_route_the_robot_was_pass
     assert!((step.reference.s_m - 1.0).abs() < 0.01, "reference at s = {}", step.reference.s_m);
 }
 
+/// The same U without avoidance: a robot paused 0.45 m north of the first leg at x = 1 m is
+/// nearer the second leg (0.35 m), but its reference stood with it at the pause, about s = 1.3
+/// m; the resume's re-time searches within 0.5 m of that, and finds the first leg (s = 1 m),
+/// where the whole route would give s = 4.257 m.
+#[test]
+fn a_resume_without_avoidance_re_times_about_the_reference_that_stood_with_the_robot() {
+    let segments = [
+        SegmentSpec::Line { length_m: 2.0 },
+        SegmentSpec::Arc { radius_m: 0.4, turn_rad: core::f64::consts::PI },
+        SegmentSpec::Line { length_m: 2.0 },
+    ];
+    let route = Route::new(Pose::new(0.0, 0.0, 0.0), &segments).unwrap();
+    let profile = SpeedProfile::new(&route, &profile_spec()).unwrap();
+    let mut nav = Navigator::new(config(EstimatorMode::Encoder), &route, profile, &[]);
+    let mut log = Log::default();
+    // Relocalised at x = 1 m: that re-time searches the whole route (s = 1 m).
+    nav.relocalise(0, Pose::new(1.0, 0.0, 0.0), 0.002, 0.01, &mut log);
+    let quarter = 0.5 * core::f64::consts::FRAC_PI_2 * 0.47;
+    for k in 0..=200u64 {
+        let f = |k: u64, n: u64| (k.min(n) as f64) / n as f64;
+        let (turn, ahead) = (quarter * f(k, 100), 0.45 * f(k.saturating_sub(100), 100));
+        feed_encoders(&mut nav, &mut log, 10_000 + k * 10_000, (ahead - turn, ahead + turn));
+        let step = nav.control(10_000 + k * 10_000, &mut log);
+        if k == 0 {
+            assert!((step.reference.s_m - 1.0).abs() < 0.01, "relocalised at s = {}", step.reference.s_m);
+        }
+    }
+    let p = nav.estimate().pose();
+    assert!((p.x_m - 1.0).abs() < 0.01 && (p.y_m - 0.45).abs() < 0.01, "{p:?}");
+    nav.pause(2_020_000, &mut log);
+    nav.resume(2_030_000, &mut log);
+    let step = nav.control(2_030_000, &mut log);
+    assert!((step.reference.s_m - 1.0).abs() < 0.01, "reference at s = {}", step.reference.s_m);
+}
+
 /// A robot put 0.5 m beside the straight, heading 45° toward it, the reference re-timed to its
 /// projection: Kanayama's v = v_r·cos e3 + k1·e1 would ask 0.2·cos 45° + 1·0.354 = 0.495 m/s
 /// (e1 = 0.5·sin 45°). The rejoin caps it at the cruise speed and runs the reference slower by
