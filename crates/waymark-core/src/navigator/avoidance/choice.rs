@@ -43,19 +43,7 @@ pub fn choose(vfh: &mut Vfh, pose: Pose, speed_mps: f64, target_rad: f64, max_de
 }
 
 /// How much less offset one side must need than the other for the detour to keep to it, m.
-const SIDE_MARGIN_M: f64 = 0.05;
-
-/// The side the obstacle blocking the route from `progress_s_m` to the avoider's target is
-/// passed on with less offset, if the way round on it is free (`CertainCells::easier_side`);
-/// `None` leaves the choice to VFH+ alone (in clutter, or when neither side is clearly nearer).
-pub(super) fn easier_side(
-    certain: &super::corridor::CertainCells<'_>,
-    route: &crate::route::Route,
-    (progress_s_m, target_s_m): (f64, f64),
-    radius_m: f64,
-) -> Option<f64> {
-    certain.easier_side(route, (progress_s_m, target_s_m), radius_m, SIDE_MARGIN_M)
-}
+pub(super) const SIDE_MARGIN_M: f64 = 0.05;
 
 /// The side kept while the robot is less than this off its route, m: it sets the way the
 /// detour leaves; once the robot is that far to one side, VFH+ goes on alone.

@@ -327,7 +327,7 @@ impl Avoider {
             self.blocked_s_m = blocked_s;
             self.target_s_m = self.free_target(config, route);
             let stretch = (projection.s_m, self.target_s_m);
-            self.side = choice::easier_side(&self.certain(config), route, stretch, radius);
+            self.side = self.certain(config).easier_side(route, stretch, radius, choice::SIDE_MARGIN_M);
             // A new obstacle: the manoeuvres are available again; the retry clock runs on
             // unless the robot has made progress since it started (re-entering at once, as a
             // robot held in place does, does not reset it).
@@ -370,7 +370,8 @@ impl Avoider {
                 // No side yet (too little of the obstacle seen): decided while still leaving.
                 if self.side.is_none() && libm::fabs(projection.lateral_m) < choice::SIDE_UNTIL_OFF_M {
                     let stretch = (projection.s_m, self.target_s_m);
-                    self.side = choice::easier_side(&self.certain(config), route, stretch, radius);
+                    self.side =
+                        self.certain(config).easier_side(route, stretch, radius, choice::SIDE_MARGIN_M);
                 }
             } else if passed
                 && certain.segment_clear(at.pose.position(), rejoin_at, radius)

@@ -4,12 +4,8 @@
 use super::*;
 
 /// A U: 2 m east, a half turn left of radius 0.4 m, 2 m back west 0.8 m north of the first
-/// leg. A robot 0.45 m north of the first leg at x = 1 m (as a detour leaves it) is 0.35 m from
-/// the second leg: re-timed on the whole route it would skip the turn and most of the route
-/// (s = 2 + 0.4·π + 1 = 4.257 m). The avoider tracked its progress on the first leg (s = 1 m),
-/// and a re-time searches about that.
-#[test]
-fn a_re_time_after_a_detour_keeps_to_the_stretch_of_the_route_the_robot_was_passing() {
+/// leg, with the lab's speeds.
+fn u_route() -> (Route, SpeedProfile) {
     let segments = [
         SegmentSpec::Line { length_m: 2.0 },
         SegmentSpec::Arc { radius_m: 0.4, turn_rad: core::f64::consts::PI },
@@ -17,42 +13,51 @@ fn a_re_time_after_a_detour_keeps_to_the_stretch_of_the_route_the_robot_was_pass
     ];
     let route = Route::new(Pose::new(0.0, 0.0, 0.0), &segments).unwrap();
     let profile = SpeedProfile::new(&route, &profile_spec()).unwrap();
-    let mut config = config(EstimatorMode::Encoder);
-    config.avoidance.enabled = true;
-    let mut nav = Navigator::new(config, &route, profile, &[]);
-    let mut log = Log::default();
-    nav.relocalise(0, Pose::new(1.0, 0.0, 0.0), 0.002, 0.01, &mut log);
-    // The wheels turn the robot 90° left on the spot, then drive it 0.45 m north, whatever the
-    // navigator asks; the sonars see nothing (+Inf).
-    let per_count = core::f64::consts::PI * 0.15 / 4096.0;
+    (route, profile)
+}
+
+/// Relocalises `nav` at x = 1 m on the U's first leg; then the wheels turn the robot 90° left
+/// on the spot and drive it 0.45 m north, whatever the navigator asks (the sonars, if any, see
+/// nothing: +Inf); then a pause and a resume. Returns the reference's arc length on the first
+/// step and on the step after the resume, m.
+fn paused_north_of_the_first_leg(nav: &mut Navigator<'_>, log: &mut Log) -> (f64, f64) {
+    nav.relocalise(0, Pose::new(1.0, 0.0, 0.0), 0.002, 0.01, log);
     let quarter = 0.5 * core::f64::consts::FRAC_PI_2 * 0.47;
-    let wheels = |k: u64| {
-        let f = |k: u64, n: u64| (k.min(n) as f64) / n as f64;
-        let turn = quarter * f(k, 100);
-        let ahead = 0.45 * f(k.saturating_sub(100), 100);
-        ((ahead - turn) / per_count, (ahead + turn) / per_count)
-    };
+    let mut first_s_m = f64::NAN;
     for k in 0..=200u64 {
         let stamp = 10_000 + k * 10_000;
-        let (left, right) = wheels(k);
-        nav.handle(
-            Reading::Encoders { stamp, left_ticks: left.round() as i64, right_ticks: right.round() as i64 },
-            &mut log,
-        );
+        let f = |k: u64, n: u64| (k.min(n) as f64) / n as f64;
+        let (turn, ahead) = (quarter * f(k, 100), 0.45 * f(k.saturating_sub(100), 100));
+        feed_encoders(nav, log, stamp, (ahead - turn, ahead + turn));
         if k % 10 == 0 {
             for sensor in 0..12u8 {
-                nav.handle(Reading::Range { stamp, sensor, range_m: f64::INFINITY }, &mut log);
+                nav.handle(Reading::Range { stamp, sensor, range_m: f64::INFINITY }, log);
             }
         }
-        nav.control(stamp, &mut log);
+        let step = nav.control(stamp, log);
+        if k == 0 {
+            first_s_m = step.reference.s_m;
+        }
     }
     let p = nav.estimate().pose();
     assert!((p.x_m - 1.0).abs() < 0.01 && (p.y_m - 0.45).abs() < 0.01, "{p:?}");
-    // A pause and a resume re-time the reference to where the robot is.
-    nav.pause(2_020_000, &mut log);
-    nav.resume(2_030_000, &mut log);
-    let step = nav.control(2_030_000, &mut log);
-    assert!((step.reference.s_m - 1.0).abs() < 0.01, "reference at s = {}", step.reference.s_m);
+    nav.pause(2_020_000, log);
+    nav.resume(2_030_000, log);
+    (first_s_m, nav.control(2_030_000, log).reference.s_m)
+}
+
+/// A robot 0.45 m north of the U's first leg at x = 1 m (as a detour leaves it) is 0.35 m from
+/// the second leg: re-timed on the whole route it would skip the turn and most of the route
+/// (s = 2 + 0.4·π + 1 = 4.257 m). The avoider tracked its progress on the first leg (s = 1 m),
+/// and a re-time (here a pause and a resume) searches about that.
+#[test]
+fn a_re_time_after_a_detour_keeps_to_the_stretch_of_the_route_the_robot_was_passing() {
+    let (route, profile) = u_route();
+    let mut config = config(EstimatorMode::Encoder);
+    config.avoidance.enabled = true;
+    let mut nav = Navigator::new(config, &route, profile, &[]);
+    let (_, resumed_s_m) = paused_north_of_the_first_leg(&mut nav, &mut Log::default());
+    assert!((resumed_s_m - 1.0).abs() < 0.01, "reference at s = {resumed_s_m}");
 }
 
 /// The same U without avoidance: a robot paused 0.45 m north of the first leg at x = 1 m is
@@ -61,33 +66,12 @@ fn a_re_time_after_a_detour_keeps_to_the_stretch_of_the_route_the_robot_was_pass
 /// where the whole route would give s = 4.257 m.
 #[test]
 fn a_resume_without_avoidance_re_times_about_the_reference_that_stood_with_the_robot() {
-    let segments = [
-        SegmentSpec::Line { length_m: 2.0 },
-        SegmentSpec::Arc { radius_m: 0.4, turn_rad: core::f64::consts::PI },
-        SegmentSpec::Line { length_m: 2.0 },
-    ];
-    let route = Route::new(Pose::new(0.0, 0.0, 0.0), &segments).unwrap();
-    let profile = SpeedProfile::new(&route, &profile_spec()).unwrap();
+    let (route, profile) = u_route();
     let mut nav = Navigator::new(config(EstimatorMode::Encoder), &route, profile, &[]);
-    let mut log = Log::default();
+    let (relocalised_s_m, resumed_s_m) = paused_north_of_the_first_leg(&mut nav, &mut Log::default());
     // Relocalised at x = 1 m: that re-time searches the whole route (s = 1 m).
-    nav.relocalise(0, Pose::new(1.0, 0.0, 0.0), 0.002, 0.01, &mut log);
-    let quarter = 0.5 * core::f64::consts::FRAC_PI_2 * 0.47;
-    for k in 0..=200u64 {
-        let f = |k: u64, n: u64| (k.min(n) as f64) / n as f64;
-        let (turn, ahead) = (quarter * f(k, 100), 0.45 * f(k.saturating_sub(100), 100));
-        feed_encoders(&mut nav, &mut log, 10_000 + k * 10_000, (ahead - turn, ahead + turn));
-        let step = nav.control(10_000 + k * 10_000, &mut log);
-        if k == 0 {
-            assert!((step.reference.s_m - 1.0).abs() < 0.01, "relocalised at s = {}", step.reference.s_m);
-        }
-    }
-    let p = nav.estimate().pose();
-    assert!((p.x_m - 1.0).abs() < 0.01 && (p.y_m - 0.45).abs() < 0.01, "{p:?}");
-    nav.pause(2_020_000, &mut log);
-    nav.resume(2_030_000, &mut log);
-    let step = nav.control(2_030_000, &mut log);
-    assert!((step.reference.s_m - 1.0).abs() < 0.01, "reference at s = {}", step.reference.s_m);
+    assert!((relocalised_s_m - 1.0).abs() < 0.01, "relocalised at s = {relocalised_s_m}");
+    assert!((resumed_s_m - 1.0).abs() < 0.01, "reference at s = {resumed_s_m}");
 }
 
 /// A robot put 0.5 m beside the straight, heading 45° toward it, the reference re-timed to its
