@@ -325,6 +325,7 @@ impl<'a> Navigator<'a> {
         }
         let at = Situation {
             now,
+            magnets: self.estimator.magnets,
             pose,
             speed_mps: self.estimator.speed_mps(),
             turn_rate_radps: self.estimator.turn_rate_radps(),

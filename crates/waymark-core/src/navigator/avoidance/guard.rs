@@ -235,24 +235,32 @@ impl Avoider {
         }
     }
 
-    /// Driving forward and turning toward a side sensor that reads −Inf, explained or not: a
-    /// turn that would bring the footprint into that cone's near region sooner than going
-    /// straight would is straightened. What the sensor cannot range may lie there (an
-    /// explanation is a cell, which may hold the far side of a post); the straight command
-    /// then meets the protective field as any other.
-    fn no_turn_into_unranged(&self, config: &AvoidanceConfig, at: &Situation, twist: Twist) -> Twist {
+    /// Driving forward and turning toward a side sensor that reads −Inf: a turn that would
+    /// bring the footprint into that cone's near region sooner than going straight would is
+    /// straightened, where the near region may hold what the sensor cannot range: all of it
+    /// for a −Inf nothing explains, what no recent reading saw free for one a cell explains
+    /// (an explanation is a cell, which may hold the far side of a post), as the protective
+    /// field brakes. The straight command then meets the protective field as any other.
+    pub(super) fn no_turn_into_unranged(&self, config: &AvoidanceConfig, at: &Situation, twist: Twist) -> Twist {
         if twist.v_mps <= HELD_MPS || twist.omega_radps == 0.0 {
             return twist;
         }
         let field = Self::field(config);
         let turning = field.sweep(at.pose, twist);
         let straight = field.sweep(at.pose, Twist { omega_radps: 0.0, ..twist });
-        for (_, echo) in self.health.fresh_echoes_of(at.now, config.stale_after_us) {
+        for (i, echo) in self.health.fresh_echoes_of(at.now, config.stale_after_us) {
             let bearing = wrap_angle(echo.sensor.heading_rad - at.pose.heading_rad);
             if !echo.too_close || libm::fabs(bearing) <= AHEAD_RAD || bearing * twist.omega_radps <= 0.0 {
                 continue;
             }
-            let sooner = config.cone_samples(echo.sensor).any(|p| {
+            // As the protective field brakes: for the whole near region of a −Inf nothing
+            // explains, for what no recent reading saw free of one a cell explains.
+            let recent = self.health.recent_echoes(at.now, ECHO_MEMORY_US);
+            let unexplained =
+                at.now < self.braked_too_close_until[i] || !self.explained(config, &echo, at.pose, recent);
+            let counted = if unexplained { u16::MAX } else { self.unseen_too_close[i] };
+            let samples = config.cone_samples(echo.sensor).enumerate();
+            let sooner = samples.filter(|(k, _)| counted & (1 << k) != 0).any(|(_, p)| {
                 let into = turning.contact(p).unwrap_or(f64::INFINITY);
                 into < TURN_INTO_REACH_M
                     && into + TURN_INTO_MARGIN_M < straight.contact(p).unwrap_or(f64::INFINITY)

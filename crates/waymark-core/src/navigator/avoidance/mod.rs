@@ -45,6 +45,7 @@ mod config;
 pub mod corridor;
 mod guard;
 pub mod health;
+pub mod offset;
 pub mod planner;
 pub mod protective;
 pub mod recovery;
@@ -64,6 +65,7 @@ use crate::Stamp;
 use bearing::ConeOverlap;
 use corridor::CertainCells;
 use health::RangeHealth;
+use offset::OffsetPath;
 use planner::{Inflation, Planner};
 use recovery::Recovery;
 use seen_free::FreeEvidence;
@@ -105,6 +107,28 @@ const PLAN_MAX_DETOUR_RATIO: f64 = 3.0;
 /// −Inf readings' sensor poses kept for the squeeze rule, at most (the oldest goes; one a
 /// sensor until it has moved or turned, `guard::keep_too_close`).
 const TOO_CLOSE_KEPT: usize = 128;
+/// The offset path's clearance radius is the enlargement radius and this, from a cell's centre
+/// (what a cell holds lies within half its side of the centre, across the route), m.
+const OFFSET_MARGIN_M: f64 = 0.05;
+/// The offset path's way off and back: its slope, 1 (45°).
+const OFFSET_SLOPE: f64 = 1.0;
+/// A magnet the offset path would leave is kept if a way off and back this steep clears
+/// (tan 70°).
+const OFFSET_STEEP_SLOPE: f64 = 2.75;
+/// A magnet within this of the route is one the offset path can keep, m.
+const MAGNET_ON_ROUTE_M: f64 = 0.05;
+/// Magnets the offset path keeps, at most (the nearest first along the stretch).
+const MAGNETS_KEPT: usize = 16;
+/// The offset path runs this far beyond the target, m.
+const OFFSET_BEYOND_TARGET_M: f64 = 0.5;
+/// The way to the offset path's point this far beyond the robot's progress must be free, m.
+const OFFSET_CARROT_M: f64 = 0.25;
+/// Avoidance on an offset path is left only once the robot is this near its route, m.
+const REJOINED_M: f64 = 0.1;
+/// The offset path's direction is taken this far beyond the robot's progress, m.
+const OFFSET_LEAD_M: f64 = 0.05;
+/// The path follower turns back toward the offset path by atan(this · distance), 1/m.
+const OFFSET_RETURN_GAIN_PER_M: f64 = 5.0;
 /// The protective field remembers near echoes this long, µs.
 pub(super) const ECHO_MEMORY_US: u64 = 5_000_000;
 
@@ -120,8 +144,10 @@ pub(super) enum Decision {
 
 /// What avoidance sees of the robot at a tick.
 #[derive(Clone, Copy, Debug)]
-pub(super) struct Situation {
+pub(super) struct Situation<'m> {
     pub now: Stamp,
+    /// The magnets the robot knows of (the offset path keeps those it can).
+    pub magnets: &'m [Point],
     pub pose: Pose,
     /// The measured forward speed, m/s.
     pub speed_mps: f64,
@@ -149,6 +175,8 @@ pub(super) struct Avoider {
     target_s_m: f64,
     /// The side (+1 left, −1 right) the obstacle is passed on with less offset, if clearly so.
     side: Option<f64>,
+    /// The route moved aside as little as the obstacle needs ([`offset`]), while one clears.
+    offset: Option<OffsetPath>,
     recovery: Recovery,
     /// Since when the protective stop has held the robot still against its command.
     held_since: Option<Stamp>,
@@ -187,6 +215,7 @@ impl Avoider {
             last_check: None,
             target_s_m: 0.0,
             side: None,
+            offset: None,
             recovery: Recovery::default(),
             held_since: None,
             escaping: None,
@@ -297,7 +326,7 @@ impl Avoider {
         &mut self,
         config: &AvoidanceConfig,
         route: &Route,
-        at: &Situation,
+        at: &Situation<'_>,
         supervisor: &mut Supervisor,
         events: &mut impl EventSink,
     ) -> Decision {
@@ -331,6 +360,7 @@ impl Avoider {
             // A new obstacle: the manoeuvres are available again; the retry clock runs on
             // unless the robot has made progress since it started (re-entering at once, as a
             // robot held in place does, does not reset it).
+            self.offset = None;
             self.recovery.new_obstacle();
             self.recovery.watch(now, projection.s_m);
             self.last_plan = None;
@@ -374,17 +404,81 @@ impl Avoider {
                         self.certain(config).easier_side(route, stretch, radius, choice::SIDE_MARGIN_M);
                 }
             } else if passed
+                && self.offset_rejoined(projection.s_m, projection.lateral_m)
                 && certain.segment_clear(at.pose.position(), rejoin_at, radius)
                 && !self.health.fresh_echoes(now, config.stale_after_us).any(|e| e.too_close)
             {
                 supervisor.apply(now, Cause::PathClear, events);
                 return Decision::Track;
             }
+            self.update_offset(config, route, at.magnets, projection.lateral_m);
         }
         if supervisor.mode() == Mode::Avoiding(Manoeuvre::FollowingPlan) {
             return self.follow_plan(config, route, at, supervisor, events);
         }
         self.steer(config, route, at, supervisor, events)
+    }
+
+    /// The offset path again from the present grid ([`offset`]): on the side whose greatest
+    /// offset up to the target is the smaller (by more than `SIDE_MARGIN_M`, else the side it
+    /// was on), only on the side the robot is on once it is `SIDE_UNTIL_OFF_M` off its route.
+    fn update_offset(&mut self, config: &AvoidanceConfig, route: &Route, magnets: &[Point], lateral_m: f64) {
+        let radius = config.vfh.enlargement_radius_m() + knob("OM", OFFSET_MARGIN_M);
+        let (from, target) = (self.progress_s_m, self.target_s_m);
+        let stretch = (from, target + OFFSET_BEYOND_TARGET_M);
+        let certain = CertainCells { grid: self.vfh.grid(), certainty: offset_certainty() };
+        let kept = magnets_along(route, magnets, stretch);
+        let build = |side: f64| {
+            let start = (side * lateral_m).max(0.0);
+            let mut path = OffsetPath::build(&certain, route, side, stretch, radius, OFFSET_SLOPE, start)?;
+            path.keep_magnets(&kept, knob("OS", OFFSET_STEEP_SLOPE));
+            Some(path)
+        };
+        let held = self.offset.as_ref().map(|path| path.side);
+        let committed = (libm::fabs(lateral_m) >= choice::SIDE_UNTIL_OFF_M).then(|| libm::copysign(1.0, lateral_m));
+        let path = match committed {
+            Some(side) => build(side),
+            None => {
+                let peak = |path: &Option<OffsetPath>| path.as_ref().map_or(f64::INFINITY, |p| p.peak_m(from, target));
+                let (left, right) = (build(1.0), build(-1.0));
+                let (l, r) = (peak(&left), peak(&right));
+                let preferred = held.or(self.side).unwrap_or(if lateral_m < 0.0 { -1.0 } else { 1.0 });
+                if l + choice::SIDE_MARGIN_M < r || (preferred > 0.0 && l <= r + choice::SIDE_MARGIN_M) {
+                    left
+                } else {
+                    right
+                }
+            }
+        };
+        self.offset = path.filter(|p| p.peak_m(from, target).is_finite());
+    }
+
+    /// Whether the offset path, if there is one, is back on the route at `s_m` (so that the
+    /// robot rejoins on it, steeply, rather than by the tracker's gentler way).
+    fn offset_rejoined(&self, s_m: f64, lateral_m: f64) -> bool {
+        self.offset.as_ref().is_none_or(|path| {
+            libm::fabs(lateral_m) <= REJOINED_M && path.offset_at(s_m).is_none_or(|d| d <= offset::MAGNET_KEPT_M)
+        })
+    }
+
+    /// The heading that follows the offset path, if there is a path and the straight way to its
+    /// carrot is free by the enlargement radius (or by what the robot already has): the
+    /// path's direction `OFFSET_LEAD_M` on, turned back toward it by atan(k·e), e the robot's
+    /// distance to its left (a path follower in the manner of Stanley's, Thrun et al. 2006).
+    fn offset_heading(&self, config: &AvoidanceConfig, route: &Route, from: Point) -> Option<f64> {
+        let path = self.offset.as_ref()?;
+        let s = self.progress_s_m;
+        let carrot = path.carrot(route, s, knob("OK", OFFSET_CARROT_M))?;
+        let certain = self.certain(config);
+        let radius = config.vfh.enlargement_radius_m();
+        let reach = certain.nearest(from, radius).map_or(radius, |d| d.min(radius) - CLEARANCE_SLACK_M);
+        if !certain.segment_clear(from, carrot, reach) {
+            return None;
+        }
+        let on_path = path.point_at(route, s)?;
+        let direction = path.heading_at(route, s + knob("OL", OFFSET_LEAD_M))?;
+        let left_of_path = Pose::new(on_path.x_m, on_path.y_m, direction).to_body(from).1;
+        Some(direction - libm::atan(knob("OG", OFFSET_RETURN_GAIN_PER_M) * left_of_path))
     }
 
     /// The first free route point at least `lookahead_m` beyond the blocked one.
@@ -406,7 +500,7 @@ impl Avoider {
     fn back_up(
         &mut self,
         config: &AvoidanceConfig,
-        at: &Situation,
+        at: &Situation<'_>,
         from: Point,
         supervisor: &mut Supervisor,
         events: &mut impl EventSink,
@@ -421,7 +515,7 @@ impl Avoider {
     }
 
     /// The avoiding speed law toward a direction `heading_rad` (module docs).
-    fn drive_toward(&self, config: &AvoidanceConfig, at: &Situation, heading_rad: f64) -> Twist {
+    fn drive_toward(&self, config: &AvoidanceConfig, at: &Situation<'_>, heading_rad: f64) -> Twist {
         let pose = at.pose;
         let error = wrap_angle(heading_rad - pose.heading_rad);
         let reach = config.slow_clearance_m + config.vfh.robot_radius_m;
@@ -485,7 +579,7 @@ impl Avoider {
         &mut self,
         config: &AvoidanceConfig,
         route: &Route,
-        at: &Situation,
+        at: &Situation<'_>,
         supervisor: &mut Supervisor,
         events: &mut impl EventSink,
     ) -> Decision {
@@ -533,7 +627,7 @@ impl Avoider {
         &mut self,
         config: &AvoidanceConfig,
         route: &Route,
-        at: &Situation,
+        at: &Situation<'_>,
         supervisor: &mut Supervisor,
         events: &mut impl EventSink,
     ) -> Decision {
@@ -543,6 +637,12 @@ impl Avoider {
         let target_rad = pose.position().bearing_to(target);
         let lateral_m = route.pose_at(self.progress_s_m).to_body(pose.position()).1;
         self.side = choice::side_until_committed(self.side, lateral_m);
+        if let Some(heading) = self.offset_heading(config, route, pose.position()) {
+            if waiting {
+                supervisor.apply(now, Cause::WayFound, events);
+            }
+            return Decision::Steer(self.drive_toward(config, at, heading));
+        }
         let bound = config.max_detour_rad;
         match choice::choose_on_side(&mut self.vfh, pose, at.speed_mps, target_rad, bound, self.side) {
             Steering::Direction { sector } => {
@@ -573,6 +673,28 @@ impl Avoider {
         }
     }
 }
+
+/// The arc lengths of the magnets within `MAGNET_ON_ROUTE_M` of the route over [from, to], at
+/// most `MAGNETS_KEPT`.
+fn magnets_along(route: &Route, magnets: &[Point], (from, to): (f64, f64)) -> heapless::Vec<f64, MAGNETS_KEPT> {
+    let (a, b) = (route.pose_at(from).position(), route.pose_at(to).position());
+    let middle = Point::new(0.5 * (a.x_m + b.x_m), 0.5 * (a.y_m + b.y_m));
+    let reach = 0.5 * (to - from) + MAGNET_ON_ROUTE_M;
+    let mut kept = heapless::Vec::new();
+    for &magnet in magnets {
+        if !magnet.is_within(middle, reach) {
+            continue;
+        }
+        let projection = route.project(magnet, from, to);
+        if projection.distance_m <= MAGNET_ON_ROUTE_M && kept.push(projection.s_m).is_err() {
+            break;
+        }
+    }
+    kept
+}
+
+fn offset_certainty() -> u8 { extern crate std; std::env::var("OC").ok().and_then(|v| v.parse().ok()).unwrap_or(4) }
+fn knob(name: &str, default: f64) -> f64 { extern crate std; std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(default) }
 
 /// Half a grid cell's diagonal: how far from its centre what a cell holds may reach, m.
 fn half_diagonal(config: &AvoidanceConfig) -> f64 {

@@ -13,8 +13,8 @@ fn config() -> AvoidanceConfig {
 
 const AT: Point = Point { x_m: 0.05, y_m: 0.05 };
 
-fn situation(now: Stamp, speed_mps: f64) -> Situation {
-    Situation { now, pose: Pose::new(AT.x_m, AT.y_m, 0.0), speed_mps, turn_rate_radps: 0.0, speed_ratio: 1.0 }
+fn situation(now: Stamp, speed_mps: f64) -> Situation<'static> {
+    Situation { now, magnets: &[], pose: Pose::new(AT.x_m, AT.y_m, 0.0), speed_mps, turn_rate_radps: 0.0, speed_ratio: 1.0 }
 }
 
 fn twist(v_mps: f64, omega_radps: f64) -> Twist {
@@ -500,9 +500,15 @@ fn driving_on_the_robot_does_not_turn_into_a_cone_beside_it_that_reads_minus_inf
         .expect("a cell that explains the reading and is out of the sweep");
     let v = c.squeeze_speed_mps;
     // Turning left, toward the cone, at 1 rad/s on a 0.1 m/s arc (radius 0.1 m): the footprint
-    // would sweep the cone's near region within 0.2 m, sooner than straight: straightened.
+    // would sweep the cone's near region within 0.2 m, sooner than straight. Recent readings
+    // saw all of that region free, so nothing unranged can be there: as commanded.
     let mut a = explained(cell);
-    assert_eq!(a.protect(&c, &situation(20_000, 0.0), twist(v, 1.0)), twist(v, 0.0));
+    assert_eq!(a.protect(&c, &situation(20_000, 0.0), twist(v, 1.0)), twist(v, 1.0));
+    // Had no reading seen its cone's samples free (what the protective field then brakes for,
+    // whatever the turn), the turn is straightened before the field.
+    a.unseen_too_close[8] = u16::MAX;
+    assert_eq!(a.no_turn_into_unranged(&c, &situation(20_000, 0.0), twist(v, 1.0)), twist(v, 0.0));
+    a.unseen_too_close[8] = 0;
     // Turning right, away from it: as commanded.
     assert_eq!(a.protect(&c, &situation(20_000, 0.0), twist(v, -1.0)), twist(v, -1.0));
     // Standing (no forward command), it may turn toward it on the spot.
