@@ -32,11 +32,24 @@ fn main() -> anyhow::Result<()> {
             fastest_near = fastest_near.max(r[v].parse::<f64>()?.abs());
         }
         if clearance < least.0 {
-            least = (clearance, format!("t={} {} x={} y={} heading={} v={}", &r[t], &r[mode], &r[x], &r[y], &r[heading], &r[v]));
+            least = (
+                clearance,
+                format!(
+                    "t={} {} x={} y={} heading={} v={}",
+                    &r[t], &r[mode], &r[x], &r[y], &r[heading], &r[v]
+                ),
+            );
         }
         let c = projection.lateral_m;
         let bound = excess.bound(projection.s_m, c);
-        rows.push((r[t].to_string(), r[mode].to_string(), projection.s_m, c, bound, excess.excess(projection.s_m, c)));
+        rows.push((
+            r[t].to_string(),
+            r[mode].to_string(),
+            projection.s_m,
+            c,
+            bound,
+            excess.excess(projection.s_m, c),
+        ));
     }
     let worst = rows.iter().filter_map(|r| r.5).fold(f64::NEG_INFINITY, f64::max);
     for (i, (t, mode, s, c, bound, e)) in rows.iter().enumerate() {

@@ -241,7 +241,12 @@ impl Avoider {
     /// for a −Inf nothing explains, what no recent reading saw free for one a cell explains
     /// (an explanation is a cell, which may hold the far side of a post), as the protective
     /// field brakes. The straight command then meets the protective field as any other.
-    pub(super) fn no_turn_into_unranged(&self, config: &AvoidanceConfig, at: &Situation, twist: Twist) -> Twist {
+    pub(super) fn no_turn_into_unranged(
+        &self,
+        config: &AvoidanceConfig,
+        at: &Situation,
+        twist: Twist,
+    ) -> Twist {
         if twist.v_mps <= HELD_MPS || twist.omega_radps == 0.0 {
             return twist;
         }

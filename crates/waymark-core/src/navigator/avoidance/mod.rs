@@ -109,7 +109,7 @@ const PLAN_MAX_DETOUR_RATIO: f64 = 3.0;
 const TOO_CLOSE_KEPT: usize = 128;
 /// The offset path's clearance radius is the enlargement radius and this, from a cell's centre
 /// (what a cell holds lies within half its side of the centre, across the route), m.
-const OFFSET_MARGIN_M: f64 = 0.05;
+const OFFSET_MARGIN_M: f64 = 0.03;
 /// The offset path's way off and back: its slope, 1 (45°).
 const OFFSET_SLOPE: f64 = 1.0;
 /// A magnet the offset path would leave is kept if a way off and back this steep clears
@@ -292,8 +292,9 @@ impl Avoider {
                     let band_free = self.free.all_seen(band, half_beam, stamp);
                     self.keep_too_close(config, pose, stamp, band_free);
                     let samples = config.cone_samples(pose);
+                    let unseen = self.free.unseen(samples, half_beam, stamp);
                     if let Some(mask) = self.unseen_too_close.get_mut(sensor as usize) {
-                        *mask = self.free.unseen(samples, half_beam, stamp);
+                        *mask = unseen;
                     }
                     if let Some(free) = self.band_free_too_close.get_mut(sensor as usize) {
                         *free = band_free;
@@ -423,23 +424,25 @@ impl Avoider {
     /// offset up to the target is the smaller (by more than `SIDE_MARGIN_M`, else the side it
     /// was on), only on the side the robot is on once it is `SIDE_UNTIL_OFF_M` off its route.
     fn update_offset(&mut self, config: &AvoidanceConfig, route: &Route, magnets: &[Point], lateral_m: f64) {
-        let radius = config.vfh.enlargement_radius_m() + knob("OM", OFFSET_MARGIN_M);
+        let radius = config.vfh.enlargement_radius_m() + OFFSET_MARGIN_M;
         let (from, target) = (self.progress_s_m, self.target_s_m);
         let stretch = (from, target + OFFSET_BEYOND_TARGET_M);
-        let certain = CertainCells { grid: self.vfh.grid(), certainty: offset_certainty() };
+        let certain = self.certain(config);
         let kept = magnets_along(route, magnets, stretch);
         let build = |side: f64| {
-            let start = (side * lateral_m).max(0.0);
-            let mut path = OffsetPath::build(&certain, route, side, stretch, radius, OFFSET_SLOPE, start)?;
-            path.keep_magnets(&kept, knob("OS", OFFSET_STEEP_SLOPE));
+            let mut path = OffsetPath::build(&certain, route, side, stretch, radius, OFFSET_SLOPE)?;
+            path.keep_magnets(&kept, OFFSET_STEEP_SLOPE);
             Some(path)
         };
         let held = self.offset.as_ref().map(|path| path.side);
-        let committed = (libm::fabs(lateral_m) >= choice::SIDE_UNTIL_OFF_M).then(|| libm::copysign(1.0, lateral_m));
+        let committed =
+            (libm::fabs(lateral_m) >= choice::SIDE_UNTIL_OFF_M).then(|| libm::copysign(1.0, lateral_m));
         let path = match committed {
             Some(side) => build(side),
             None => {
-                let peak = |path: &Option<OffsetPath>| path.as_ref().map_or(f64::INFINITY, |p| p.peak_m(from, target));
+                let peak = |path: &Option<OffsetPath>| {
+                    path.as_ref().map_or(f64::INFINITY, |p| p.peak_m(from, target))
+                };
                 let (left, right) = (build(1.0), build(-1.0));
                 let (l, r) = (peak(&left), peak(&right));
                 let preferred = held.or(self.side).unwrap_or(if lateral_m < 0.0 { -1.0 } else { 1.0 });
@@ -457,7 +460,8 @@ impl Avoider {
     /// robot rejoins on it, steeply, rather than by the tracker's gentler way).
     fn offset_rejoined(&self, s_m: f64, lateral_m: f64) -> bool {
         self.offset.as_ref().is_none_or(|path| {
-            libm::fabs(lateral_m) <= REJOINED_M && path.offset_at(s_m).is_none_or(|d| d <= offset::MAGNET_KEPT_M)
+            libm::fabs(lateral_m) <= REJOINED_M
+                && path.offset_at(s_m).is_none_or(|d| d <= offset::MAGNET_KEPT_M)
         })
     }
 
@@ -468,7 +472,7 @@ impl Avoider {
     fn offset_heading(&self, config: &AvoidanceConfig, route: &Route, from: Point) -> Option<f64> {
         let path = self.offset.as_ref()?;
         let s = self.progress_s_m;
-        let carrot = path.carrot(route, s, knob("OK", OFFSET_CARROT_M))?;
+        let carrot = path.carrot(route, s, OFFSET_CARROT_M)?;
         let certain = self.certain(config);
         let radius = config.vfh.enlargement_radius_m();
         let reach = certain.nearest(from, radius).map_or(radius, |d| d.min(radius) - CLEARANCE_SLACK_M);
@@ -476,9 +480,9 @@ impl Avoider {
             return None;
         }
         let on_path = path.point_at(route, s)?;
-        let direction = path.heading_at(route, s + knob("OL", OFFSET_LEAD_M))?;
+        let direction = path.heading_at(route, s + OFFSET_LEAD_M)?;
         let left_of_path = Pose::new(on_path.x_m, on_path.y_m, direction).to_body(from).1;
-        Some(direction - libm::atan(knob("OG", OFFSET_RETURN_GAIN_PER_M) * left_of_path))
+        Some(direction - libm::atan(OFFSET_RETURN_GAIN_PER_M * left_of_path))
     }
 
     /// The first free route point at least `lookahead_m` beyond the blocked one.
@@ -676,7 +680,11 @@ impl Avoider {
 
 /// The arc lengths of the magnets within `MAGNET_ON_ROUTE_M` of the route over [from, to], at
 /// most `MAGNETS_KEPT`.
-fn magnets_along(route: &Route, magnets: &[Point], (from, to): (f64, f64)) -> heapless::Vec<f64, MAGNETS_KEPT> {
+fn magnets_along(
+    route: &Route,
+    magnets: &[Point],
+    (from, to): (f64, f64),
+) -> heapless::Vec<f64, MAGNETS_KEPT> {
     let (a, b) = (route.pose_at(from).position(), route.pose_at(to).position());
     let middle = Point::new(0.5 * (a.x_m + b.x_m), 0.5 * (a.y_m + b.y_m));
     let reach = 0.5 * (to - from) + MAGNET_ON_ROUTE_M;
@@ -692,9 +700,6 @@ fn magnets_along(route: &Route, magnets: &[Point], (from, to): (f64, f64)) -> he
     }
     kept
 }
-
-fn offset_certainty() -> u8 { extern crate std; std::env::var("OC").ok().and_then(|v| v.parse().ok()).unwrap_or(4) }
-fn knob(name: &str, default: f64) -> f64 { extern crate std; std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(default) }
 
 /// Half a grid cell's diagonal: how far from its centre what a cell holds may reach, m.
 fn half_diagonal(config: &AvoidanceConfig) -> f64 {

@@ -61,9 +61,8 @@ fn envelope(offsets: &mut [f64], fall: f64) {
 
 impl OffsetPath {
     /// The path to `side` over [from, to] (at most `SAMPLES` samples from `from`), with
-    /// clearance radius `radius_m` and slope `slope`, starting no nearer the route than
-    /// `start_m` (where the robot is: the path then returns from there at the slope); none
-    /// when the cells near it are more than `CELLS`.
+    /// clearance radius `radius_m` and slope `slope`; none when the cells near it are more
+    /// than `CELLS`.
     pub fn build(
         certain: &CertainCells<'_>,
         route: &Route,
@@ -71,7 +70,6 @@ impl OffsetPath {
         (from, to): (f64, f64),
         radius_m: f64,
         slope: f64,
-        start_m: f64,
     ) -> Option<Self> {
         let from = from.max(0.0);
         let to = to.min(route.length_m()).max(from);
@@ -83,7 +81,6 @@ impl OffsetPath {
             *slot = least_clear_offset(route, &cells, from + i as f64 * STEP_M, side, radius_m);
         }
         let clear_m = offsets_m;
-        offsets_m[0] = offsets_m[0].max(start_m);
         envelope(&mut offsets_m[..count], slope * STEP_M);
         Some(Self { side, from_s_m: from, count, offsets_m, clear_m })
     }

@@ -14,7 +14,14 @@ fn config() -> AvoidanceConfig {
 const AT: Point = Point { x_m: 0.05, y_m: 0.05 };
 
 fn situation(now: Stamp, speed_mps: f64) -> Situation<'static> {
-    Situation { now, magnets: &[], pose: Pose::new(AT.x_m, AT.y_m, 0.0), speed_mps, turn_rate_radps: 0.0, speed_ratio: 1.0 }
+    Situation {
+        now,
+        magnets: &[],
+        pose: Pose::new(AT.x_m, AT.y_m, 0.0),
+        speed_mps,
+        turn_rate_radps: 0.0,
+        speed_ratio: 1.0,
+    }
 }
 
 fn twist(v_mps: f64, omega_radps: f64) -> Twist {
