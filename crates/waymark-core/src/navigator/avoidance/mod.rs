@@ -412,7 +412,7 @@ impl Avoider {
                 supervisor.apply(now, Cause::PathClear, events);
                 return Decision::Track;
             }
-            self.update_offset(config, route, at.magnets, projection.lateral_m);
+            self.update_offset(config, route, at, projection.lateral_m);
         }
         if supervisor.mode() == Mode::Avoiding(Manoeuvre::FollowingPlan) {
             return self.follow_plan(config, route, at, supervisor, events);
@@ -423,8 +423,9 @@ impl Avoider {
     /// The offset path again from the present grid ([`offset`]): on the side whose greatest
     /// offset up to the target is the smaller (by more than `SIDE_MARGIN_M`, else the side it
     /// was on), only on the side the robot is on once it is `SIDE_UNTIL_OFF_M` off its route.
-    fn update_offset(&mut self, config: &AvoidanceConfig, route: &Route, magnets: &[Point], lateral_m: f64) {
-        let radius = config.vfh.enlargement_radius_m() + OFFSET_MARGIN_M;
+    fn update_offset(&mut self, config: &AvoidanceConfig, route: &Route, at: &Situation<'_>, lateral_m: f64) {
+        let (now, magnets) = (at.now, at.magnets);
+        let radius = config.vfh.enlargement_radius_m() + offset_margin_m(config);
         let (from, target) = (self.progress_s_m, self.target_s_m);
         let stretch = (from, target + OFFSET_BEYOND_TARGET_M);
         let certain = self.certain(config);
@@ -432,6 +433,7 @@ impl Avoider {
         let build = |side: f64| {
             let mut path = OffsetPath::build(&certain, route, side, stretch, radius, OFFSET_SLOPE)?;
             path.keep_magnets(&kept, OFFSET_STEEP_SLOPE);
+            path.hold_unseen_return(|s, d| self.return_seen_free(config, route, (s, side * d), now));
             Some(path)
         };
         let held = self.offset.as_ref().map(|path| path.side);
@@ -454,6 +456,28 @@ impl Avoider {
             }
         };
         self.offset = path.filter(|p| p.peak_m(from, target).is_finite());
+    }
+
+    /// Whether recent readings saw free the route side of a robot standing `lateral_m` left of
+    /// the route at arc length s: the points of its enlarged footprint's rim toward the route
+    /// and 45° either way of that.
+    fn return_seen_free(
+        &self,
+        config: &AvoidanceConfig,
+        route: &Route,
+        (s_m, lateral_m): (f64, f64),
+        now: Stamp,
+    ) -> bool {
+        let pose = route.pose_at(s_m);
+        let centre = pose.transform_point(0.0, lateral_m);
+        let toward_route = pose.heading_rad - libm::copysign(core::f64::consts::FRAC_PI_2, lateral_m);
+        let reach = config.vfh.robot_radius_m + config.min_gap_m;
+        let samples =
+            [-core::f64::consts::FRAC_PI_4, 0.0, core::f64::consts::FRAC_PI_4].into_iter().map(|turn| {
+                let (sin, cos) = libm::sincos(toward_route + turn);
+                Point::new(centre.x_m + reach * cos, centre.y_m + reach * sin)
+            });
+        self.free.all_seen(samples, 0.5 * config.sensors.beam_width_rad, now)
     }
 
     /// Whether the offset path, if there is one, is back on the route at `s_m` (so that the
@@ -699,6 +723,16 @@ fn magnets_along(
         }
     }
     kept
+}
+
+/// The offset path's margin beyond the enlargement radius: the protective field's braking
+/// distance at the cruise speed, v²/(2·a), less the safety distance that already covers its
+/// first part, and `OFFSET_MARGIN_M` at least (m): the faster the robot goes, the wider it
+/// passes, as a safety scanner's protective field grows with speed.
+fn offset_margin_m(config: &AvoidanceConfig) -> f64 {
+    let v = config.cruise_speed_mps;
+    let braking_m = v * v / (2.0 * config.protective_decel_mps2.max(f64::MIN_POSITIVE));
+    (braking_m - config.vfh.safety_distance_m).max(OFFSET_MARGIN_M)
 }
 
 /// Half a grid cell's diagonal: how far from its centre what a cell holds may reach, m.

@@ -86,20 +86,42 @@ impl OffsetPath {
     }
 
     /// Keeps on the route the magnets at arc lengths `magnets_s_m` that the path would leave
-    /// but a way off and back at `steep_slope` clears: there D(s) becomes
-    /// min(D(s), k_s·|s − s_m|), which stays at least d*(s) because d*(s) ≤ k_s·|s − s_m|
-    /// everywhere for such a magnet (module docs).
+    /// before an obstacle, if a way off after the magnet at `steep_slope` clears: where d* is
+    /// nil up to the magnet and d*(s) ≤ k_s·(s − s_m) after it, D(s) becomes
+    /// min(D(s), k_s·|s − s_m|), which stays at least d*(s) (module docs). A magnet after an
+    /// obstacle is not dived for: what lies behind an obstacle's far side has rarely been seen
+    /// (it is in the obstacle's shadow, and within the sonars' minimum range once beside it).
     pub fn keep_magnets(&mut self, magnets_s_m: &[f64], steep_slope: f64) {
         let count = self.count;
         for &magnet_s in magnets_s_m {
             let at = |i: usize| libm::fabs(self.from_s_m + i as f64 * STEP_M - magnet_s);
             let left = self.offset_at(magnet_s).is_some_and(|d| d > MAGNET_KEPT_M);
-            let keepable = (0..count).all(|i| self.clear_m[i] <= MAGNET_KEPT_M + steep_slope * at(i));
+            let before = |i: usize| self.from_s_m + i as f64 * STEP_M <= magnet_s;
+            let keepable = (0..count).all(|i| {
+                let bound = if before(i) { MAGNET_KEPT_M } else { MAGNET_KEPT_M + steep_slope * at(i) };
+                self.clear_m[i] <= bound
+            });
             if left && keepable {
                 for i in 0..count {
                     let steep = (steep_slope * at(i)).max(self.clear_m[i]);
                     self.offsets_m[i] = self.offsets_m[i].min(steep);
                 }
+            }
+        }
+    }
+
+    /// Holds the path's offset where it would come back toward the route into what
+    /// `seen_free(s, D)` says recent readings have not seen free (the far side of an obstacle
+    /// whose far end no reading has found): from the first such sample on, D is at least the
+    /// sample's before it.
+    pub fn hold_unseen_return(&mut self, mut seen_free: impl FnMut(f64, f64) -> bool) {
+        for i in 1..self.count {
+            let (before, here) = (self.offsets_m[i - 1], self.offsets_m[i]);
+            if here < before && !seen_free(self.from_s_m + i as f64 * STEP_M, here) {
+                for d in self.offsets_m[i..self.count].iter_mut() {
+                    *d = d.max(before);
+                }
+                return;
             }
         }
     }
