@@ -123,6 +123,11 @@ const MAGNETS_KEPT: usize = 16;
 const OFFSET_BEYOND_TARGET_M: f64 = 0.5;
 /// The way to the offset path's point this far beyond the robot's progress must be free, m.
 const OFFSET_CARROT_M: f64 = 0.25;
+/// The offset path's way back needs the route-side half of the footprint's rim (this many
+/// points, 22.5° apart) seen free…
+const RETURN_SAMPLES: usize = 9;
+/// …by this many readings each.
+const RETURN_SEEN_BY: u8 = 2;
 /// Avoidance on an offset path is left only once the robot is this near its route, m.
 const REJOINED_M: f64 = 0.1;
 /// The offset path's direction is taken this far beyond the robot's progress, m.
@@ -459,8 +464,8 @@ impl Avoider {
     }
 
     /// Whether recent readings saw free the route side of a robot standing `lateral_m` left of
-    /// the route at arc length s: the points of its enlarged footprint's rim toward the route
-    /// and 45° either way of that.
+    /// the route at arc length s: the points `min_gap_m` out of its footprint's rim, on the
+    /// half toward the route.
     fn return_seen_free(
         &self,
         config: &AvoidanceConfig,
@@ -472,12 +477,12 @@ impl Avoider {
         let centre = pose.transform_point(0.0, lateral_m);
         let toward_route = pose.heading_rad - libm::copysign(core::f64::consts::FRAC_PI_2, lateral_m);
         let reach = config.vfh.robot_radius_m + config.min_gap_m;
-        let samples =
-            [-core::f64::consts::FRAC_PI_4, 0.0, core::f64::consts::FRAC_PI_4].into_iter().map(|turn| {
-                let (sin, cos) = libm::sincos(toward_route + turn);
-                Point::new(centre.x_m + reach * cos, centre.y_m + reach * sin)
-            });
-        self.free.all_seen(samples, 0.5 * config.sensors.beam_width_rad, now)
+        let samples = (0..RETURN_SAMPLES).map(|k| {
+            let turn = core::f64::consts::PI * (k as f64 / (RETURN_SAMPLES - 1) as f64 - 0.5);
+            let (sin, cos) = libm::sincos(toward_route + turn);
+            Point::new(centre.x_m + reach * cos, centre.y_m + reach * sin)
+        });
+        self.free.all_seen_by(samples, RETURN_SEEN_BY, 0.5 * config.sensors.beam_width_rad, now)
     }
 
     /// Whether the offset path, if there is one, is back on the route at `s_m` (so that the

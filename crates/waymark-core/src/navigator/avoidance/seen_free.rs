@@ -138,6 +138,37 @@ impl FreeEvidence {
         points[..count].chunks(16).all(|group| self.unseen_of(group, half_beam_rad, now) == 0)
     }
 
+    /// Whether at least `readings` recent readings each saw free every one of `samples` (at
+    /// most 16): evidence that one spurious long reading (a phantom, a specular reflection)
+    /// cannot give alone.
+    pub fn all_seen_by(
+        &self,
+        samples: impl Iterator<Item = Point>,
+        readings: u8,
+        half_beam_rad: f64,
+        now: Stamp,
+    ) -> bool {
+        let mut points = [Point::new(0.0, 0.0); 16];
+        let mut count = 0;
+        for p in samples.take(16) {
+            points[count] = p;
+            count += 1;
+        }
+        let tan_half = tan_inside(half_beam_rad);
+        let mut seen = [0u8; 16];
+        for r in self.young(now) {
+            for (k, p) in points[..count].iter().enumerate() {
+                if seen[k] < readings && r.sees(*p, tan_half) {
+                    seen[k] += 1;
+                }
+            }
+            if seen[..count].iter().all(|&n| n >= readings) {
+                return true;
+            }
+        }
+        count == 0
+    }
+
     /// [`Self::unseen`] of at most 16 points.
     fn unseen_of(&self, points: &[Point], half_beam_rad: f64, now: Stamp) -> u16 {
         let count = points.len().min(16);
