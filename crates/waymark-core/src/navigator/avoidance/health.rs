@@ -282,6 +282,12 @@ impl RangeHealth {
         self.stuck.get(i).is_some_and(|w| w.stuck)
     }
 
+    /// Of the last 32 readings of each of the first `count` sensors, how many jumped, in all
+    /// (the erratic rule's count, summed: phantom echoes raise it on every sensor).
+    pub fn jumps(&self, count: usize) -> u32 {
+        self.erratic.iter().take(count).map(|w| w.jumps.count_ones()).sum()
+    }
+
     /// Sensor `i` is erratic (its readings keep jumping).
     pub fn is_erratic(&self, i: usize) -> bool {
         self.erratic.get(i).is_some_and(|w| w.erratic)

@@ -128,6 +128,12 @@ const OFFSET_CARROT_M: f64 = 0.25;
 const RETURN_SAMPLES: usize = 9;
 /// …by this many readings each.
 const RETURN_SEEN_BY: u8 = 2;
+/// The offset path is not taken while one in this many of the range sensors' last 32 readings
+/// each jumped (`health.rs`, the erratic rule's count over all sensors: phantom echoes on every
+/// sensor), nor for `seen_free::MAX_AGE_US` after: what the readings saw free, and the grid,
+/// may then hold free space that is not, and VFH+'s wider way keeps its distance. Measured:
+/// 2-47 of 384 in the clean worlds and with crosstalk, 56-154 with phantoms on every sensor.
+const NOISY_RANGING_SHARE: u32 = 8;
 /// Avoidance on an offset path is left only once the robot is this near its route, m.
 const REJOINED_M: f64 = 0.1;
 /// The offset path's direction is taken this far beyond the robot's progress, m.
@@ -182,6 +188,8 @@ pub(super) struct Avoider {
     side: Option<f64>,
     /// The route moved aside as little as the obstacle needs ([`offset`]), while one clears.
     offset: Option<OffsetPath>,
+    /// Until when the readings have been too noisy for the offset path (`NOISY_RANGING_SHARE`).
+    noisy_until: Stamp,
     recovery: Recovery,
     /// Since when the protective stop has held the robot still against its command.
     held_since: Option<Stamp>,
@@ -221,6 +229,7 @@ impl Avoider {
             target_s_m: 0.0,
             side: None,
             offset: None,
+            noisy_until: 0,
             recovery: Recovery::default(),
             held_since: None,
             escaping: None,
@@ -430,6 +439,14 @@ impl Avoider {
     /// was on), only on the side the robot is on once it is `SIDE_UNTIL_OFF_M` off its route.
     fn update_offset(&mut self, config: &AvoidanceConfig, route: &Route, at: &Situation<'_>, lateral_m: f64) {
         let (now, magnets) = (at.now, at.magnets);
+        let readings = 32 * config.sensors.count as u32;
+        if self.health.jumps(config.sensors.count) * NOISY_RANGING_SHARE >= readings {
+            self.noisy_until = now.saturating_add(seen_free::MAX_AGE_US);
+        }
+        if now < self.noisy_until {
+            self.offset = None;
+            return;
+        }
         let radius = config.vfh.enlargement_radius_m() + offset_margin_m(config);
         let (from, target) = (self.progress_s_m, self.target_s_m);
         let stretch = (from, target + OFFSET_BEYOND_TARGET_M);
