@@ -235,41 +235,24 @@ impl Avoider {
         }
     }
 
-    /// Driving forward and turning toward a side sensor that reads −Inf: a turn that would
-    /// bring the footprint into that cone's near region sooner than going straight would is
-    /// straightened, where the near region may hold what the sensor cannot range: all of it,
-    /// but for the robot following an offset path (`offset.rs`), which passes within the
-    /// sonars' minimum range by design: there, as the protective field brakes, all of it for a
-    /// −Inf nothing explains, what no recent reading saw free for one a cell explains (an
-    /// explanation is a cell, which may hold the far side of a post). The straight command
+    /// Driving forward and turning toward a side sensor that reads −Inf, explained or not: a
+    /// turn that would bring the footprint into that cone's near region sooner than going
+    /// straight would is straightened. What the sensor cannot range may lie there (an
+    /// explanation is a cell, which may hold the far side of a post); the straight command
     /// then meets the protective field as any other.
-    pub(super) fn no_turn_into_unranged(
-        &self,
-        config: &AvoidanceConfig,
-        at: &Situation,
-        twist: Twist,
-    ) -> Twist {
+    fn no_turn_into_unranged(&self, config: &AvoidanceConfig, at: &Situation, twist: Twist) -> Twist {
         if twist.v_mps <= HELD_MPS || twist.omega_radps == 0.0 {
             return twist;
         }
         let field = Self::field(config);
         let turning = field.sweep(at.pose, twist);
         let straight = field.sweep(at.pose, Twist { omega_radps: 0.0, ..twist });
-        for (i, echo) in self.health.fresh_echoes_of(at.now, config.stale_after_us) {
+        for (_, echo) in self.health.fresh_echoes_of(at.now, config.stale_after_us) {
             let bearing = wrap_angle(echo.sensor.heading_rad - at.pose.heading_rad);
             if !echo.too_close || libm::fabs(bearing) <= AHEAD_RAD || bearing * twist.omega_radps <= 0.0 {
                 continue;
             }
-            // Following an offset path, as the protective field brakes: for the whole near
-            // region of a −Inf nothing explains, for what no recent reading saw free of one a
-            // cell explains. Otherwise (and while the readings are noisy) for all of it.
-            let counted = if self.offset.is_some() && !self.unexplained(config, i, &echo, at) {
-                self.unseen_too_close[i]
-            } else {
-                u16::MAX
-            };
-            let samples = config.cone_samples(echo.sensor).enumerate();
-            let sooner = samples.filter(|(k, _)| counted & (1 << k) != 0).any(|(_, p)| {
+            let sooner = config.cone_samples(echo.sensor).any(|p| {
                 let into = turning.contact(p).unwrap_or(f64::INFINITY);
                 into < TURN_INTO_REACH_M
                     && into + TURN_INTO_MARGIN_M < straight.contact(p).unwrap_or(f64::INFINITY)
@@ -279,13 +262,6 @@ impl Avoider {
             }
         }
         twist
-    }
-
-    /// Whether sensor `i`'s −Inf `echo` is braked for as unexplained: it was so lately, or no
-    /// remembered echo or cell explains it.
-    fn unexplained(&self, config: &AvoidanceConfig, i: usize, echo: &health::Echo, at: &Situation) -> bool {
-        let recent = self.health.recent_echoes(at.now, ECHO_MEMORY_US);
-        at.now < self.braked_too_close_until[i] || !self.explained(config, echo, at.pose, recent)
     }
 
     /// The limited twist and what the fresh −Inf readings did (`Limited`).

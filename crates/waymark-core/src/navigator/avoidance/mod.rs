@@ -123,8 +123,8 @@ const MAGNETS_KEPT: usize = 16;
 const OFFSET_BEYOND_TARGET_M: f64 = 0.5;
 /// The way to the offset path's point this far beyond the robot's progress must be free, m.
 const OFFSET_CARROT_M: f64 = 0.25;
-/// The offset path's way back needs the route-side half of the footprint's rim (this many
-/// points, 22.5° apart) seen free…
+/// The offset path's way back needs the route-side half of the footprint seen free: its
+/// rim at this many points, 22.5° apart, half as many half the way out, and its centre…
 const RETURN_SAMPLES: usize = 9;
 /// …by this many readings each.
 const RETURN_SEEN_BY: u8 = 2;
@@ -455,7 +455,8 @@ impl Avoider {
         let build = |side: f64| {
             let mut path = OffsetPath::build(&certain, route, side, stretch, radius, OFFSET_SLOPE)?;
             path.keep_magnets(&kept, OFFSET_STEEP_SLOPE);
-            path.hold_unseen_return(|s, d| self.return_seen_free(config, route, (s, side * d), now));
+            let robot_m = (side * lateral_m).max(0.0);
+            path.hold_unseen_return(robot_m, |s, d| self.return_seen_free(config, route, (s, side * d), now));
             Some(path)
         };
         let held = self.offset.as_ref().map(|path| path.side);
@@ -480,9 +481,10 @@ impl Avoider {
         self.offset = path.filter(|p| p.peak_m(from, target).is_finite());
     }
 
-    /// Whether recent readings saw free the route side of a robot standing `lateral_m` left of
-    /// the route at arc length s: the points `min_gap_m` out of its footprint's rim, on the
-    /// half toward the route.
+    /// Whether recent readings saw free the footprint of a robot standing `lateral_m` left of
+    /// the route at arc length s, on the half toward the route: its centre, and points half
+    /// the way out and `min_gap_m` out of its rim (a small obstacle may lie within the disc
+    /// with the rim's points beyond it).
     fn return_seen_free(
         &self,
         config: &AvoidanceConfig,
@@ -493,12 +495,17 @@ impl Avoider {
         let pose = route.pose_at(s_m);
         let centre = pose.transform_point(0.0, lateral_m);
         let toward_route = pose.heading_rad - libm::copysign(core::f64::consts::FRAC_PI_2, lateral_m);
-        let reach = config.vfh.robot_radius_m + config.min_gap_m;
-        let samples = (0..RETURN_SAMPLES).map(|k| {
-            let turn = core::f64::consts::PI * (k as f64 / (RETURN_SAMPLES - 1) as f64 - 0.5);
-            let (sin, cos) = libm::sincos(toward_route + turn);
-            Point::new(centre.x_m + reach * cos, centre.y_m + reach * sin)
-        });
+        let rim = config.vfh.robot_radius_m + config.min_gap_m;
+        let ring = |reach: f64, count: usize| {
+            (0..count).map(move |k| {
+                let turn = core::f64::consts::PI * (k as f64 / (count - 1) as f64 - 0.5);
+                let (sin, cos) = libm::sincos(toward_route + turn);
+                Point::new(centre.x_m + reach * cos, centre.y_m + reach * sin)
+            })
+        };
+        let samples = core::iter::once(centre)
+            .chain(ring(0.5 * rim, RETURN_SAMPLES / 2 + 1))
+            .chain(ring(rim, RETURN_SAMPLES));
         self.free.all_seen_by(samples, RETURN_SEEN_BY, 0.5 * config.sensors.beam_width_rad, now)
     }
 

@@ -113,11 +113,14 @@ impl OffsetPath {
     /// Holds the path's offset where it would come back toward the route into what
     /// `seen_free(s, D)` says recent readings have not seen free (the far side of an obstacle
     /// whose far end no reading has found): from the first such sample on, D is at least the
-    /// sample's before it.
-    pub fn hold_unseen_return(&mut self, mut seen_free: impl FnMut(f64, f64) -> bool) {
+    /// sample's before it, or the robot's own offset `robot_m` (to this side) if that sample
+    /// is the first.
+    pub fn hold_unseen_return(&mut self, robot_m: f64, mut seen_free: impl FnMut(f64, f64) -> bool) {
         for i in 1..self.count {
             let (before, here) = (self.offsets_m[i - 1], self.offsets_m[i]);
             if here < before && !seen_free(self.from_s_m + i as f64 * STEP_M, here) {
+                // Next to the robot, it holds where the robot is, if that is further out.
+                let before = if i == 1 { before.max(robot_m) } else { before };
                 for d in self.offsets_m[i..self.count].iter_mut() {
                     *d = d.max(before);
                 }

@@ -148,6 +148,18 @@ impl FreeEvidence {
         half_beam_rad: f64,
         now: Stamp,
     ) -> bool {
+        self.unseen_by(samples, readings, half_beam_rad, now) == 0
+    }
+
+    /// Bit k set for each of `samples` (at most 16) that fewer than `readings` recent readings
+    /// saw free ([`Self::unseen`] with more evidence asked for).
+    pub fn unseen_by(
+        &self,
+        samples: impl Iterator<Item = Point>,
+        readings: u8,
+        half_beam_rad: f64,
+        now: Stamp,
+    ) -> u16 {
         let mut points = [Point::new(0.0, 0.0); 16];
         let mut count = 0;
         for p in samples.take(16) {
@@ -156,17 +168,21 @@ impl FreeEvidence {
         }
         let tan_half = tan_inside(half_beam_rad);
         let mut seen = [0u8; 16];
+        let mut mask: u16 = if count == 16 { u16::MAX } else { (1u16 << count) - 1 };
         for r in self.young(now) {
+            if mask == 0 {
+                break;
+            }
             for (k, p) in points[..count].iter().enumerate() {
-                if seen[k] < readings && r.sees(*p, tan_half) {
+                if mask & (1 << k) != 0 && r.sees(*p, tan_half) {
                     seen[k] += 1;
+                    if seen[k] >= readings {
+                        mask &= !(1 << k);
+                    }
                 }
             }
-            if seen[..count].iter().all(|&n| n >= readings) {
-                return true;
-            }
         }
-        count == 0
+        mask
     }
 
     /// [`Self::unseen`] of at most 16 points.

@@ -510,18 +510,6 @@ fn driving_on_the_robot_does_not_turn_into_a_cone_beside_it_that_reads_minus_inf
     // would sweep the cone's near region within 0.2 m, sooner than straight: straightened.
     let mut a = explained(cell);
     assert_eq!(a.protect(&c, &situation(20_000, 0.0), twist(v, 1.0)), twist(v, 0.0));
-    // Following an offset path, which passes within the minimum range by design, only what no
-    // reading saw free counts: recent readings saw all of that region free, so as commanded.
-    let route = Route::new(Pose::new(0.0, 0.0, 0.0), &[SegmentSpec::Line { length_m: 4.0 }]).unwrap();
-    let certain = a.certain(&c);
-    a.offset = offset::OffsetPath::build(&certain, &route, 1.0, (0.0, 1.0), 0.4, 1.0);
-    assert!(a.offset.is_some());
-    assert_eq!(a.protect(&c, &situation(20_000, 0.0), twist(v, 1.0)), twist(v, 1.0));
-    // Had no reading seen its cone's samples free (what the protective field then brakes for,
-    // whatever the turn), the turn is straightened before the field.
-    a.unseen_too_close[8] = u16::MAX;
-    assert_eq!(a.no_turn_into_unranged(&c, &situation(20_000, 0.0), twist(v, 1.0)), twist(v, 0.0));
-    a.unseen_too_close[8] = 0;
     // Turning right, away from it: as commanded.
     assert_eq!(a.protect(&c, &situation(20_000, 0.0), twist(v, -1.0)), twist(v, -1.0));
     // Standing (no forward command), it may turn toward it on the spot.
