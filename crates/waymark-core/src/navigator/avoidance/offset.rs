@@ -138,7 +138,7 @@ impl OffsetPath {
     /// no offset clears.
     pub fn offset_at(&self, s_m: f64) -> Option<f64> {
         let x = (s_m - self.from_s_m) / STEP_M;
-        if !(x >= 0.0) || x > (self.count - 1) as f64 {
+        if x.is_nan() || x < 0.0 || x > (self.count - 1) as f64 {
             return None;
         }
         let i = (libm::floor(x) as usize).min(self.count - 1);

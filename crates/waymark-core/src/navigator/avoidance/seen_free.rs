@@ -244,6 +244,21 @@ mod tests {
     }
 
     #[test]
+    fn asked_for_two_readings_a_point_seen_by_one_stays_unseen() {
+        let mut e = FreeEvidence::default();
+        let points = || [Point::new(0.5, 0.0), Point::new(1.5, 0.0)].into_iter();
+        // One reading of 1.0 m along +x sees (0.5, 0) free (short of 0.95 m), not (1.5, 0).
+        e.record(Pose::new(0.0, 0.0, 0.0), Range::Echo(1.0), 4.0, 0);
+        assert_eq!(e.unseen_by(points(), 1, HALF, 0), 0b10);
+        assert_eq!(e.unseen_by(points(), 2, HALF, 0), 0b11);
+        assert!(!e.all_seen_by(points().take(1), 2, HALF, 0));
+        // A second, from 0.2 m back, of 2.0 m: both seen by it; (0.5, 0) now by two.
+        e.record(Pose::new(-0.2, 0.0, 0.0), Range::Echo(2.0), 4.0, 1_000);
+        assert_eq!(e.unseen_by(points(), 2, HALF, 1_000), 0b10);
+        assert!(e.all_seen_by(points().take(1), 2, HALF, 1_000));
+    }
+
+    #[test]
     fn a_reading_sees_free_what_its_cone_holds_short_of_its_range() {
         let mut e = FreeEvidence::default();
         e.record(Pose::new(0.0, 0.0, 0.0), Range::Echo(1.0), 4.0, 0);
