@@ -126,8 +126,10 @@ const OFFSET_CARROT_M: f64 = 0.25;
 /// The offset path's way back needs the route-side half of the footprint seen free: its
 /// rim at this many points, 22.5° apart, half as many half the way out, and its centre…
 const RETURN_SAMPLES: usize = 9;
-/// …by this many readings each.
+/// …by this many readings each (one long reading may be a phantom)…
 const RETURN_SEEN_BY: u8 = 2;
+/// …no older than this, µs (the readings taken beside the obstacle are the recent ones).
+const RETURN_EVIDENCE_US: u64 = 5_000_000;
 /// The offset path is not taken while one in this many of the range sensors' last 32 readings
 /// each jumped (`health.rs`, the erratic rule's count over all sensors: phantom echoes on every
 /// sensor), nor for `seen_free::MAX_AGE_US` after: what the readings saw free, and the grid,
@@ -455,8 +457,6 @@ impl Avoider {
         let build = |side: f64| {
             let mut path = OffsetPath::build(&certain, route, side, stretch, radius, OFFSET_SLOPE)?;
             path.keep_magnets(&kept, OFFSET_STEEP_SLOPE);
-            let robot_m = (side * lateral_m).max(0.0);
-            path.hold_unseen_return(robot_m, |s, d| self.return_seen_free(config, route, (s, side * d), now));
             Some(path)
         };
         let held = self.offset.as_ref().map(|path| path.side);
@@ -478,7 +478,13 @@ impl Avoider {
                 }
             }
         };
-        self.offset = path.filter(|p| p.peak_m(from, target).is_finite());
+        let mut path = path.filter(|p| p.peak_m(from, target).is_finite());
+        if let Some(path) = path.as_mut() {
+            let side = path.side;
+            let robot_m = (side * lateral_m).max(0.0);
+            path.hold_unseen_return(robot_m, |s, d| self.return_seen_free(config, route, (s, side * d), now));
+        }
+        self.offset = path;
     }
 
     /// Whether recent readings saw free the footprint of a robot standing `lateral_m` left of
@@ -506,7 +512,12 @@ impl Avoider {
         let samples = core::iter::once(centre)
             .chain(ring(0.5 * rim, RETURN_SAMPLES / 2 + 1))
             .chain(ring(rim, RETURN_SAMPLES));
-        self.free.all_seen_by(samples, RETURN_SEEN_BY, 0.5 * config.sensors.beam_width_rad, now)
+        self.free.all_seen_by(
+            samples,
+            (RETURN_SEEN_BY, RETURN_EVIDENCE_US),
+            0.5 * config.sensors.beam_width_rad,
+            now,
+        )
     }
 
     /// Whether the offset path, if there is one, is back on the route at `s_m` (so that the

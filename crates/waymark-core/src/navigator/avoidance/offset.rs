@@ -31,6 +31,9 @@ pub const MAX_OFFSET_M: f64 = 1.2;
 /// A magnet is kept while the path is no more than this off the route at it (the Hall bar's
 /// half-length is 0.08 m), m.
 pub const MAGNET_KEPT_M: f64 = 0.03;
+/// The way back is checked against what was seen free this far ahead of the robot, m (the
+/// robot steers for a point `OFFSET_CARROT_M` on; the path is made again every check).
+pub const HOLD_CHECKED_M: f64 = 0.4;
 /// An offset curve's length per unit of s, at least (near an arc's centre it tends to 0).
 const MIN_ALONG: f64 = 0.1;
 /// Certain cells considered for one path, at most; more (clutter) and there is no path.
@@ -112,11 +115,13 @@ impl OffsetPath {
 
     /// Holds the path's offset where it would come back toward the route into what
     /// `seen_free(s, D)` says recent readings have not seen free (the far side of an obstacle
-    /// whose far end no reading has found): from the first such sample on, D is at least the
+    /// whose far end no reading has found), looked for within `HOLD_CHECKED_M` of the path's
+    /// start (the path is made again as the robot goes): from the first such sample on, D is at least the
     /// sample's before it, or the robot's own offset `robot_m` (to this side) if that sample
     /// is the first.
     pub fn hold_unseen_return(&mut self, robot_m: f64, mut seen_free: impl FnMut(f64, f64) -> bool) {
-        for i in 1..self.count {
+        let checked = (libm::ceil(HOLD_CHECKED_M / STEP_M) as usize + 1).min(self.count);
+        for i in 1..checked {
             let (before, here) = (self.offsets_m[i - 1], self.offsets_m[i]);
             if here < before && !seen_free(self.from_s_m + i as f64 * STEP_M, here) {
                 // Next to the robot, it holds where the robot is, if that is further out.

@@ -101,8 +101,13 @@ impl FreeEvidence {
 
     /// The readings no older than `MAX_AGE_US` at `now`, newest first.
     fn young(&self, now: Stamp) -> impl Iterator<Item = &Reading> + '_ {
+        self.younger_than(now, MAX_AGE_US)
+    }
+
+    /// The readings no older than `max_age_us` at `now`, newest first.
+    fn younger_than(&self, now: Stamp, max_age_us: u64) -> impl Iterator<Item = &Reading> + '_ {
         let now_ms = millis(now);
-        let young = move |r: &&Reading| u64::from(now_ms.wrapping_sub(r.stamp_ms)) * 1_000 <= MAX_AGE_US;
+        let young = move |r: &&Reading| u64::from(now_ms.wrapping_sub(r.stamp_ms)) * 1_000 <= max_age_us;
         self.readings.iter().rev().take_while(young)
     }
 
@@ -123,7 +128,7 @@ impl FreeEvidence {
             points[count] = p;
             count += 1;
         }
-        self.unseen_of(&points[..count], half_beam_rad, now)
+        self.unseen_of(&points[..count], (1, MAX_AGE_US), half_beam_rad, now)
     }
 
     /// Whether recent readings saw free every one of `samples` (at most 32; the same test as
@@ -135,28 +140,30 @@ impl FreeEvidence {
             points[count] = p;
             count += 1;
         }
-        points[..count].chunks(16).all(|group| self.unseen_of(group, half_beam_rad, now) == 0)
+        points[..count]
+            .chunks(16)
+            .all(|group| self.unseen_of(group, (1, MAX_AGE_US), half_beam_rad, now) == 0)
     }
 
-    /// Whether at least `readings` recent readings each saw free every one of `samples` (at
-    /// most 16): evidence that one spurious long reading (a phantom, a specular reflection)
-    /// cannot give alone.
+    /// Whether at least `evidence.0` readings no older than `evidence.1` µs each saw free
+    /// every one of `samples` (at most 16): evidence that one spurious long reading (a
+    /// phantom, a specular reflection) cannot give alone.
     pub fn all_seen_by(
         &self,
         samples: impl Iterator<Item = Point>,
-        readings: u8,
+        evidence: (u8, u64),
         half_beam_rad: f64,
         now: Stamp,
     ) -> bool {
-        self.unseen_by(samples, readings, half_beam_rad, now) == 0
+        self.unseen_by(samples, evidence, half_beam_rad, now) == 0
     }
 
-    /// Bit k set for each of `samples` (at most 16) that fewer than `readings` recent readings
-    /// saw free ([`Self::unseen`] with more evidence asked for).
+    /// Bit k set for each of `samples` (at most 16) that fewer than `readings` readings no
+    /// older than `max_age_us` saw free ([`Self::unseen`] with more evidence asked for).
     pub fn unseen_by(
         &self,
         samples: impl Iterator<Item = Point>,
-        readings: u8,
+        (readings, max_age_us): (u8, u64),
         half_beam_rad: f64,
         now: Stamp,
     ) -> u16 {
@@ -166,27 +173,17 @@ impl FreeEvidence {
             points[count] = p;
             count += 1;
         }
-        let tan_half = tan_inside(half_beam_rad);
-        let mut seen = [0u8; 16];
-        let mut mask: u16 = if count == 16 { u16::MAX } else { (1u16 << count) - 1 };
-        for r in self.young(now) {
-            if mask == 0 {
-                break;
-            }
-            for (k, p) in points[..count].iter().enumerate() {
-                if mask & (1 << k) != 0 && r.sees(*p, tan_half) {
-                    seen[k] += 1;
-                    if seen[k] >= readings {
-                        mask &= !(1 << k);
-                    }
-                }
-            }
-        }
-        mask
+        self.unseen_of(&points[..count], (readings, max_age_us), half_beam_rad, now)
     }
 
-    /// [`Self::unseen`] of at most 16 points.
-    fn unseen_of(&self, points: &[Point], half_beam_rad: f64, now: Stamp) -> u16 {
+    /// [`Self::unseen_by`] of at most 16 points.
+    fn unseen_of(
+        &self,
+        points: &[Point],
+        (readings, max_age_us): (u8, u64),
+        half_beam_rad: f64,
+        now: Stamp,
+    ) -> u16 {
         let count = points.len().min(16);
         let points = &points[..count];
         let n = count.max(1) as f64;
@@ -197,7 +194,8 @@ impl FreeEvidence {
         let radius = points.iter().map(|p| p.distance_to(centre)).fold(0.0, f64::max);
         let tan_half = tan_inside(half_beam_rad);
         let mut mask: u16 = if count == 16 { u16::MAX } else { (1u16 << count) - 1 };
-        for r in self.young(now) {
+        let mut seen = [0u8; 16];
+        for r in self.younger_than(now, max_age_us) {
             if mask == 0 {
                 break;
             }
@@ -211,7 +209,10 @@ impl FreeEvidence {
             }
             for (k, p) in points.iter().enumerate() {
                 if mask & (1 << k) != 0 && r.sees(*p, tan_half) {
-                    mask &= !(1 << k);
+                    seen[k] += 1;
+                    if seen[k] >= readings {
+                        mask &= !(1 << k);
+                    }
                 }
             }
         }
@@ -249,13 +250,16 @@ mod tests {
         let points = || [Point::new(0.5, 0.0), Point::new(1.5, 0.0)].into_iter();
         // One reading of 1.0 m along +x sees (0.5, 0) free (short of 0.95 m), not (1.5, 0).
         e.record(Pose::new(0.0, 0.0, 0.0), Range::Echo(1.0), 4.0, 0);
-        assert_eq!(e.unseen_by(points(), 1, HALF, 0), 0b10);
-        assert_eq!(e.unseen_by(points(), 2, HALF, 0), 0b11);
-        assert!(!e.all_seen_by(points().take(1), 2, HALF, 0));
+        assert_eq!(e.unseen_by(points(), (1, MAX_AGE_US), HALF, 0), 0b10);
+        assert_eq!(e.unseen_by(points(), (2, MAX_AGE_US), HALF, 0), 0b11);
+        assert!(!e.all_seen_by(points().take(1), (2, MAX_AGE_US), HALF, 0));
         // A second, from 0.2 m back, of 2.0 m: both seen by it; (0.5, 0) now by two.
         e.record(Pose::new(-0.2, 0.0, 0.0), Range::Echo(2.0), 4.0, 1_000);
-        assert_eq!(e.unseen_by(points(), 2, HALF, 1_000), 0b10);
-        assert!(e.all_seen_by(points().take(1), 2, HALF, 1_000));
+        assert_eq!(e.unseen_by(points(), (2, MAX_AGE_US), HALF, 1_000), 0b10);
+        assert!(e.all_seen_by(points().take(1), (2, MAX_AGE_US), HALF, 1_000));
+        // Asked for readings no older than 0.5 ms at 1 ms, only the second counts.
+        assert_eq!(e.unseen_by(points(), (1, 500), HALF, 1_000), 0);
+        assert_eq!(e.unseen_by(points(), (2, 500), HALF, 1_000), 0b11);
     }
 
     #[test]
