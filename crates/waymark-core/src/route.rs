@@ -261,6 +261,14 @@ impl Route {
         seg.pose_at_local((s - seg.start_s_m).min(seg.length_m))
     }
 
+    /// The middle of the chord from arc length `from` to `to`: every route point between lies
+    /// within (to − from)/2 of it (each is within its arc length of both ends), so a square of
+    /// that half-side about it holds the whole stretch.
+    pub fn chord_middle(&self, from: f64, to: f64) -> Point {
+        let (a, b) = (self.pose_at(from).position(), self.pose_at(to).position());
+        Point::new(0.5 * (a.x_m + b.x_m), 0.5 * (a.y_m + b.y_m))
+    }
+
     /// Curvature (1/m, positive = turning left) at arc length `s_m`.
     pub fn curvature_at(&self, s_m: f64) -> f64 {
         self.segment_at(s_m.clamp(0.0, self.length_m)).curvature_1pm

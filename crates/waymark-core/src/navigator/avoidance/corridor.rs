@@ -84,8 +84,7 @@ impl CertainCells<'_> {
         };
         let blocking_within = radius_m + 0.5 * self.grid.cell_m();
         let (pass_from, pass_to) = (first_s - radius_m, last_s + radius_m);
-        let (a, b) = (route.pose_at(pass_from).position(), route.pose_at(pass_to).position());
-        let middle = Point::new(0.5 * (a.x_m + b.x_m), 0.5 * (a.y_m + b.y_m));
+        let middle = route.chord_middle(pass_from, pass_to);
         let mut free = true;
         self.near(middle, 0.5 * (pass_to - pass_from) + offset + radius_m, |centre| {
             let projection = route.project(centre, pass_from, pass_to);
@@ -108,8 +107,7 @@ impl CertainCells<'_> {
         mut f: impl FnMut(Projection),
     ) {
         let half_cell = 0.5 * self.grid.cell_m();
-        let (a, b) = (route.pose_at(from).position(), route.pose_at(to).position());
-        let middle = Point::new(0.5 * (a.x_m + b.x_m), 0.5 * (a.y_m + b.y_m));
+        let middle = route.chord_middle(from, to);
         let reach = 0.5 * (to - from) + radius_m + 2.0 * half_cell;
         self.near(middle, reach, |centre| {
             let projection = route.project(centre, from, to);

@@ -93,6 +93,9 @@ impl StuckWatch {
     }
 }
 
+/// The readings whose jumps the erratic rule counts, a sensor's last this many.
+pub const JUMP_HISTORY: u32 = u32::BITS;
+
 /// One sensor's last 32 readings: which jumped.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct ErraticWatch {

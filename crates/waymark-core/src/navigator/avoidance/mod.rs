@@ -1,10 +1,12 @@
 //! Avoidance: the navigator's use of VFH+, the range sensors, a local planner and a protective
 //! stop, in parts with one concern each (`docs/avoidance.md`):
 //! [`health`] (the sensors' readings and faults), [`seen_free`] (what they saw free),
-//! [`corridor`] (corridor and trigger geometry),
+//! [`corridor`] (corridor and trigger geometry), [`offset`] (the route moved aside by what the
+//! grid's cells need) and `detour.rs` (driving it),
 //! [`bearing`] (an echo's place in its cone), [`choice`] (VFH+'s direction within the dead-end
-//! bound), [`planner`] (A* over the inflated grid), [`recovery`] (spins, back-ups, the retry
-//! clock) and [`protective`] (the protective field, apart from VFH+).
+//! bound), [`planner`] (A* over the inflated grid) and `following.rs` (following its plan),
+//! [`recovery`] (spins, back-ups, the retry clock), [`protective`] (the protective field, apart
+//! from VFH+) and `guard.rs` (applying it).
 //!
 //! Inputs: range readings (REP-117) from sensors whose nominal geometry is known, the estimate,
 //! the route and the measured speed. Output: the twist to drive, limited by the protective
@@ -17,8 +19,9 @@
 //!   distance) from the robot's progress s to s + `trigger_distance_m` is checked against the
 //!   grid's certain cells. While it is free, the tracker drives.
 //! - Blocked: avoidance is entered. The target is the first free route point at least
-//!   `lookahead_m` beyond the blocked one; VFH+ steers toward it within the dead-end bound
-//!   ([`choice`]); ω = k_h·(φ − θ) and v = v_c·clamp(clearance/`slow_clearance_m`, v_min/v_c, 1)
+//!   `lookahead_m` beyond the blocked one. The robot follows the offset path toward it
+//!   (`detour.rs`); where that path is not clear, or while the ranging is noisy, VFH+ steers
+//!   toward it within the dead-end bound ([`choice`]); either way ω = k_h·(φ − θ) and v = v_c·clamp(clearance/`slow_clearance_m`, v_min/v_c, 1)
 //!   ·max(0, cos(φ − θ)), clearance the distance from the footprint to the nearest certain cell.
 //! - No admissible direction: a local plan over the inflated grid to a route point beyond the
 //!   obstacle ([`planner`]); the robot follows it (a carrot up to `PLAN_CARROT_M` ahead on it,
@@ -33,7 +36,9 @@
 //!   that creeping is no passing of it).
 //! - Avoidance is left when the robot has passed the blocked point, the corridor ahead and the
 //!   way back are free and no fresh reading is −Inf (something within a sensor's minimum range
-//!   that the grid may not hold), or near the route's end; the reference is then re-timed.
+//!   that the grid may not hold), and an offset path, if one is followed, is back on the route
+//!   with the robot within `REJOINED_M` of it; or near the route's end. The reference is then
+//!   re-timed.
 //! - Whatever the mode, the twist goes through the protective field ([`protective`], applied
 //!   in `guard.rs`) before the drive's limits.
 //! - The robot's progress along the route is its projection within
@@ -43,6 +48,8 @@ pub mod bearing;
 pub mod choice;
 mod config;
 pub mod corridor;
+mod detour;
+mod following;
 mod guard;
 pub mod health;
 pub mod offset;
@@ -66,7 +73,7 @@ use bearing::ConeOverlap;
 use corridor::CertainCells;
 use health::RangeHealth;
 use offset::OffsetPath;
-use planner::{Inflation, Planner};
+use planner::Planner;
 use recovery::Recovery;
 use seen_free::FreeEvidence;
 
@@ -79,69 +86,14 @@ const HELD_BEFORE_AVOIDING_US: u64 = 1_000_000;
 pub(super) const HELD_MPS: f64 = 0.01;
 /// Waiting this long with no way and no plan, the robot starts a recovery manoeuvre, µs.
 const WAIT_BEFORE_RECOVERY_US: u64 = 3_000_000;
-/// While following a plan, it is made again from where the robot is this often, µs.
-const PLAN_REFRESH_US: u64 = 500_000;
 /// While blocked, a plan is tried this often, µs.
 const PLAN_RETRY_US: u64 = 1_000_000;
-/// The plan follower heads for the path point this far on, m.
-const PLAN_CARROT_M: f64 = 0.5;
 /// A straight way to the plan's carrot may pass this much nearer a certain cell than the robot
 /// already is, m (the robot may stand closer than the plan's clearance; it must not go closer).
 const CLEARANCE_SLACK_M: f64 = 0.001;
-/// Following a plan directly ends after this much travel, and VFH+ steers again, m.
-const PLAN_FOLLOW_M: f64 = 1.0;
-/// Within this of the plan's end, the plan is done, m.
-const PLAN_REACHED_M: f64 = 0.2;
-/// Goals of a plan: points of a band `PLAN_GOAL_HALF_WIDTH_M` either side of the route, over
-/// `PLAN_GOAL_SPAN_M` from the target on, every `PLAN_GOAL_STEP_M` along and across; a goal
-/// off the route costs `PLAN_GOAL_OFFSET_COST` planner steps (10 per cell) per cell of offset,
-/// so that the plan ends on the route unless that costs three times the offset in path.
-const PLAN_GOAL_STEP_M: f64 = 0.1;
-const PLAN_GOAL_SPAN_M: f64 = 1.0;
-const PLAN_GOAL_HALF_WIDTH_M: f64 = 0.6;
-const PLAN_GOAL_OFFSET_COST: u16 = 30;
-/// A plan longer than this many times the straight distance to its goal leaves the route
-/// behind (the planner's dead-end rule: such a way round goes through space the sensors have
-/// not seen, such as the far side of a wall): it is not taken.
-const PLAN_MAX_DETOUR_RATIO: f64 = 3.0;
 /// −Inf readings' sensor poses kept for the squeeze rule, at most (the oldest goes; one a
 /// sensor until it has moved or turned, `guard::keep_too_close`).
 const TOO_CLOSE_KEPT: usize = 128;
-/// The offset path's clearance radius is the enlargement radius and this, from a cell's centre
-/// (what a cell holds lies within half its side of the centre, across the route), m.
-const OFFSET_MARGIN_M: f64 = 0.03;
-/// The offset path's way off and back: its slope, 1 (45°).
-const OFFSET_SLOPE: f64 = 1.0;
-/// A magnet the offset path would leave is kept if a way off and back this steep clears
-/// (tan 70°).
-const OFFSET_STEEP_SLOPE: f64 = 2.75;
-/// A magnet within this of the route is one the offset path can keep, m.
-const MAGNET_ON_ROUTE_M: f64 = 0.05;
-/// Magnets the offset path keeps, at most (the nearest first along the stretch).
-const MAGNETS_KEPT: usize = 16;
-/// The offset path runs this far beyond the target, m.
-const OFFSET_BEYOND_TARGET_M: f64 = 0.5;
-/// The way to the offset path's point this far beyond the robot's progress must be free, m.
-const OFFSET_CARROT_M: f64 = 0.25;
-/// The offset path's way back needs the route-side half of the footprint seen free: its
-/// rim at this many points, 22.5° apart, half as many half the way out, and its centre…
-const RETURN_SAMPLES: usize = 9;
-/// …by this many readings each (one long reading may be a phantom)…
-const RETURN_SEEN_BY: u8 = 2;
-/// …no older than this, µs (the readings taken beside the obstacle are the recent ones).
-const RETURN_EVIDENCE_US: u64 = 5_000_000;
-/// The offset path is not taken while one in this many of the range sensors' last 32 readings
-/// each jumped (`health.rs`, the erratic rule's count over all sensors: phantom echoes on every
-/// sensor), nor for `seen_free::MAX_AGE_US` after: what the readings saw free, and the grid,
-/// may then hold free space that is not, and VFH+'s wider way keeps its distance. Measured:
-/// 2-47 of 384 in the clean worlds and with crosstalk, 56-154 with phantoms on every sensor.
-const NOISY_RANGING_SHARE: u32 = 8;
-/// Avoidance on an offset path is left only once the robot is this near its route, m.
-const REJOINED_M: f64 = 0.1;
-/// The offset path's direction is taken this far beyond the robot's progress, m.
-const OFFSET_LEAD_M: f64 = 0.05;
-/// The path follower turns back toward the offset path by atan(this · distance), 1/m.
-const OFFSET_RETURN_GAIN_PER_M: f64 = 5.0;
 /// The protective field remembers near echoes this long, µs.
 pub(super) const ECHO_MEMORY_US: u64 = 5_000_000;
 
@@ -436,119 +388,6 @@ impl Avoider {
         self.steer(config, route, at, supervisor, events)
     }
 
-    /// The offset path again from the present grid ([`offset`]): on the side whose greatest
-    /// offset up to the target is the smaller (by more than `SIDE_MARGIN_M`, else the side it
-    /// was on), only on the side the robot is on once it is `SIDE_UNTIL_OFF_M` off its route.
-    fn update_offset(&mut self, config: &AvoidanceConfig, route: &Route, at: &Situation<'_>, lateral_m: f64) {
-        let (now, magnets) = (at.now, at.magnets);
-        let readings = 32 * config.sensors.count as u32;
-        if self.health.jumps(config.sensors.count) * NOISY_RANGING_SHARE >= readings {
-            self.noisy_until = now.saturating_add(seen_free::MAX_AGE_US);
-        }
-        if now < self.noisy_until {
-            self.offset = None;
-            return;
-        }
-        let radius = config.vfh.enlargement_radius_m() + offset_margin_m(config);
-        let (from, target) = (self.progress_s_m, self.target_s_m);
-        let stretch = (from, target + OFFSET_BEYOND_TARGET_M);
-        let certain = self.certain(config);
-        let kept = magnets_along(route, magnets, stretch);
-        let build = |side: f64| {
-            let mut path = OffsetPath::build(&certain, route, side, stretch, radius, OFFSET_SLOPE)?;
-            path.keep_magnets(&kept, OFFSET_STEEP_SLOPE);
-            Some(path)
-        };
-        let held = self.offset.as_ref().map(|path| path.side);
-        let committed =
-            (libm::fabs(lateral_m) >= choice::SIDE_UNTIL_OFF_M).then(|| libm::copysign(1.0, lateral_m));
-        let path = match committed {
-            Some(side) => build(side),
-            None => {
-                let peak = |path: &Option<OffsetPath>| {
-                    path.as_ref().map_or(f64::INFINITY, |p| p.peak_m(from, target))
-                };
-                let (left, right) = (build(1.0), build(-1.0));
-                let (l, r) = (peak(&left), peak(&right));
-                let preferred = held.or(self.side).unwrap_or(if lateral_m < 0.0 { -1.0 } else { 1.0 });
-                if l + choice::SIDE_MARGIN_M < r || (preferred > 0.0 && l <= r + choice::SIDE_MARGIN_M) {
-                    left
-                } else {
-                    right
-                }
-            }
-        };
-        let mut path = path.filter(|p| p.peak_m(from, target).is_finite());
-        if let Some(path) = path.as_mut() {
-            let side = path.side;
-            let robot_m = (side * lateral_m).max(0.0);
-            path.hold_unseen_return(robot_m, |s, d| self.return_seen_free(config, route, (s, side * d), now));
-        }
-        self.offset = path;
-    }
-
-    /// Whether recent readings saw free the footprint of a robot standing `lateral_m` left of
-    /// the route at arc length s, on the half toward the route: its centre, and points half
-    /// the way out and `min_gap_m` out of its rim (a small obstacle may lie within the disc
-    /// with the rim's points beyond it).
-    fn return_seen_free(
-        &self,
-        config: &AvoidanceConfig,
-        route: &Route,
-        (s_m, lateral_m): (f64, f64),
-        now: Stamp,
-    ) -> bool {
-        let pose = route.pose_at(s_m);
-        let centre = pose.transform_point(0.0, lateral_m);
-        let toward_route = pose.heading_rad - libm::copysign(core::f64::consts::FRAC_PI_2, lateral_m);
-        let rim = config.vfh.robot_radius_m + config.min_gap_m;
-        let ring = |reach: f64, count: usize| {
-            (0..count).map(move |k| {
-                let turn = core::f64::consts::PI * (k as f64 / (count - 1) as f64 - 0.5);
-                let (sin, cos) = libm::sincos(toward_route + turn);
-                Point::new(centre.x_m + reach * cos, centre.y_m + reach * sin)
-            })
-        };
-        let samples = core::iter::once(centre)
-            .chain(ring(0.5 * rim, RETURN_SAMPLES / 2 + 1))
-            .chain(ring(rim, RETURN_SAMPLES));
-        self.free.all_seen_by(
-            samples,
-            (RETURN_SEEN_BY, RETURN_EVIDENCE_US),
-            0.5 * config.sensors.beam_width_rad,
-            now,
-        )
-    }
-
-    /// Whether the offset path, if there is one, is back on the route at `s_m` (so that the
-    /// robot rejoins on it, steeply, rather than by the tracker's gentler way).
-    fn offset_rejoined(&self, s_m: f64, lateral_m: f64) -> bool {
-        self.offset.as_ref().is_none_or(|path| {
-            libm::fabs(lateral_m) <= REJOINED_M
-                && path.offset_at(s_m).is_none_or(|d| d <= offset::MAGNET_KEPT_M)
-        })
-    }
-
-    /// The heading that follows the offset path, if there is a path and the straight way to its
-    /// carrot is free by the enlargement radius (or by what the robot already has): the
-    /// path's direction `OFFSET_LEAD_M` on, turned back toward it by atan(k·e), e the robot's
-    /// distance to its left (a path follower in the manner of Stanley's, Thrun et al. 2006).
-    fn offset_heading(&self, config: &AvoidanceConfig, route: &Route, from: Point) -> Option<f64> {
-        let path = self.offset.as_ref()?;
-        let s = self.progress_s_m;
-        let carrot = path.carrot(route, s, OFFSET_CARROT_M)?;
-        let certain = self.certain(config);
-        let radius = config.vfh.enlargement_radius_m();
-        let reach = certain.nearest(from, radius).map_or(radius, |d| d.min(radius) - CLEARANCE_SLACK_M);
-        if !certain.segment_clear(from, carrot, reach) {
-            return None;
-        }
-        let on_path = path.point_at(route, s)?;
-        let direction = path.heading_at(route, s + OFFSET_LEAD_M)?;
-        let left_of_path = Pose::new(on_path.x_m, on_path.y_m, direction).to_body(from).1;
-        Some(direction - libm::atan(OFFSET_RETURN_GAIN_PER_M * left_of_path))
-    }
-
     /// The first free route point at least `lookahead_m` beyond the blocked one.
     fn free_target(&self, config: &AvoidanceConfig, route: &Route) -> f64 {
         let mut target_s = (self.blocked_s_m + config.lookahead_m).min(route.length_m());
@@ -594,101 +433,6 @@ impl Avoider {
         let ratio = (clearance / config.slow_clearance_m).clamp(floor, 1.0);
         let v_mps = v_c * ratio * libm::cos(error).max(0.0) * at.speed_ratio;
         Twist { v_mps, omega_radps: config.heading_gain_per_s * error }
-    }
-
-    /// The goals of a plan: a band across the route from the target on (module docs).
-    fn plan_goals<'r>(&self, route: &'r Route) -> impl Iterator<Item = (Point, u16)> + 'r {
-        let (target, end) = (self.target_s_m, route.length_m());
-        let along = libm::round(PLAN_GOAL_SPAN_M / PLAN_GOAL_STEP_M) as i32;
-        let across = libm::round(PLAN_GOAL_HALF_WIDTH_M / PLAN_GOAL_STEP_M) as i32;
-        (0..=along).flat_map(move |i| {
-            let pose = route.pose_at((target + i as f64 * PLAN_GOAL_STEP_M).min(end));
-            (-across..=across).map(move |j| {
-                let cost = PLAN_GOAL_OFFSET_COST.saturating_mul(j.unsigned_abs() as u16);
-                (pose.transform_point(0.0, j as f64 * PLAN_GOAL_STEP_M), cost)
-            })
-        })
-    }
-
-    /// A plan from `pose` to the first reachable goal (module docs); its length if found.
-    fn make_plan(&mut self, config: &AvoidanceConfig, route: &Route, pose: Pose, now: Stamp) -> Option<f64> {
-        self.last_plan = Some(now);
-        self.planned = false;
-        let inflation = Self::inflation(config);
-        let goals = self.plan_goals(route);
-        let from = pose.position();
-        let length = self
-            .planner
-            .plan(self.vfh.grid(), &inflation, from, goals)
-            .filter(|path| {
-                path.end().is_some_and(|end| path.length_m <= PLAN_MAX_DETOUR_RATIO * end.distance_to(from))
-            })
-            .map(|path| path.length_m);
-        self.planned = length.is_some();
-        length
-    }
-
-    /// Makes the plan again when `period_us` has passed since the last; whether one is held.
-    fn refresh_plan(
-        &mut self,
-        config: &AvoidanceConfig,
-        route: &Route,
-        pose: Pose,
-        now: Stamp,
-        period_us: u64,
-    ) -> bool {
-        if self.last_plan.is_none_or(|last| now.saturating_sub(last) >= period_us) {
-            self.make_plan(config, route, pose, now);
-        }
-        self.planned
-    }
-
-    fn follow_plan(
-        &mut self,
-        config: &AvoidanceConfig,
-        route: &Route,
-        at: &Situation<'_>,
-        supervisor: &mut Supervisor,
-        events: &mut impl EventSink,
-    ) -> Decision {
-        let (now, pose) = (at.now, at.pose);
-        if !self.refresh_plan(config, route, pose, now, PLAN_REFRESH_US) {
-            supervisor.apply(now, Cause::NoWayThrough, events);
-            return Decision::Stop;
-        }
-        let path = self.planner.path();
-        let done = path.end().is_none_or(|end| end.distance_to(pose.position()) < PLAN_REACHED_M)
-            || pose.position().distance_to(self.following_from) >= PLAN_FOLLOW_M;
-        if done {
-            supervisor.apply(now, Cause::ManoeuvreDone, events);
-            return Decision::Stop;
-        }
-        let heading = pose.position().bearing_to(self.clear_carrot(config, pose.position()));
-        Decision::Steer(self.drive_toward(config, at, heading))
-    }
-
-    /// The carrot on the plan: the farthest point up to `PLAN_CARROT_M` along it that the robot
-    /// reaches in a straight line with the plan's hard clearance (or no nearer to a certain cell
-    /// than it already is), so that it does not cut a bend of the path where the protective
-    /// field would hold it; the path's next cell when none is.
-    fn clear_carrot(&self, config: &AvoidanceConfig, from: Point) -> Point {
-        let certain = self.certain(config);
-        let hard_m = Self::inflation(config).hard_m;
-        let reach_m = certain.nearest(from, hard_m).map_or(hard_m, |d| d.min(hard_m) - CLEARANCE_SLACK_M);
-        let reachable = |carrot: Point| certain.segment_clear(from, carrot, reach_m);
-        self.planner.path().reachable_carrot(from, PLAN_CARROT_M, config.vfh.cell_m, reachable)
-    }
-
-    /// The planner's inflation (module docs of [`planner`]): a cell's centre lies within half its
-    /// diagonal of what echoed in it.
-    fn inflation(config: &AvoidanceConfig) -> Inflation {
-        let half_diagonal = half_diagonal(config);
-        let r = config.vfh.robot_radius_m;
-        Inflation {
-            certainty: config.vfh.blocking_certainty,
-            hard_m: r + config.min_gap_m + half_diagonal,
-            soft_m: r + config.vfh.safety_distance_m + half_diagonal,
-        }
     }
 
     fn steer(
@@ -740,39 +484,6 @@ impl Avoider {
             }
         }
     }
-}
-
-/// The arc lengths of the magnets within `MAGNET_ON_ROUTE_M` of the route over [from, to], at
-/// most `MAGNETS_KEPT`.
-fn magnets_along(
-    route: &Route,
-    magnets: &[Point],
-    (from, to): (f64, f64),
-) -> heapless::Vec<f64, MAGNETS_KEPT> {
-    let (a, b) = (route.pose_at(from).position(), route.pose_at(to).position());
-    let middle = Point::new(0.5 * (a.x_m + b.x_m), 0.5 * (a.y_m + b.y_m));
-    let reach = 0.5 * (to - from) + MAGNET_ON_ROUTE_M;
-    let mut kept = heapless::Vec::new();
-    for &magnet in magnets {
-        if !magnet.is_within(middle, reach) {
-            continue;
-        }
-        let projection = route.project(magnet, from, to);
-        if projection.distance_m <= MAGNET_ON_ROUTE_M && kept.push(projection.s_m).is_err() {
-            break;
-        }
-    }
-    kept
-}
-
-/// The offset path's margin beyond the enlargement radius: the protective field's braking
-/// distance at the cruise speed, v²/(2·a), less the safety distance that already covers its
-/// first part, and `OFFSET_MARGIN_M` at least (m): the faster the robot goes, the wider it
-/// passes, as a safety scanner's protective field grows with speed.
-fn offset_margin_m(config: &AvoidanceConfig) -> f64 {
-    let v = config.cruise_speed_mps;
-    let braking_m = v * v / (2.0 * config.protective_decel_mps2.max(f64::MIN_POSITIVE));
-    (braking_m - config.vfh.safety_distance_m).max(OFFSET_MARGIN_M)
 }
 
 /// Half a grid cell's diagonal: how far from its centre what a cell holds may reach, m.

@@ -199,8 +199,7 @@ fn cells_near(
     radius_m: f64,
 ) -> Option<heapless::Vec<Point, CELLS>> {
     let reach = MAX_OFFSET_M + radius_m;
-    let (a, b) = (route.pose_at(from).position(), route.pose_at(to).position());
-    let middle = Point::new(0.5 * (a.x_m + b.x_m), 0.5 * (a.y_m + b.y_m));
+    let middle = route.chord_middle(from, to);
     let mut cells = heapless::Vec::new();
     let mut overflow = false;
     certain.near(middle, 0.5 * (to - from) + reach, |centre| {
