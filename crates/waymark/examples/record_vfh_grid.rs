@@ -1,14 +1,18 @@
 //! Records the VFH+ grid of the paper-obstacles run while the robot passes the box, as the
 //! fixture of the VFH+ benchmark (`crates/waymark-core/benches/fixtures/`).
 //!
-//! `cargo run --release -p waymark --example record_vfh_grid [T_S]` (default 6 s) prints the
-//! fixture: a header line `x_m y_m heading_rad speed_mps`, then one `i j certainty` line a cell.
+//! `cargo run --release -p waymark --example record_vfh_grid [T_S [SCENARIO]]` (default 6 s,
+//! `paper-obstacles`) prints the fixture: a header line `x_m y_m heading_rad speed_mps`, then one
+//! `i j certainty` line a cell (world cell indices: the cell spans [i, i + 1)·cell_m in x).
 
 use waymark::{run, RunOptions};
 
 fn main() -> anyhow::Result<()> {
     let t_s: f64 = std::env::args().nth(1).map(|a| a.parse()).transpose()?.unwrap_or(6.0);
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper-obstacles.toml");
+    let path = match std::env::args().nth(2) {
+        Some(scenario) => std::path::PathBuf::from(scenario),
+        None => std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper-obstacles.toml"),
+    };
     let prepared = waymark::load_file(&path, &[])?;
     let options = RunOptions {
         trajectory: false,

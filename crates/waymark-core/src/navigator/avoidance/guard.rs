@@ -9,7 +9,7 @@
 //! no recent reading saw it free (`seen_free`: the explaining cell may be a post's far side or
 //! its neighbour); no forward turn toward a side
 //! sensor's −Inf that would sweep its cone's near region within `TURN_INTO_REACH_M`, and
-//! `TURN_INTO_MARGIN_M` sooner than going straight (the turn is straightened); the squeeze
+//! `TURN_INTO_MARGIN_M` sooner than going straight (the turn is eased, to straight if need be); the squeeze
 //! rule (a −Inf counts unless its cone's band within the safety distance, [`band_depth_m`],
 //! was seen free: its obstacle then lies beyond); and, when a
 //! −Inf beside the robot that nothing explains, or whose cone was not seen free, has held it
@@ -45,6 +45,11 @@ pub(super) const STICKY_US: u64 = 1_000_000;
 const TURN_INTO_REACH_M: f64 = 0.2;
 /// …and this much sooner than going straight, m.
 const TURN_INTO_MARGIN_M: f64 = 0.05;
+/// A turn toward a −Inf that reaches its cone sooner is eased to the first of these shares of
+/// it that does not (a gentler arc keeps the footprint's side off what an abeam sensor cannot
+/// range, where straightening it altogether lets the heading error, and so the turn asked for,
+/// grow until it is a spin).
+const TURN_EASED: [f64; 5] = [1.0, 0.5, 0.25, 0.125, 0.0625];
 /// Turn rates and speeds this close count as one arc, rad/s and m/s.
 const SAME_TURN_RADPS: f64 = 0.05;
 const SAME_SPEED_MPS: f64 = 0.02;
@@ -195,8 +200,21 @@ impl Avoider {
                 *until = at.now.saturating_add(STICKY_US);
             }
         }
-        let held = libm::fabs(twist.v_mps) > HELD_MPS && libm::fabs(limited.v_mps) <= HELD_MPS;
-        self.held_since = if held { self.held_since.or(Some(at.now)) } else { None };
+        // Held: asked forward and limited to a stand. The hold ends when the robot is no longer
+        // asked forward, or a command is let through and the robot moves; not at the first tick
+        // one is let through (commands that alternate between one the field stops and one it
+        // lets by, faster than the wheels answer, leave the robot standing, and must not keep it
+        // from turning away).
+        let asked_forward = libm::fabs(twist.v_mps) > HELD_MPS;
+        let held = asked_forward && libm::fabs(limited.v_mps) <= HELD_MPS;
+        let moving = libm::fabs(at.speed_mps) > HELD_MPS;
+        self.held_since = if held {
+            self.held_since.or(Some(at.now))
+        } else if moving || !asked_forward {
+            None
+        } else {
+            self.held_since
+        };
         let held_long =
             self.held_since.is_some_and(|t| at.now.saturating_sub(t) >= HELD_BEFORE_TURNING_AWAY_US);
         match unexplained_side.filter(|_| held_long) {
@@ -237,31 +255,35 @@ impl Avoider {
 
     /// Driving forward and turning toward a side sensor that reads −Inf, explained or not: a
     /// turn that would bring the footprint into that cone's near region sooner than going
-    /// straight would is straightened. What the sensor cannot range may lie there (an
-    /// explanation is a cell, which may hold the far side of a post); the straight command
-    /// then meets the protective field as any other.
+    /// straight would is eased to the sharpest of `TURN_EASED` of it that does not, straight if
+    /// none. What the sensor cannot range may lie there (an explanation is a cell, which may
+    /// hold the far side of a post); the command then meets the protective field as any other.
     fn no_turn_into_unranged(&self, config: &AvoidanceConfig, at: &Situation, twist: Twist) -> Twist {
         if twist.v_mps <= HELD_MPS || twist.omega_radps == 0.0 {
             return twist;
         }
         let field = Self::field(config);
-        let turning = field.sweep(at.pose, twist);
         let straight = field.sweep(at.pose, Twist { omega_radps: 0.0, ..twist });
-        for (_, echo) in self.health.fresh_echoes_of(at.now, config.stale_after_us) {
-            let bearing = wrap_angle(echo.sensor.heading_rad - at.pose.heading_rad);
-            if !echo.too_close || libm::fabs(bearing) <= AHEAD_RAD || bearing * twist.omega_radps <= 0.0 {
-                continue;
-            }
-            let sooner = config.cone_samples(echo.sensor).any(|p| {
-                let into = turning.contact(p).unwrap_or(f64::INFINITY);
-                into < TURN_INTO_REACH_M
-                    && into + TURN_INTO_MARGIN_M < straight.contact(p).unwrap_or(f64::INFINITY)
-            });
-            if sooner {
-                return Twist { omega_radps: 0.0, ..twist };
-            }
-        }
-        twist
+        let reaches_sooner = |omega_radps: f64| {
+            let turning = field.sweep(at.pose, Twist { omega_radps, ..twist });
+            self.health.fresh_echoes_of(at.now, config.stale_after_us).any(|(_, echo)| {
+                let bearing = wrap_angle(echo.sensor.heading_rad - at.pose.heading_rad);
+                echo.too_close
+                    && libm::fabs(bearing) > AHEAD_RAD
+                    && bearing * omega_radps > 0.0
+                    && config.cone_samples(echo.sensor).any(|p| {
+                        let into = turning.contact(p).unwrap_or(f64::INFINITY);
+                        into < TURN_INTO_REACH_M
+                            && into + TURN_INTO_MARGIN_M < straight.contact(p).unwrap_or(f64::INFINITY)
+                    })
+            })
+        };
+        let omega_radps = TURN_EASED
+            .iter()
+            .map(|share| share * twist.omega_radps)
+            .find(|&omega| !reaches_sooner(omega))
+            .unwrap_or(0.0);
+        Twist { omega_radps, ..twist }
     }
 
     /// The limited twist and what the fresh −Inf readings did (`Limited`).

@@ -507,9 +507,18 @@ fn driving_on_the_robot_does_not_turn_into_a_cone_beside_it_that_reads_minus_inf
         .expect("a cell that explains the reading and is out of the sweep");
     let v = c.squeeze_speed_mps;
     // Turning left, toward the cone, at 1 rad/s on a 0.1 m/s arc (radius 0.1 m): the footprint
-    // would sweep the cone's near region within 0.2 m, sooner than straight: straightened.
+    // would sweep the cone's near region within 0.2 m, sooner than straight: eased to a share
+    // of the turn (half, a quarter, …, straight at worst), the sharpest that does not. So the
+    // eased turn asked for is given as asked, and twice it is eased again to it.
     let mut a = explained(cell);
-    assert_eq!(a.protect(&c, &situation(20_000, 0.0), twist(v, 1.0)), twist(v, 0.0));
+    let eased = a.protect(&c, &situation(20_000, 0.0), twist(v, 1.0));
+    assert_eq!(eased.v_mps, v);
+    assert!(eased.omega_radps < 1.0 && eased.omega_radps > 0.0, "eased, not straightened: {eased:?}");
+    let share_of_a_halving = (1..5).any(|k| eased.omega_radps == 1.0 / f64::from(1 << k));
+    assert!(share_of_a_halving, "{eased:?}");
+    assert_eq!(a.protect(&c, &situation(20_000, 0.0), eased), eased);
+    let twice = twist(v, 2.0 * eased.omega_radps);
+    assert_eq!(a.protect(&c, &situation(20_000, 0.0), twice), eased);
     // Turning right, away from it: as commanded.
     assert_eq!(a.protect(&c, &situation(20_000, 0.0), twist(v, -1.0)), twist(v, -1.0));
     // Standing (no forward command), it may turn toward it on the spot.
