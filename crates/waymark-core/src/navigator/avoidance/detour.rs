@@ -111,9 +111,7 @@ impl Avoider {
     /// Whether recent readings saw free the footprint of a robot standing `lateral_m` left of
     /// the route at arc length s, on the half toward the route: its centre, and points half
     /// the way out and `min_gap_m` out of its rim (a small obstacle may lie within the disc
-    /// with the rim's points beyond it). A point the robot's own footprint has just covered is
-    /// free without a reading ([`super::trail`]). The half's rear quarter is kept: an
-    /// obstacle's far corner lies there, and the robot's way to the sample sweeps it.
+    /// with the rim's points beyond it).
     fn return_seen_free(
         &self,
         config: &AvoidanceConfig,
@@ -135,10 +133,8 @@ impl Avoider {
         let samples = core::iter::once(centre)
             .chain(ring(0.5 * rim, RETURN_SAMPLES / 2 + 1))
             .chain(ring(rim, RETURN_SAMPLES));
-        // Where the robot has just been needs no reading (`trail`).
-        let footprint = config.vfh.robot_radius_m;
         self.free.all_seen_by(
-            samples.filter(|&p| !self.trail.covered(p, footprint)),
+            samples,
             (RETURN_SEEN_BY, RETURN_EVIDENCE_US),
             0.5 * config.sensors.beam_width_rad,
             now,

@@ -57,7 +57,6 @@ pub mod planner;
 pub mod protective;
 pub mod recovery;
 pub mod seen_free;
-pub mod trail;
 
 pub use config::{AvoidanceConfig, ErraticRule, RangeSensors, StuckRule, MAX_RANGE_SENSORS};
 
@@ -77,7 +76,6 @@ use offset::OffsetPath;
 use planner::Planner;
 use recovery::Recovery;
 use seen_free::FreeEvidence;
-use trail::Trail;
 
 /// How often the corridor ahead is checked, µs.
 const CHECK_PERIOD_US: u64 = 50_000;
@@ -161,8 +159,6 @@ pub(super) struct Avoider {
     overlap: ConeOverlap,
     /// What the recent readings saw free ([`seen_free`]).
     free: FreeEvidence,
-    /// Where the robot's footprint has just been ([`trail`]).
-    trail: Trail,
     /// For each sensor whose latest reading is −Inf, its cone's samples
     /// ([`health::cone_samples`]) that no recent reading saw free, bit k for sample k.
     unseen_too_close: [u16; MAX_RANGE_SENSORS],
@@ -195,7 +191,6 @@ impl Avoider {
             braked_too_close_until: [0; MAX_RANGE_SENSORS],
             overlap: ConeOverlap::default(),
             free: FreeEvidence::default(),
-            trail: Trail::default(),
             unseen_too_close: [0; MAX_RANGE_SENSORS],
             band_free_too_close: [false; MAX_RANGE_SENSORS],
         }
@@ -215,7 +210,6 @@ impl Avoider {
     pub(super) fn relocate(&mut self, route: &Route, at: Point) {
         self.progress_s_m = route.project(at, 0.0, route.length_m()).s_m;
         self.last_check = None;
-        self.trail.clear();
     }
 
     /// Where on the route a re-time may put the robot, s from and to (m): within the window
@@ -310,7 +304,6 @@ impl Avoider {
         let projection =
             route.project(at.pose.position(), self.progress_s_m - behind, self.progress_s_m + ahead);
         self.progress_s_m = projection.s_m;
-        self.trail.record(at.pose.position());
         let due = self.last_check.is_none_or(|last| now.saturating_sub(last) >= CHECK_PERIOD_US);
         let corridor_end = projection.s_m + config.trigger_distance_m;
         let radius = config.vfh.enlargement_radius_m();
