@@ -26,10 +26,8 @@ const MAGNET_ON_ROUTE_M: f64 = 0.05;
 const MAGNETS_KEPT: usize = 16;
 /// The offset path runs this far beyond the target, m.
 const OFFSET_BEYOND_TARGET_M: f64 = 0.5;
-/// The way to the offset path's point one of these far beyond the robot's progress must be
-/// free, m: the nearer where the path curves round a cell (its chord to the farther one
-/// then cuts inside the curve by up to L²/8R, 6 cm over 0.45 m at R = 0.43 m).
-const OFFSET_CARROTS_M: [f64; 2] = [0.25, 0.1];
+/// The way to the offset path's point this far beyond the robot's progress must be free, m.
+const OFFSET_CARROT_M: f64 = 0.25;
 /// The offset path's way back needs the route-side half of the footprint seen free: its
 /// rim at this many points, 22.5° apart, half as many half the way out, and its centre…
 const RETURN_SAMPLES: usize = 9;
@@ -150,22 +148,18 @@ impl Avoider {
         })
     }
 
-    /// The heading that follows the offset path, if there is a path and the straight way to one
-    /// of its carrots is free by the enlargement radius (or by what the robot already has): the
+    /// The heading that follows the offset path, if there is a path and the straight way to its
+    /// carrot is free by the enlargement radius (or by what the robot already has): the
     /// path's direction `OFFSET_LEAD_M` on, turned back toward it by atan(k·e), e the robot's
     /// distance to its left (a path follower in the manner of Stanley's, Thrun et al. 2006).
     pub(super) fn offset_heading(&self, config: &AvoidanceConfig, route: &Route, from: Point) -> Option<f64> {
         let path = self.offset.as_ref()?;
         let s = self.progress_s_m;
+        let carrot = path.carrot(route, s, OFFSET_CARROT_M)?;
         let certain = self.certain(config);
         let radius = config.vfh.enlargement_radius_m();
         let reach = certain.nearest(from, radius).map_or(radius, |d| d.min(radius) - CLEARANCE_SLACK_M);
-        // Round a cell the path curves at R, and the chord to a far carrot cuts inside it.
-        let clear = |lookahead_m: f64| {
-            path.carrot(route, s, lookahead_m)
-                .is_some_and(|carrot| certain.segment_clear(from, carrot, reach))
-        };
-        if !OFFSET_CARROTS_M.iter().any(|&lookahead_m| clear(lookahead_m)) {
+        if !certain.segment_clear(from, carrot, reach) {
             return None;
         }
         let on_path = path.point_at(route, s)?;

@@ -32,7 +32,7 @@ pub const MAX_OFFSET_M: f64 = 1.2;
 /// half-length is 0.08 m), m.
 pub const MAGNET_KEPT_M: f64 = 0.03;
 /// The way back is checked against what was seen free this far ahead of the robot, m (the
-/// robot steers along it, toward points at most 0.25 m on; the path is made again every check).
+/// robot steers for a point `OFFSET_CARROT_M` on; the path is made again every check).
 pub const HOLD_CHECKED_M: f64 = 0.4;
 /// An offset curve's length per unit of s, at least (near an arc's centre it tends to 0).
 const MIN_ALONG: f64 = 0.1;
@@ -114,9 +114,9 @@ impl OffsetPath {
     }
 
     /// Holds the path's offset where it would come back toward the route into what
-    /// `seen_free(s, D)` says has not been seen free (the far side of an obstacle whose far end
-    /// no reading has found), looked for within `HOLD_CHECKED_M` of the path's start (the path
-    /// is made again as the robot goes): from the first such sample on, D is at least the
+    /// `seen_free(s, D)` says recent readings have not seen free (the far side of an obstacle
+    /// whose far end no reading has found), looked for within `HOLD_CHECKED_M` of the path's
+    /// start (the path is made again as the robot goes): from the first such sample on, D is at least the
     /// sample's before it, or the robot's own offset `robot_m` (to this side) if that sample
     /// is the first.
     pub fn hold_unseen_return(&mut self, robot_m: f64, mut seen_free: impl FnMut(f64, f64) -> bool) {
