@@ -200,17 +200,17 @@ impl Avoider {
                 *until = at.now.saturating_add(STICKY_US);
             }
         }
-        // Held: asked forward and limited to a stand. The hold ends when the robot is no longer
-        // asked forward, or a command is let through and the robot moves; not at the first tick
+        // Held: asked to move and limited to a stand. The hold ends when the robot is no longer
+        // asked to move, or a command is let through and the robot moves; not at the first tick
         // one is let through (commands that alternate between one the field stops and one it
         // lets by, faster than the wheels answer, leave the robot standing, and must not keep it
         // from turning away).
-        let asked_forward = libm::fabs(twist.v_mps) > HELD_MPS;
-        let held = asked_forward && libm::fabs(limited.v_mps) <= HELD_MPS;
+        let asked_to_move = libm::fabs(twist.v_mps) > HELD_MPS;
+        let held = asked_to_move && libm::fabs(limited.v_mps) <= HELD_MPS;
         let moving = libm::fabs(at.speed_mps) > HELD_MPS;
         self.held_since = if held {
             self.held_since.or(Some(at.now))
-        } else if moving || !asked_forward {
+        } else if moving || !asked_to_move {
             None
         } else {
             self.held_since

@@ -129,6 +129,34 @@ fn held_by_a_side_sensor_too_close_to_range_the_robot_turns_away_from_it() {
 }
 
 #[test]
+fn asked_alternately_into_a_side_minus_inf_and_away_while_standing_the_robot_still_turns_away() {
+    let c = config();
+    let pose = Pose::new(AT.x_m, AT.y_m, 0.0);
+    // Sensor 10 (67.5° left) reads −Inf as above. Each other tick the command is one the field
+    // holds (straight on) and one it lets by (backing off slowly); the
+    // robot, whose wheels cannot follow such a command, stands (measured speed 0). The hold
+    // lasts through the ticks let by: after `HELD_BEFORE_TURNING_AWAY_US` the robot turns away.
+    let mut a = Avoider::new(&c, AT);
+    let (ahead, away) = (twist(0.2, 0.0), twist(-0.05, 0.0));
+    let mut turned_away_at = None;
+    for now in (10_000..=10_000 + 2 * HELD_BEFORE_TURNING_AWAY_US).step_by(10_000) {
+        if now % 100_000 == 10_000 {
+            a.on_range(&c, pose, now, 10, f64::NEG_INFINITY, &mut |_: Stamp, _: Event| {});
+        }
+        let ask = if (now / 10_000) % 2 == 0 { ahead } else { away };
+        let got = a.protect(&c, &situation(now, 0.0), ask);
+        if ask == away && turned_away_at.is_none() {
+            assert_eq!(got, away, "let by at {now}");
+        }
+        if got == twist(0.0, -recovery::SPIN_RADPS) {
+            turned_away_at = turned_away_at.or(Some(now));
+        }
+    }
+    let at = turned_away_at.expect("turned away");
+    assert!(at >= 10_000 + HELD_BEFORE_TURNING_AWAY_US && at <= 40_000 + HELD_BEFORE_TURNING_AWAY_US, "{at}");
+}
+
+#[test]
 fn a_side_minus_inf_is_explained_by_a_certain_cell_within_a_cell_diagonal_of_its_cone() {
     let c = config();
     let pose = Pose::new(AT.x_m, AT.y_m, 0.0);
