@@ -7,7 +7,7 @@
 //! `docs/avoidance.md`, "The offset path".
 
 use super::offset::{self, OffsetPath};
-use super::{choice, health, seen_free, AvoidanceConfig, Avoider, Situation, CLEARANCE_SLACK_M};
+use super::{choice, guard, health, seen_free, AvoidanceConfig, Avoider, Situation, CLEARANCE_SLACK_M};
 use crate::geometry::{Point, Pose};
 use crate::route::Route;
 use crate::Stamp;
@@ -47,6 +47,9 @@ const REJOINED_M: f64 = 0.1;
 const OFFSET_LEAD_M: f64 = 0.05;
 /// The path follower turns back toward the offset path by atan(this · distance), 1/m.
 const OFFSET_RETURN_GAIN_PER_M: f64 = 5.0;
+/// Held still `HELD_BEFORE_TURNING_AWAY_US` by the protective stop while on the offset path,
+/// the robot steers by VFH+ until it is this far from where it was held, m.
+const OFFSET_RESUMED_M: f64 = 0.1;
 
 impl Avoider {
     /// The offset path again from the present grid ([`offset`]): on the side whose greatest
@@ -146,6 +149,31 @@ impl Avoider {
             libm::fabs(lateral_m) <= REJOINED_M
                 && path.offset_at(s_m).is_none_or(|d| d <= offset::MAGNET_KEPT_M)
         })
+    }
+
+    /// The offset path's heading ([`Self::offset_heading`]), but for VFH+'s (none) once the
+    /// protective stop has held the robot `HELD_BEFORE_TURNING_AWAY_US` on it (a −Inf ahead,
+    /// which the turn away from a side −Inf does not answer) and until the robot is
+    /// `OFFSET_RESUMED_M` from there: held so, the path's heading and VFH+'s (wherever the
+    /// path's way is not clear, the grid changing under the robot) alternated tick by tick,
+    /// and the robot, turning on the spot each way in turn, stood until it gave up.
+    pub(super) fn offset_steering(
+        &mut self,
+        config: &AvoidanceConfig,
+        route: &Route,
+        from: Point,
+        now: Stamp,
+    ) -> Option<f64> {
+        let held_long =
+            self.held_since.is_some_and(|t| now.saturating_sub(t) >= guard::HELD_BEFORE_TURNING_AWAY_US);
+        if held_long && self.offset.is_some() {
+            self.offset_held_at = self.offset_held_at.or(Some(from));
+        }
+        if self.offset_held_at.is_some_and(|held| held.is_nearer_than(from, OFFSET_RESUMED_M)) {
+            return None;
+        }
+        self.offset_held_at = None;
+        self.offset_heading(config, route, from)
     }
 
     /// The heading that follows the offset path, if there is a path and the straight way to its

@@ -278,7 +278,10 @@ impl Avoider {
                     })
             })
         };
-        let omega_radps = TURN_EASED
+        // Eased only on the offset path (VFH+'s directions jump: eased, its turns toward a −Inf
+        // alternated with the path's, tick by tick, in clutter, and the robot stood).
+        let shares = if self.following_offset { &TURN_EASED[..] } else { &TURN_EASED[..1] };
+        let omega_radps = shares
             .iter()
             .map(|share| share * twist.omega_radps)
             .find(|&omega| !reaches_sooner(omega))

@@ -144,6 +144,12 @@ pub(super) struct Avoider {
     offset: Option<OffsetPath>,
     /// Until when the readings have been too noisy for the offset path (`NOISY_RANGING_SHARE`).
     noisy_until: Stamp,
+    /// Whether this tick's command follows the offset path (its turns toward a side −Inf are
+    /// eased rather than straightened, `guard.rs`).
+    following_offset: bool,
+    /// Where the protective stop held the robot long on the offset path: VFH+ steers until
+    /// it is `OFFSET_RESUMED_M` from there (`detour.rs`).
+    offset_held_at: Option<Point>,
     recovery: Recovery,
     /// Since when the protective stop has held the robot still against its command.
     held_since: Option<Stamp>,
@@ -184,6 +190,8 @@ impl Avoider {
             side: None,
             offset: None,
             noisy_until: 0,
+            following_offset: false,
+            offset_held_at: None,
             recovery: Recovery::default(),
             held_since: None,
             escaping: None,
@@ -300,6 +308,7 @@ impl Avoider {
         events: &mut impl EventSink,
     ) -> Decision {
         let now = at.now;
+        self.following_offset = false;
         let (behind, ahead) = (config.progress_behind_m, config.progress_ahead_m);
         let projection =
             route.project(at.pose.position(), self.progress_s_m - behind, self.progress_s_m + ahead);
@@ -449,7 +458,9 @@ impl Avoider {
         let target_rad = pose.position().bearing_to(target);
         let lateral_m = route.pose_at(self.progress_s_m).to_body(pose.position()).1;
         self.side = choice::side_until_committed(self.side, lateral_m);
-        if let Some(heading) = self.offset_heading(config, route, pose.position()) {
+        let offset_heading = self.offset_steering(config, route, pose.position(), now);
+        self.following_offset = offset_heading.is_some();
+        if let Some(heading) = offset_heading {
             if waiting {
                 supervisor.apply(now, Cause::WayFound, events);
             }
