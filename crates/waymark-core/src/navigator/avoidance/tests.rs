@@ -535,10 +535,14 @@ fn driving_on_the_robot_does_not_turn_into_a_cone_beside_it_that_reads_minus_inf
         .expect("a cell that explains the reading and is out of the sweep");
     let v = c.squeeze_speed_mps;
     // Turning left, toward the cone, at 1 rad/s on a 0.1 m/s arc (radius 0.1 m): the footprint
-    // would sweep the cone's near region within 0.2 m, sooner than straight: eased to a share
-    // of the turn (half, a quarter, …, straight at worst), the sharpest that does not. So the
-    // eased turn asked for is given as asked, and twice it is eased again to it.
+    // would sweep the cone's near region within 0.2 m, sooner than straight: straightened (a
+    // VFH+ direction)...
     let mut a = explained(cell);
+    assert_eq!(a.protect(&c, &situation(20_000, 0.0), twist(v, 1.0)), twist(v, 0.0));
+    // ...and, following the offset path, eased to a share of the turn (half, a quarter, …,
+    // straight at worst), the sharpest that does not. So the eased turn asked for is given as
+    // asked, and twice it is eased again to it.
+    a.following_offset = true;
     let eased = a.protect(&c, &situation(20_000, 0.0), twist(v, 1.0));
     assert_eq!(eased.v_mps, v);
     assert!(eased.omega_radps < 1.0 && eased.omega_radps > 0.0, "eased, not straightened: {eased:?}");
@@ -605,4 +609,27 @@ fn the_squeeze_rule_outlasts_a_minus_inf_while_its_cone_is_within_reach() {
     assert_eq!(a.protect(&c, &at(120_000, AT.x_m + 0.3), ask), ask);
     // Over 2 s after the −Inf, it no longer holds the speed down.
     assert_eq!(a.protect(&c, &at(10_000 + 2_000_001, AT.x_m), ask), ask);
+}
+
+#[test]
+fn held_long_on_the_offset_path_the_robot_steers_by_vfh_until_it_has_moved_off() {
+    let c = config();
+    let route = Route::new(Pose::new(AT.x_m, AT.y_m, 0.0), &[SegmentSpec::Line { length_m: 6.0 }]).unwrap();
+    let mut a = Avoider::new(&c, AT);
+    // An empty grid: the offset path is the route itself, and its way is clear.
+    let certain = CertainCells { grid: a.vfh.grid(), certainty: c.vfh.blocking_certainty };
+    a.offset = OffsetPath::build(&certain, &route, 1.0, (0.0, 2.0), 0.43, 1.0);
+    let heading = a.offset_steering(&c, &route, AT, 0).expect("the path's heading");
+    assert!(heading.abs() < 1e-9, "along the route: {heading}");
+    // Held since 0, not yet for `HELD_BEFORE_TURNING_AWAY_US`: still the path's.
+    a.held_since = Some(0);
+    assert!(a.offset_steering(&c, &route, AT, HELD_BEFORE_TURNING_AWAY_US - 1).is_some());
+    // Held that long: VFH+'s (none), and so while within 0.1 m of there, held or not.
+    assert!(a.offset_steering(&c, &route, AT, HELD_BEFORE_TURNING_AWAY_US).is_none());
+    a.held_since = None;
+    let near = Point::new(AT.x_m + 0.09, AT.y_m);
+    assert!(a.offset_steering(&c, &route, near, HELD_BEFORE_TURNING_AWAY_US + 1).is_none());
+    // 0.1 m on: the path's again.
+    let off = Point::new(AT.x_m + 0.1, AT.y_m);
+    assert!(a.offset_steering(&c, &route, off, HELD_BEFORE_TURNING_AWAY_US + 2).is_some());
 }
