@@ -102,3 +102,25 @@ fn a_steel_plate_merged_with_a_magnet_is_rejected_as_too_long_and_costs_nothing_
         );
     }
 }
+
+#[test]
+fn a_crossing_at_the_bars_edge_does_not_teach_the_extent_that_rejects_a_whole_one() {
+    use waymark::event_line::{EventBody, RejectReason};
+    // `paper-obstacles`, seed 649: the first two crossings accepted, A and D, both during
+    // detours, fire the bar's outermost sensor (D's lateral σ is the edge's 10 mm), whose chord
+    // is shorter than a magnet's. Learnt from them, the extent (9.8 mm) rejected H's whole
+    // crossing (19.8 mm) as too long, and the run ended on dead reckoning 64 mm off. No plate
+    // lies in that world: every too-long rejection there is a false one.
+    let world = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper-obstacles.toml");
+    let o = [Override { key: "seed".into(), value: "649".into() }];
+    let prepared = load_file(&world, &o).unwrap_or_else(|e| panic!("{e}"));
+    let out = run(&prepared, RunOptions { events: true, ..RunOptions::default() });
+    let too_long = out
+        .events
+        .iter()
+        .filter(|e| matches!(e.event, EventBody::MagnetRejected { reason: RejectReason::TooLong, .. }))
+        .count();
+    assert_eq!(too_long, 0);
+    let s = out.summary;
+    assert!(s.reached_goal && s.final_position_error_m <= 0.020, "{}", s.final_position_error_m);
+}

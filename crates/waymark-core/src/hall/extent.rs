@@ -10,6 +10,8 @@
 //! `spurious-pattern-lab`, 60 mm against 22). The check needs no field radius: it learns the
 //! mean extent of the accepted crossings (the first [`EXTENT_MIN_CROSSINGS`] are taken as they
 //! come) and rejects a crossing longer than (1 + [`EXTENT_TOLERANCE`]) times it plus two steps.
+//! The navigator teaches it only crossings that did not fire the bar's outermost sensors: there
+//! the longest chord may be that sensor's, off its magnet, shorter than a magnet's extent.
 
 /// A crossing may exceed the learnt extent by this ratio (the extent varies by about 10 % with
 /// the offset for the paper's bar)…

@@ -223,7 +223,8 @@ impl Estimator<'_> {
         // A crossing whose patterns reach the bar's outermost sensor may have had its magnet
         // beyond it: the offset is then a bound, not a measurement.
         let edge_bits = 1 | (1u32 << self.bar.count.saturating_sub(1).min(31));
-        if crossing.spans.fired & edge_bits != 0 {
+        let at_edge = crossing.spans.fired & edge_bits != 0;
+        if at_edge {
             noise[(1, 1)] = noise[(1, 1)].max(sq(EDGE_LATERAL_STD_PITCHES * pitch_m));
         }
         let rejected = |reason| Association { outcome: Err(reason), isolated: None, at: None };
@@ -275,7 +276,11 @@ impl Estimator<'_> {
                 let mahalanobis2 = self.ekf.apply(&candidate.scored, [true; crate::ekf::N]).mahalanobis2;
                 self.counters.magnets_accepted += 1;
                 self.crossing.last_fixed = Some(candidate.magnet);
-                self.crossing.extent.learn(travel_m);
+                // An edge crossing's longest chord may be the outermost sensor's, off its
+                // magnet: shorter than a magnet makes, it is not learnt as one's extent.
+                if !at_edge {
+                    self.crossing.extent.learn(travel_m);
+                }
                 let magnet = candidate.magnet;
                 let (along_std_m, lateral_std_m) = (libm::sqrt(noise[(0, 0)]), libm::sqrt(noise[(1, 1)]));
                 let accepted =
