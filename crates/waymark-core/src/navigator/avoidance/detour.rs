@@ -152,9 +152,9 @@ impl Avoider {
     }
 
     /// The offset path's heading ([`Self::offset_heading`]), but for VFH+'s (none) once the
-    /// protective stop has held the robot `HELD_BEFORE_TURNING_AWAY_US` on it (a −Inf ahead,
-    /// which the turn away from a side −Inf does not answer) and until the robot is
-    /// `OFFSET_RESUMED_M` from there: held so, the path's heading and VFH+'s (wherever the
+    /// protective stop has held the robot `HELD_BEFORE_TURNING_AWAY_US` while there is a path
+    /// (a −Inf ahead, which the turn away from a side −Inf does not answer) and until the robot
+    /// is `OFFSET_RESUMED_M` from there: held so, the path's heading and VFH+'s (wherever the
     /// path's way is not clear, the grid changing under the robot) alternated tick by tick,
     /// and the robot, turning on the spot each way in turn, stood until it gave up.
     pub(super) fn offset_steering(
@@ -164,9 +164,7 @@ impl Avoider {
         from: Point,
         now: Stamp,
     ) -> Option<f64> {
-        let held_long =
-            self.held_since.is_some_and(|t| now.saturating_sub(t) >= guard::HELD_BEFORE_TURNING_AWAY_US);
-        if held_long && self.offset.is_some() {
+        if self.offset.is_some() && self.held_for(now, guard::HELD_BEFORE_TURNING_AWAY_US) {
             self.offset_held_at = self.offset_held_at.or(Some(from));
         }
         if self.offset_held_at.is_some_and(|held| held.is_nearer_than(from, OFFSET_RESUMED_M)) {

@@ -9,7 +9,8 @@
 //! no recent reading saw it free (`seen_free`: the explaining cell may be a post's far side or
 //! its neighbour); no forward turn toward a side
 //! sensor's −Inf that would sweep its cone's near region within `TURN_INTO_REACH_M`, and
-//! `TURN_INTO_MARGIN_M` sooner than going straight (the turn is eased, to straight if need be); the squeeze
+//! `TURN_INTO_MARGIN_M` sooner than going straight (on the offset path the turn is eased, to
+//! straight if need be; VFH+'s is straightened); the squeeze
 //! rule (a −Inf counts unless its cone's band within the safety distance, [`band_depth_m`],
 //! was seen free: its obstacle then lies beyond); and, when a
 //! −Inf beside the robot that nothing explains, or whose cone was not seen free, has held it
@@ -215,8 +216,7 @@ impl Avoider {
         } else {
             self.held_since
         };
-        let held_long =
-            self.held_since.is_some_and(|t| at.now.saturating_sub(t) >= HELD_BEFORE_TURNING_AWAY_US);
+        let held_long = self.held_for(at.now, HELD_BEFORE_TURNING_AWAY_US);
         match unexplained_side.filter(|_| held_long) {
             // Held by a −Inf beside it braked for: turn on the spot away from it, then drive on
             // straight (`escape`).

@@ -204,6 +204,11 @@ impl Avoider {
         }
     }
 
+    /// Whether the protective stop has held the robot still for at least `us` at `now`.
+    fn held_for(&self, now: Stamp, us: u64) -> bool {
+        self.held_since.is_some_and(|t| now.saturating_sub(t) >= us)
+    }
+
     /// The last local plan, if it reached a goal.
     pub(super) fn plan(&self) -> Option<&planner::Path> {
         self.planned.then(|| self.planner.path())
@@ -322,7 +327,7 @@ impl Avoider {
             }
             self.last_check = Some(now);
             let certain = self.certain(config);
-            let held = self.held_since.is_some_and(|t| now.saturating_sub(t) >= HELD_BEFORE_AVOIDING_US);
+            let held = self.held_for(now, HELD_BEFORE_AVOIDING_US);
             let blocked = certain.first_blocked(route, projection.s_m, corridor_end, radius);
             // Held, the obstacle is somewhere in the sweep ahead: the robot has passed it only
             // once it is an enlarged radius on (a robot that merely creeps does not leave at once
