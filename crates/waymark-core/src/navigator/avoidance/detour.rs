@@ -31,10 +31,11 @@ const OFFSET_CARROT_M: f64 = 0.25;
 /// The offset path's way back needs the route-side half of the footprint seen free: its
 /// rim at this many points, 22.5° apart, half as many half the way out, and its centre…
 const RETURN_SAMPLES: usize = 9;
-/// …by this many readings each (one long reading may be a phantom)…
-const RETURN_SEEN_BY: u8 = 2;
-/// …no older than this, µs (the readings taken beside the obstacle are the recent ones).
-const RETURN_EVIDENCE_US: u64 = 5_000_000;
+/// …by this many readings each (a phantom reads long: over 20 s, two may cross a point)…
+const RETURN_SEEN_BY: u8 = 3;
+/// …no older than this, µs: all the evidence keeps (a robot slowed beside an obstacle saw
+/// the way back from its approach, more than 5 s before).
+const RETURN_EVIDENCE_US: u64 = seen_free::MAX_AGE_US;
 /// The offset path is not taken while one in this many of the range sensors' last 32 readings
 /// each jumped (`health.rs`, the erratic rule's count over all sensors: phantom echoes on every
 /// sensor), nor for `seen_free::MAX_AGE_US` after: what the readings saw free, and the grid,
@@ -113,7 +114,7 @@ impl Avoider {
     /// the route at arc length s, on the half toward the route: its centre, and points half
     /// the way out and `min_gap_m` out of its rim (a small obstacle may lie within the disc
     /// with the rim's points beyond it).
-    fn return_seen_free(
+    pub(super) fn return_seen_free(
         &self,
         config: &AvoidanceConfig,
         route: &Route,

@@ -118,21 +118,8 @@ impl FreeEvidence {
         self.young(now).any(|r| r.sees(p, tan_half))
     }
 
-    /// Bit k set for each of `samples` (at most 16) that no recent reading saw free: the same
-    /// test as [`Self::seen_free`], in one pass over the readings, each first tested against
-    /// the samples' bounding circle (a reading whose cone cannot reach the circle is skipped).
-    pub fn unseen(&self, samples: impl Iterator<Item = Point>, half_beam_rad: f64, now: Stamp) -> u16 {
-        let mut points = [Point::new(0.0, 0.0); 16];
-        let mut count = 0;
-        for p in samples.take(16) {
-            points[count] = p;
-            count += 1;
-        }
-        self.unseen_of(&points[..count], (1, MAX_AGE_US), half_beam_rad, now)
-    }
-
     /// Whether recent readings saw free every one of `samples` (at most 32; the same test as
-    /// [`Self::unseen`], 16 at a time, stopping at the first group with one unseen).
+    /// [`Self::seen_free`], 16 at a time, stopping at the first group with one unseen).
     pub fn all_seen(&self, samples: impl Iterator<Item = Point>, half_beam_rad: f64, now: Stamp) -> bool {
         let mut points = [Point::new(0.0, 0.0); 32];
         let mut count = 0;
@@ -159,7 +146,8 @@ impl FreeEvidence {
     }
 
     /// Bit k set for each of `samples` (at most 16) that fewer than `readings` readings no
-    /// older than `max_age_us` saw free ([`Self::unseen`] with more evidence asked for).
+    /// older than `max_age_us` saw free (the test of [`Self::seen_free`], in one pass over the
+    /// readings).
     pub fn unseen_by(
         &self,
         samples: impl Iterator<Item = Point>,
@@ -167,13 +155,23 @@ impl FreeEvidence {
         half_beam_rad: f64,
         now: Stamp,
     ) -> u16 {
-        let mut points = [Point::new(0.0, 0.0); 16];
-        let mut count = 0;
-        for p in samples.take(16) {
-            points[count] = p;
-            count += 1;
-        }
+        let (points, count) = first_sixteen(samples);
         self.unseen_of(&points[..count], (readings, max_age_us), half_beam_rad, now)
+    }
+
+    /// For a −Inf's cone: bit k set for each of `samples` (at most 16) that no reading of the
+    /// last `MAX_AGE_US` saw free, and, second, for each that fewer than `readings` did (one
+    /// pass for both).
+    pub fn unseen_once_and_by(
+        &self,
+        samples: impl Iterator<Item = Point>,
+        readings: u8,
+        half_beam_rad: f64,
+        now: Stamp,
+    ) -> (u16, u16) {
+        let (points, count) = first_sixteen(samples);
+        let seen = self.seen_counts(&points[..count], (readings, MAX_AGE_US), half_beam_rad, now);
+        (unseen_mask(&seen[..count], 1), unseen_mask(&seen[..count], readings))
     }
 
     /// [`Self::unseen_by`] of at most 16 points.
@@ -185,6 +183,22 @@ impl FreeEvidence {
         now: Stamp,
     ) -> u16 {
         let count = points.len().min(16);
+        let seen = self.seen_counts(&points[..count], (readings, max_age_us), half_beam_rad, now);
+        unseen_mask(&seen[..count], readings)
+    }
+
+    /// How many readings no older than `max_age_us` saw each of `points` (at most 16) free,
+    /// counted up to `enough`: each reading is first tested against the points' bounding
+    /// circle (one whose cone cannot reach the circle is skipped), and the scan stops once
+    /// every point has `enough`.
+    fn seen_counts(
+        &self,
+        points: &[Point],
+        (enough, max_age_us): (u8, u64),
+        half_beam_rad: f64,
+        now: Stamp,
+    ) -> [u8; 16] {
+        let count = points.len().min(16);
         let points = &points[..count];
         let n = count.max(1) as f64;
         let centre = Point::new(
@@ -195,6 +209,9 @@ impl FreeEvidence {
         let tan_half = tan_inside(half_beam_rad);
         let mut mask: u16 = if count == 16 { u16::MAX } else { (1u16 << count) - 1 };
         let mut seen = [0u8; 16];
+        if enough == 0 {
+            return seen;
+        }
         for r in self.younger_than(now, max_age_us) {
             if mask == 0 {
                 break;
@@ -210,14 +227,30 @@ impl FreeEvidence {
             for (k, p) in points.iter().enumerate() {
                 if mask & (1 << k) != 0 && r.sees(*p, tan_half) {
                     seen[k] += 1;
-                    if seen[k] >= readings {
+                    if seen[k] >= enough {
                         mask &= !(1 << k);
                     }
                 }
             }
         }
-        mask
+        seen
     }
+}
+
+/// The first 16 of `samples`, and how many there were.
+fn first_sixteen(samples: impl Iterator<Item = Point>) -> ([Point; 16], usize) {
+    let mut points = [Point::new(0.0, 0.0); 16];
+    let mut count = 0;
+    for p in samples.take(16) {
+        points[count] = p;
+        count += 1;
+    }
+    (points, count)
+}
+
+/// Bit k set where `seen[k]` is below `readings`.
+fn unseen_mask(seen: &[u8], readings: u8) -> u16 {
+    seen.iter().enumerate().filter(|(_, &n)| n < readings).fold(0, |mask, (k, _)| mask | (1 << k))
 }
 
 /// A stamp in wrapping milliseconds.
@@ -296,6 +329,6 @@ mod tests {
         assert!(!e.seen_free(Point::new(1.0, 0.0), HALF, MAX_AGE_US + 1_000));
         let samples =
             [Point::new(1.0, 0.0), Point::new(3.0, 0.0), Point::new(0.5, 0.0), Point::new(1.0, 1.0)];
-        assert_eq!(e.unseen(samples.into_iter(), HALF, 0), 0b1010);
+        assert_eq!(e.unseen_by(samples.into_iter(), (1, MAX_AGE_US), HALF, 0), 0b1010);
     }
 }
