@@ -50,18 +50,46 @@ struct Reading {
 }
 
 impl Reading {
-    /// `p` in this sensor's frame: (ahead, left), m.
-    fn frame(&self, p: Point) -> (f64, f64) {
-        let (dx, dy) = (p.x_m - f64::from(self.x_m), p.y_m - f64::from(self.y_m));
-        let (cos, sin) = (f64::from(self.cos), f64::from(self.sin));
-        (dx * cos + dy * sin, dy * cos - dx * sin)
+    /// The reading in double precision, worked out once for the many points tested against it.
+    fn frame(&self) -> Frame {
+        let free_to_m = f64::from(self.free_to_m);
+        Frame {
+            x_m: f64::from(self.x_m),
+            y_m: f64::from(self.y_m),
+            cos: f64::from(self.cos),
+            sin: f64::from(self.sin),
+            free_to_m,
+            free_to2_m2: free_to_m * free_to_m,
+        }
     }
 
     /// Whether this reading saw `p` free, its cone's edge at `tan_half` (module docs).
     fn sees(&self, p: Point, tan_half: f64) -> bool {
-        let (ahead, left) = self.frame(p);
-        let free_to = f64::from(self.free_to_m);
-        ahead > 0.0 && ahead * ahead + left * left < free_to * free_to && libm::fabs(left) <= ahead * tan_half
+        self.frame().sees(p, tan_half)
+    }
+}
+
+/// A [`Reading`] in double precision.
+struct Frame {
+    x_m: f64,
+    y_m: f64,
+    cos: f64,
+    sin: f64,
+    free_to_m: f64,
+    free_to2_m2: f64,
+}
+
+impl Frame {
+    /// `p` in this sensor's frame: (ahead, left), m.
+    fn local(&self, p: Point) -> (f64, f64) {
+        let (dx, dy) = (p.x_m - self.x_m, p.y_m - self.y_m);
+        (dx * self.cos + dy * self.sin, dy * self.cos - dx * self.sin)
+    }
+
+    /// Whether the reading saw `p` free, its cone's edge at `tan_half` (module docs).
+    fn sees(&self, p: Point, tan_half: f64) -> bool {
+        let (ahead, left) = self.local(p);
+        ahead > 0.0 && ahead * ahead + left * left < self.free_to2_m2 && libm::fabs(left) <= ahead * tan_half
     }
 }
 
@@ -216,8 +244,9 @@ impl FreeEvidence {
             if mask == 0 {
                 break;
             }
-            let (ahead, left) = r.frame(centre);
-            let reach = f64::from(r.free_to_m) + radius;
+            let frame = r.frame();
+            let (ahead, left) = frame.local(centre);
+            let reach = frame.free_to_m + radius;
             if ahead + radius <= 0.0
                 || ahead * ahead + left * left >= reach * reach
                 || libm::fabs(left) - radius > (ahead + radius) * tan_half
@@ -225,7 +254,7 @@ impl FreeEvidence {
                 continue;
             }
             for (k, p) in points.iter().enumerate() {
-                if mask & (1 << k) != 0 && r.sees(*p, tan_half) {
+                if mask & (1 << k) != 0 && frame.sees(*p, tan_half) {
                     seen[k] += 1;
                     if seen[k] >= enough {
                         mask &= !(1 << k);
