@@ -253,8 +253,12 @@ impl FreeEvidence {
             {
                 continue;
             }
-            for (k, p) in points.iter().enumerate() {
-                if mask & (1 << k) != 0 && frame.sees(*p, tan_half) {
+            // The points still short of `enough`, lowest first.
+            let mut left_to_see = mask;
+            while left_to_see != 0 {
+                let k = left_to_see.trailing_zeros() as usize;
+                left_to_see &= left_to_see - 1;
+                if frame.sees(points[k], tan_half) {
                     seen[k] += 1;
                     if seen[k] >= enough {
                         mask &= !(1 << k);
