@@ -1,20 +1,20 @@
 //! The protective stop as the avoider applies it (module docs of [`super::protective`] for the
 //! field itself): the free distance along the arcs the robot will sweep, from the grid's
 //! certain cells (squares: checked with the swept radius widened by half their diagonal), the
-//! near echoes remembered for `ECHO_MEMORY_US`, the latest raw readings, and the cones of the
-//! −Inf readings: a sensor's within `AHEAD_RAD` of the heading all of it; beside the robot,
-//! where no recent reading saw it free (`seen_free`) when a cell remembered explains it (the
-//! cell may be a post's far side or its neighbour), where fewer than `UNEXPLAINED_SEEN_BY`
-//! did when nothing does (a phantom reads long), a sensor within `STICKY_RAD` of the heading
-//! counting as unexplained, once braked for so, for up to `STICKY_US` while it keeps reading
-//! −Inf, however it comes to be explained (an explanation that flickers as the robot turns a
-//! little would let it creep in a few centimetres at a time); no forward turn toward a side
+//! near echoes remembered for `ECHO_MEMORY_US`, the latest raw readings, and
+//! each −Inf reading's cone when nothing remembered explains it (and, for a sensor within
+//! `STICKY_RAD` of the heading, once braked for, for up to `STICKY_US` while it keeps reading
+//! −Inf, however it comes to be explained: an explanation that flickers as the robot turns a
+//! little would let it creep in a few centimetres at a time), and an explained one's cone where
+//! no recent reading saw it free (`seen_free`: the explaining cell may be a post's far side or
+//! its neighbour); no forward turn toward a side
 //! sensor's −Inf that would sweep its cone's near region within `TURN_INTO_REACH_M`, and
 //! `TURN_INTO_MARGIN_M` sooner than going straight (on the offset path the turn is eased, to
 //! straight if need be; VFH+'s is straightened); the squeeze
 //! rule (a −Inf counts unless its cone's band within the safety distance, [`band_depth_m`],
 //! was seen free: its obstacle then lies beyond); and, when a
-//! −Inf beside the robot whose cone was not seen free so has held it still for
+//! −Inf beside the robot that nothing explains, or whose cone was not seen free, has held it
+//! still for
 //! `HELD_BEFORE_TURNING_AWAY_US`, a turn on the spot away from it (safe for a round footprint:
 //! the cone then looks elsewhere, the obstacle is ranged from further off or left behind),
 //! kept up until going straight is free and then straight on for `ESCAPE_M` at the squeeze
@@ -33,10 +33,6 @@ use crate::Stamp;
 
 /// Held this long by a −Inf beside it that nothing explains, the robot turns away from it, µs.
 pub(super) const HELD_BEFORE_TURNING_AWAY_US: u64 = 500_000;
-/// A −Inf beside the robot that nothing explains is braked for where fewer than this many
-/// recent readings saw its cone free (one, where a cell explains it): over the 20 s the
-/// evidence keeps, one phantom echo, which reads long, may have crossed any point.
-pub(super) const UNEXPLAINED_SEEN_BY: u8 = 2;
 /// How far the protective field looks at most, m.
 const PROTECTIVE_REACH_MAX_M: f64 = 3.0;
 /// A sensor within this of the heading looks along the travel: its −Inf is always braked for.
@@ -152,8 +148,8 @@ fn turn_away(side: f64) -> Twist {
 struct Limited {
     /// The command, limited.
     twist: Twist,
-    /// The side (the sign of its bearing) of a −Inf beside the robot braked for: one whose cone
-    /// was not seen free (by enough readings, when nothing explains it).
+    /// The side (the sign of its bearing) of a −Inf beside the robot braked for: one that nothing
+    /// explains, or whose cone was not seen free.
     unexplained_side: Option<f64>,
     /// Sensors (bit i) whose −Inf was braked for, and those whose fresh reading is −Inf.
     braked: u32,
@@ -360,22 +356,13 @@ impl Avoider {
             squeezed |= !self.band_free_too_close[i];
             too_close |= 1 << i;
             let bearing = wrap_angle(echo.sensor.heading_rad - pose.heading_rad);
-            // A −Inf ahead: something may be anywhere in the cone within the minimum range;
-            // brake if the sweep reaches any of it. Beside the robot, brake for what recent
-            // readings did not see free in the cone (`seen_free`): explained by a cell, which
-            // may hold a post's far side or its neighbour, what no reading saw free; explained
-            // by nothing, what fewer than `UNEXPLAINED_SEEN_BY` did (a phantom reads long).
-            // Held so beside the robot, it turns away.
+            // −Inf that nothing remembered explains: something may be anywhere in the cone
+            // within the minimum range; brake if the sweep reaches any of it. Explained by a
+            // cell, which may hold a post's far side or its neighbour: brake for what no recent
+            // reading saw free in the cone (`seen_free`). Held so beside the robot, it turns away.
             let unexplained =
                 now < self.braked_too_close_until[i] || !self.explained(config, &echo, pose, recent());
-            let (unseen_by_any, unseen_by_enough) = self.unseen_too_close[i];
-            let brake_for = if libm::fabs(bearing) <= AHEAD_RAD {
-                u16::MAX
-            } else if unexplained {
-                unseen_by_enough
-            } else {
-                unseen_by_any
-            };
+            let brake_for = if unexplained { u16::MAX } else { self.unseen_too_close[i] };
             if unexplained && libm::fabs(bearing) < STICKY_RAD {
                 braked |= 1 << i;
             }

@@ -166,9 +166,8 @@ pub(super) struct Avoider {
     /// What the recent readings saw free ([`seen_free`]).
     free: FreeEvidence,
     /// For each sensor whose latest reading is −Inf, its cone's samples
-    /// ([`health::cone_samples`]) that no recent reading saw free, and those that fewer than
-    /// [`guard::UNEXPLAINED_SEEN_BY`] did, bit k for sample k.
-    unseen_too_close: [(u16, u16); MAX_RANGE_SENSORS],
+    /// ([`health::cone_samples`]) that no recent reading saw free, bit k for sample k.
+    unseen_too_close: [u16; MAX_RANGE_SENSORS],
     /// For each sensor whose latest reading is −Inf, whether recent readings saw free its
     /// cone's band within the safety distance ([`guard::band_depth_m`]): its obstacle then lies
     /// beyond, and the squeeze rule does not need it.
@@ -200,7 +199,7 @@ impl Avoider {
             braked_too_close_until: [0; MAX_RANGE_SENSORS],
             overlap: ConeOverlap::default(),
             free: FreeEvidence::default(),
-            unseen_too_close: [(0, 0); MAX_RANGE_SENSORS],
+            unseen_too_close: [0; MAX_RANGE_SENSORS],
             band_free_too_close: [false; MAX_RANGE_SENSORS],
         }
     }
@@ -274,8 +273,7 @@ impl Avoider {
                     let band_free = self.free.all_seen(band, half_beam, stamp);
                     self.keep_too_close(config, pose, stamp, band_free);
                     let samples = config.cone_samples(pose);
-                    let unseen =
-                        self.free.unseen_once_and_by(samples, guard::UNEXPLAINED_SEEN_BY, half_beam, stamp);
+                    let unseen = self.free.unseen_by(samples, (1, seen_free::MAX_AGE_US), half_beam, stamp);
                     if let Some(mask) = self.unseen_too_close.get_mut(sensor as usize) {
                         *mask = unseen;
                     }

@@ -187,21 +187,6 @@ impl FreeEvidence {
         self.unseen_of(&points[..count], (readings, max_age_us), half_beam_rad, now)
     }
 
-    /// For a −Inf's cone: bit k set for each of `samples` (at most 16) that no reading of the
-    /// last `MAX_AGE_US` saw free, and, second, for each that fewer than `readings` did (one
-    /// pass for both).
-    pub fn unseen_once_and_by(
-        &self,
-        samples: impl Iterator<Item = Point>,
-        readings: u8,
-        half_beam_rad: f64,
-        now: Stamp,
-    ) -> (u16, u16) {
-        let (points, count) = first_sixteen(samples);
-        let seen = self.seen_counts(&points[..count], (readings, MAX_AGE_US), half_beam_rad, now);
-        (unseen_mask(&seen[..count], 1), unseen_mask(&seen[..count], readings))
-    }
-
     /// [`Self::unseen_by`] of at most 16 points.
     fn unseen_of(
         &self,

@@ -56,19 +56,6 @@ fn seen_free(a: &mut Avoider, c: &AvoidanceConfig, pose: Pose, i: usize) {
     seen_free_but(a, c, pose, i, |_| false);
 }
 
-/// One reading for each sample of sensor `i`'s cone near region on a robot at `pose` that saw
-/// that sample free and no other: from 0.01 m behind it along the sensor's heading, echoing
-/// 0.065 m off, so that it sees free up to 0.015 m ahead (the next sample out on its ray is
-/// 0.02 m beyond it, the one before lies behind, those of the other rays are off its cone).
-fn seen_free_once(a: &mut Avoider, c: &AvoidanceConfig, pose: Pose, i: usize) {
-    let sensor = Avoider::sensor_pose(c, pose, i);
-    let (s, co) = libm::sincos(sensor.heading_rad);
-    for p in c.cone_samples(sensor) {
-        let from = Pose::new(p.x_m - 0.01 * co, p.y_m - 0.01 * s, sensor.heading_rad);
-        a.free.record(from, crate::vfh::grid::Range::Echo(0.065), 4.0, 0);
-    }
-}
-
 /// Readings that saw free all of sensor `i`'s cone near region on a robot at `pose`, its band
 /// within the safety distance too (no echo, from 1 m before each sample, looking at it), as a
 /// robot that drove up to it from afar has.
@@ -198,23 +185,11 @@ fn a_side_minus_inf_is_explained_by_a_certain_cell_within_a_cell_diagonal_of_its
     let (explained, quiet) = (with_cell(true), with_cell(false));
     assert!(quiet.iter().all(|t| *t == twist(0.2, 0.0)), "{quiet:?}");
     assert!(explained.iter().all(|t| *t == twist(c.squeeze_speed_mps, 0.0)), "{explained:?}");
-    // Explained, one reading that saw each sample free is enough; the same −Inf with no cell
-    // needs two (`UNEXPLAINED_SEEN_BY`: a phantom reads long): with one it is held, then
-    // turned away from (the test above); with two, the robot goes on at the squeeze speed.
-    let unexplained = |readings: usize| {
-        let mut a = Avoider::new(&c, AT);
-        (0..readings).for_each(|_| seen_free_once(&mut a, &c, pose, 10));
-        a.on_range(&c, pose, 10_000, 10, f64::NEG_INFINITY, &mut |_: Stamp, _: Event| {});
-        a.protect(&c, &situation(20_000, 0.0), twist(0.2, 0.0))
-    };
-    assert_eq!(guard::UNEXPLAINED_SEEN_BY, 2);
-    assert_eq!(unexplained(1), twist(0.0, 0.0));
-    assert_eq!(unexplained(2), twist(c.squeeze_speed_mps, 0.0));
+    // The same −Inf with no cell is not: held, then turned away from (the test above).
     let mut a = Avoider::new(&c, AT);
-    seen_free_once(&mut a, &c, pose, 10);
-    a.vfh.grid_mut().set(cell, 15);
+    seen_free(&mut a, &c, pose, 10);
     a.on_range(&c, pose, 10_000, 10, f64::NEG_INFINITY, &mut events);
-    assert_eq!(a.protect(&c, &situation(20_000, 0.0), twist(0.2, 0.0)), twist(c.squeeze_speed_mps, 0.0));
+    assert_eq!(a.protect(&c, &situation(20_000, 0.0), twist(0.2, 0.0)), twist(0.0, 0.0));
 }
 
 #[test]
@@ -229,7 +204,7 @@ fn an_explained_minus_inf_is_braked_for_where_no_reading_saw_its_cone_free() {
     let run = |cell: (i32, i32), evidence: bool| {
         let mut a = Avoider::new(&c, AT);
         if evidence {
-            seen_free_once(&mut a, &c, pose, 10);
+            seen_free(&mut a, &c, pose, 10);
         }
         a.vfh.grid_mut().set(cell, 15);
         a.on_range(&c, pose, 10_000, 10, f64::NEG_INFINITY, &mut |_: Stamp, _: Event| {});
@@ -268,7 +243,7 @@ fn an_explained_minus_inf_is_braked_for_where_no_reading_saw_its_cone_free() {
     }
     a.vfh.grid_mut().set(cell, 15);
     a.on_range(&c, pose, 10_000, 10, f64::NEG_INFINITY, &mut |_: Stamp, _: Event| {});
-    assert_eq!(a.unseen_too_close[10].0.count_ones(), 6, "{:b}", a.unseen_too_close[10].0);
+    assert_eq!(a.unseen_too_close[10].count_ones(), 6, "{:b}", a.unseen_too_close[10]);
     assert_eq!(a.protect(&c, &situation(20_000, 0.0), twist(0.2, 0.0)), twist(0.0, 0.0));
 }
 
@@ -304,7 +279,7 @@ fn an_explained_minus_inf_is_braked_for_where_its_cone_was_not_seen_free_at_the_
         seen_free_but(&mut a, &c, pose, 9, skip);
         a.vfh.grid_mut().set(cell, 15);
         a.on_range(&c, pose, 10_000, 9, f64::NEG_INFINITY, &mut |_: Stamp, _: Event| {});
-        (a.protect(&c, &situation(20_000, 0.0), twist(0.2, 0.0)), a.unseen_too_close[9].0)
+        (a.protect(&c, &situation(20_000, 0.0), twist(0.2, 0.0)), a.unseen_too_close[9])
     };
     let cell = (-6..=6)
         .flat_map(|i| (-6..=6).map(move |j| (robot.0 + i, robot.1 + j)))
@@ -470,7 +445,7 @@ fn a_minus_inf_once_braked_for_stays_braked_for_while_it_lasts_however_it_comes_
     // with it, a fresh −Inf lets the robot on at the squeeze speed.
     let robot = Avoider::new(&c, AT).vfh.grid().cell_of(AT);
     let with_cell = |cell: (i32, i32), a: &mut Avoider, now: Stamp| {
-        seen_free_once(a, &c, pose, 8);
+        seen_free(a, &c, pose, 8);
         a.vfh.grid_mut().set(cell, 15);
         a.on_range(&c, pose, now, 8, f64::NEG_INFINITY, &mut |_: Stamp, _: Event| {});
         a.protect(&c, &situation(now + 10_000, 0.0), ahead)
@@ -479,10 +454,8 @@ fn a_minus_inf_once_braked_for_stays_braked_for_while_it_lasts_however_it_comes_
         .flat_map(|i| (-6..=6).map(move |j| (robot.0 + i, robot.1 + j)))
         .find(|&cell| with_cell(cell, &mut Avoider::new(&c, AT), 10_000) == twist(c.squeeze_speed_mps, 0.0))
         .expect("a cell that explains the reading and is out of the sweep");
-    // One reading saw each of the cone's samples free: enough for a −Inf a cell explains, not
-    // for one that nothing does (`UNEXPLAINED_SEEN_BY`).
     let mut a = Avoider::new(&c, AT);
-    seen_free_once(&mut a, &c, pose, 8);
+    seen_free(&mut a, &c, pose, 8);
     // No cell yet: nothing explains it, the robot is held.
     a.on_range(&c, pose, 10_000, 8, f64::NEG_INFINITY, &mut events);
     assert_eq!(a.protect(&c, &situation(20_000, 0.0), ahead), twist(0.0, 0.0));
@@ -501,7 +474,7 @@ fn a_minus_inf_once_braked_for_stays_braked_for_while_it_lasts_however_it_comes_
     assert_eq!(a.protect(&c, &situation(held_until + 20_000, 0.0), ahead), twist(c.squeeze_speed_mps, 0.0));
     // A finite reading ends the −Inf at once: braked for again, the next −Inf starts afresh.
     let mut b = Avoider::new(&c, AT);
-    seen_free_once(&mut b, &c, pose, 8);
+    seen_free(&mut b, &c, pose, 8);
     b.on_range(&c, pose, 10_000, 8, f64::NEG_INFINITY, &mut events);
     assert_eq!(b.protect(&c, &situation(20_000, 0.0), ahead), twist(0.0, 0.0));
     b.vfh.grid_mut().set(cell, 15);
