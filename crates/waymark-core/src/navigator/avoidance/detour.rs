@@ -31,11 +31,13 @@ const OFFSET_CARROT_M: f64 = 0.25;
 /// The offset path's way back needs the route-side half of the footprint seen free: its
 /// rim at this many points, 22.5° apart, half as many half the way out, and its centre…
 const RETURN_SAMPLES: usize = 9;
-/// …by this many readings each (a phantom reads long: over 20 s, two may cross a point)…
-const RETURN_SEEN_BY: u8 = 3;
-/// …no older than this, µs: all the evidence keeps (a robot slowed beside an obstacle saw
-/// the way back from its approach, more than 5 s before).
-const RETURN_EVIDENCE_US: u64 = seen_free::MAX_AGE_US;
+/// …by this many readings each (one long reading may be a phantom)…
+const RETURN_SEEN_BY: u8 = 2;
+/// …no older than this, µs (the readings taken beside the obstacle are the recent ones; over
+/// the 20 s the evidence keeps, phantoms, which read long, saw free a corner two robots of the
+/// generated suites then touched, with three readings asked for and with four:
+/// `docs/avoidance.md`).
+const RETURN_EVIDENCE_US: u64 = 5_000_000;
 /// The offset path is not taken while one in this many of the range sensors' last 32 readings
 /// each jumped (`health.rs`, the erratic rule's count over all sensors: phantom echoes on every
 /// sensor), nor for `seen_free::MAX_AGE_US` after: what the readings saw free, and the grid,
