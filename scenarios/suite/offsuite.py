@@ -3,12 +3,14 @@
 
 Run from the repository's root after `cargo build --release`:
 
-    python3 scenarios/suite/offsuite.py [--rng 7,11,13] [--cruise 0.5,0.8,1.0] [--runs 10]
+    python3 scenarios/suite/offsuite.py [--rng 7,11,13,17,19] [--cruise 0.3,0.5,0.8,1.0] [--runs 10]
 
 - `--rng`: for each random seed, `generate.py --rng N` writes a suite of the same kinds of world
   into a temporary folder, and every world runs over seeds 1..RUNS at its own speeds.
 - `--cruise`: the committed suite runs at each route cruise speed (m/s) over the same seeds,
   with `route.accel_mps2 = 0.5` and `route.decel_distance_m = 1.0` so that the profile is valid.
+  0.3 m/s and the suites of rng 17 and 19 are in the defaults since two rules that passed the
+  others touched there (`docs/avoidance.md`, session 23).
 
 Prints each world whose runs touched, stopped on a passable world or came nearer than the
 safety distance (0.1 m), and the totals. The dead ends must stop; every other world must arrive.
@@ -49,8 +51,8 @@ def judge(label, world, rows, totals):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--rng", default="7,11,13", help="random seeds of the generated suites")
-    parser.add_argument("--cruise", default="0.5,0.8,1.0", help="route cruise speeds, m/s")
+    parser.add_argument("--rng", default="7,11,13,17,19", help="random seeds of the generated suites")
+    parser.add_argument("--cruise", default="0.3,0.5,0.8,1.0", help="route cruise speeds, m/s")
     parser.add_argument("--runs", type=int, default=10, help="seeds 1..RUNS of every world")
     args = parser.parse_args()
     totals = {"runs": 0, "touched": 0, "wrong": 0}
