@@ -187,7 +187,9 @@ impl FreeEvidence {
         self.unseen_of(&points[..count], (readings, max_age_us), half_beam_rad, now)
     }
 
-    /// [`Self::unseen_by`] of at most 16 points.
+    /// [`Self::unseen_by`] of at most 16 points: each reading is first tested against the
+    /// points' bounding circle (one whose cone cannot reach the circle is skipped), then against
+    /// the points still short of `readings`; the scan stops once none is.
     fn unseen_of(
         &self,
         points: &[Point],
@@ -195,22 +197,6 @@ impl FreeEvidence {
         half_beam_rad: f64,
         now: Stamp,
     ) -> u16 {
-        let count = points.len().min(16);
-        let seen = self.seen_counts(&points[..count], (readings, max_age_us), half_beam_rad, now);
-        unseen_mask(&seen[..count], readings)
-    }
-
-    /// How many readings no older than `max_age_us` saw each of `points` (at most 16) free,
-    /// counted up to `enough`: each reading is first tested against the points' bounding
-    /// circle (one whose cone cannot reach the circle is skipped), and the scan stops once
-    /// every point has `enough`.
-    fn seen_counts(
-        &self,
-        points: &[Point],
-        (enough, max_age_us): (u8, u64),
-        half_beam_rad: f64,
-        now: Stamp,
-    ) -> [u8; 16] {
         let count = points.len().min(16);
         let points = &points[..count];
         let n = count.max(1) as f64;
@@ -222,9 +208,6 @@ impl FreeEvidence {
         let tan_half = tan_inside(half_beam_rad);
         let mut mask: u16 = if count == 16 { u16::MAX } else { (1u16 << count) - 1 };
         let mut seen = [0u8; 16];
-        if enough == 0 {
-            return seen;
-        }
         for r in self.younger_than(now, max_age_us) {
             if mask == 0 {
                 break;
@@ -238,20 +221,20 @@ impl FreeEvidence {
             {
                 continue;
             }
-            // The points still short of `enough`, lowest first.
+            // The points still short of `readings`, lowest first.
             let mut left_to_see = mask;
             while left_to_see != 0 {
                 let k = left_to_see.trailing_zeros() as usize;
                 left_to_see &= left_to_see - 1;
                 if frame.sees(points[k], tan_half) {
                     seen[k] += 1;
-                    if seen[k] >= enough {
+                    if seen[k] >= readings {
                         mask &= !(1 << k);
                     }
                 }
             }
         }
-        seen
+        mask
     }
 }
 
@@ -264,11 +247,6 @@ fn first_sixteen(samples: impl Iterator<Item = Point>) -> ([Point; 16], usize) {
         count += 1;
     }
     (points, count)
-}
-
-/// Bit k set where `seen[k]` is below `readings`.
-fn unseen_mask(seen: &[u8], readings: u8) -> u16 {
-    seen.iter().enumerate().filter(|(_, &n)| n < readings).fold(0, |mask, (k, _)| mask | (1 << k))
 }
 
 /// A stamp in wrapping milliseconds.
